@@ -1,0 +1,209 @@
+"""Flat vector layout and sparse Jacobian assembly of a factored NLP.
+
+The sparsity pattern is computed once per structure: each factor owns a contiguous block of rows,
+and each (factor, variable) pair a dense block whose entries are written into a fixed slice of
+the CSR data array. Refilling the Jacobian is one copy per block, no index arithmetic.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ftamp.errors import NLPStructureError
+from ftamp.nlp.factor import EvalContext, Kind
+from ftamp.nlp.graph import FactoredNLP
+from ftamp.nlp.values import Values
+
+__all__ = ["Assembly", "Evaluation"]
+
+
+@dataclass
+class Evaluation:
+    """Residuals (all factors stacked) and, if asked, the Jacobian as CSR."""
+
+    r: np.ndarray
+    J: sp.csr_matrix | None
+    bad_factor: int = -1  #: index of the first factor that produced NaN/inf (-1: none)
+
+
+class Assembly:
+    """Layout of a :class:`FactoredNLP` as one vector ``x`` and one residual ``r``."""
+
+    def __init__(self, nlp: FactoredNLP, dense: bool | None = None):
+        self.nlp = nlp
+        self.variables = nlp.variables
+        self.factors = nlp.factors
+        self.offset: dict[str, int] = {}
+        o = 0
+        for v in self.variables:
+            self.offset[v.key] = o
+            o += v.dim
+        self.n = o
+        rows0 = []
+        m = 0
+        for f in self.factors:
+            rows0.append(m)
+            m += f.dim
+        self.m = m
+        self.row0 = np.array(rows0, dtype=int)
+        kinds = np.empty(m, dtype=np.int8)
+        code = {Kind.EQ: 0, Kind.INEQ: 1, Kind.COST: 2}
+        for f, r0 in zip(self.factors, rows0):
+            kinds[r0:r0 + f.dim] = code[f.kind]
+        self.eq_rows = np.flatnonzero(kinds == 0)
+        self.ineq_rows = np.flatnonzero(kinds == 1)
+        self.cost_rows = np.flatnonzero(kinds == 2)
+        # Per-factor variable slices and the fixed position of every Jacobian block in CSR data.
+        self._slices: list[list[slice]] = []
+        rr, cc, blocks = [], [], []
+        pos = 0
+        for f, r0 in zip(self.factors, rows0):
+            sl = []
+            for k in f.keys:
+                c0 = self.offset[k]
+                d = self.nlp.variable(k).dim
+                sl.append(slice(c0, c0 + d))
+                R, C = np.meshgrid(np.arange(r0, r0 + f.dim), np.arange(c0, c0 + d), indexing="ij")
+                rr.append(R.ravel())
+                cc.append(C.ravel())
+                blocks.append((pos, pos + f.dim * d, (f.dim, d)))
+                pos += f.dim * d
+            self._slices.append(sl)
+        self.nnz = pos
+        self._blocks = blocks
+        self._factor_data = []  # (start, stop) of each factor's entries in block order
+        bi = 0
+        for f in self.factors:
+            nb = len(f.keys)
+            self._factor_data.append((blocks[bi][0], blocks[bi + nb - 1][1]))
+            bi += nb
+        rows = np.concatenate(rr) if rr else np.zeros(0, int)
+        cols = np.concatenate(cc) if cc else np.zeros(0, int)
+        # CSR structure once; `perm[j]` = position in block order of the j-th CSR entry.
+        pattern = sp.csr_matrix((np.arange(1, pos + 1, dtype=float), (rows, cols)), shape=(m, self.n))
+        pattern.sort_indices()
+        self._indices = pattern.indices.copy()
+        self._indptr = pattern.indptr.copy()
+        self._perm = (pattern.data - 1).astype(np.int64)
+        self._csr = sp.csr_matrix((np.zeros(pos), self._indices, self._indptr), shape=(m, self.n))
+        #: row index of every CSR entry (to scale rows without building a diagonal matrix)
+        self.csr_rows = np.repeat(np.arange(m), np.diff(self._indptr))
+        #: dense Jacobians for small problems: numpy/BLAS beats scipy.sparse's per-call overhead
+        self.dense = dense if dense is not None else (self.n <= 400 and m * self.n <= 400_000)
+        # Bounds and rotation-vector entries.
+        lo, hi = nlp.bounds()
+        self.lower, self.upper = lo, hi
+        rot = []
+        for v in self.variables:
+            for a, b in v.rotvec_slices:
+                rot.append(self.offset[v.key] + a)
+        self.rotvec_starts = np.array(rot, dtype=int)
+        self.n_evaluations = 0
+
+    # -- vectors <-> values ---------------------------------------------------------------------
+    def to_vector(self, values: Values) -> np.ndarray:
+        x = np.empty(self.n)
+        for v in self.variables:
+            try:
+                val = values[v.key]
+            except KeyError:
+                raise NLPStructureError(f"no value for variable '{v.key}'") from None
+            if val.size != v.dim:
+                raise NLPStructureError(f"value of '{v.key}' has size {val.size}, expected {v.dim}")
+            x[self.offset[v.key]:self.offset[v.key] + v.dim] = val
+        return x
+
+    def to_values(self, x: np.ndarray) -> Values:
+        out = Values()
+        for v in self.variables:
+            o = self.offset[v.key]
+            out[v.key] = x[o:o + v.dim]
+        return out
+
+    # -- evaluation -----------------------------------------------------------------------------
+    def evaluate(self, x: np.ndarray, jac: bool = True) -> Evaluation:
+        """Residuals and (if ``jac``) the Jacobian: a dense array when ``self.dense``, else CSR
+        (the same CSR object is refilled on every call: copy it if you keep it)."""
+        self.n_evaluations += 1
+        ctx = EvalContext(jac)
+        r = np.empty(self.m)
+        dense = self.dense
+        if jac:
+            if dense:
+                Jd = np.zeros((self.m, self.n))
+            else:
+                data = np.empty(self.nnz)
+        bi = 0
+        blocks = self._blocks
+        row0 = self.row0
+        for fi, f in enumerate(self.factors):
+            sl = self._slices[fi]
+            res, Js = f.evaluate([x[s] for s in sl], jac, ctx)
+            r0 = row0[fi]
+            try:
+                r[r0:r0 + f.dim] = res
+            except ValueError:
+                raise NLPStructureError(f"factor {f.name}: residual has shape {np.shape(res)}, "
+                                        f"declared size {f.dim}") from None
+            if jac:
+                if Js is None or len(Js) != len(sl):
+                    raise NLPStructureError(
+                        f"factor {f.name}: returned {0 if Js is None else len(Js)} Jacobian blocks "
+                        f"for {len(sl)} variables")
+                for j, J in enumerate(Js):
+                    a, b, shape = blocks[bi]
+                    if np.shape(J) != shape:
+                        raise NLPStructureError(
+                            f"factor {f.name}: Jacobian block for '{f.keys[j]}' has shape "
+                            f"{np.shape(J)}, expected {shape}")
+                    if dense:
+                        Jd[r0:r0 + f.dim, sl[j]] = J
+                    else:
+                        data[a:b] = np.ravel(J)
+                    bi += 1
+        bad = -1
+        if not np.all(np.isfinite(r)):
+            bad = self._first_bad_rows(~np.isfinite(r))
+        Jm = None
+        if jac:
+            if dense:
+                Jm = Jd
+                if bad < 0 and not np.all(np.isfinite(Jd)):
+                    bad = self._first_bad_rows(~np.all(np.isfinite(Jd), axis=1))
+            else:
+                if bad < 0 and not np.all(np.isfinite(data)):
+                    for fi, (a, b) in enumerate(self._factor_data):
+                        if not np.all(np.isfinite(data[a:b])):
+                            bad = fi
+                            break
+                Jm = self._csr
+                Jm.data[:] = data[self._perm]
+        return Evaluation(r, Jm, bad)
+
+    def _first_bad_rows(self, rowmask: np.ndarray) -> int:
+        row = int(np.flatnonzero(rowmask)[0])
+        return int(np.searchsorted(self.row0, row, side="right") - 1)
+
+    def factor_violations(self, r: np.ndarray) -> np.ndarray:
+        """Per-factor violation: max |h| for equalities, max(g, 0) for inequalities, 0 for costs."""
+        out = np.zeros(len(self.factors))
+        for i, f in enumerate(self.factors):
+            seg = r[self.row0[i]:self.row0[i] + f.dim]
+            if f.kind is Kind.EQ:
+                out[i] = np.max(np.abs(seg))
+            elif f.kind is Kind.INEQ:
+                out[i] = max(0.0, float(np.max(seg)))
+        return out
+
+    def wrap_rotvecs(self, x: np.ndarray, threshold: float = 1.5 * np.pi) -> None:
+        """In place: replace rotation vectors with angle > threshold by the equivalent one of
+        angle 2π − θ (same rotation), keeping the chart away from its singularity at 2π."""
+        for a in self.rotvec_starts:
+            w = x[a:a + 3]
+            th = float(np.linalg.norm(w))
+            if th > threshold:
+                k = np.floor((th + np.pi) / (2 * np.pi))
+                x[a:a + 3] = w * (1.0 - 2 * np.pi * k / th)

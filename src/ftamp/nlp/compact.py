@@ -1,0 +1,161 @@
+"""The compacted (minimal) form of a factored NLP: fixed variables removed, equal ones merged.
+
+PNTC builds a *non-minimal* graph on purpose (the initial state as Ref-fixed variables, an Equal
+factor for every object that does not move). Before a solve, or for learning on the minimal
+structure (thesis ch. 6 and 8), variables fixed by a full :class:`Ref` are substituted as
+constants and variables tied by :class:`Equal` are merged into one representative.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ftamp.nlp.factor import EvalContext, Equal, Factor, Ref
+from ftamp.nlp.graph import FactoredNLP
+from ftamp.nlp.values import Values
+from ftamp.nlp.variable import Variable
+
+__all__ = ["CompactedNLP", "compact", "BoundFactor"]
+
+
+class BoundFactor(Factor):
+    """A factor with some variables replaced by constants and others renamed (merged).
+
+    Jacobian blocks of original variables that map to the same representative are summed."""
+
+    __slots__ = ("inner", "_plan", "_const", "_nfree")
+
+    def __init__(self, inner: Factor, rep: Mapping[str, str], fixed: Mapping[str, np.ndarray]):
+        keys: list[str] = []
+        plan: list[int] = []  # for each inner arg: index into new keys, or -1 if constant
+        for k in inner.keys:
+            if k in fixed:
+                plan.append(-1)
+                continue
+            r = rep.get(k, k)
+            if r not in keys:
+                keys.append(r)
+            plan.append(keys.index(r))
+        self.inner = inner
+        self._plan = plan
+        self._const = {i: np.asarray(fixed[k], dtype=float) for i, k in enumerate(inner.keys) if k in fixed}
+        self._nfree = len(keys)
+        super().__init__(keys, inner.kind, inner.dim, name=inner.name)
+
+    @property
+    def ftype(self) -> str:  # type: ignore[override]
+        return self.inner.ftype
+
+    def label(self) -> tuple:
+        return self.inner.label()
+
+    def evaluate(self, xs, jac, ctx):
+        args = [self._const[i] if p < 0 else xs[p] for i, p in enumerate(self._plan)]
+        r, Js = self.inner.evaluate(args, jac, ctx)
+        if not jac:
+            return r, None
+        out = [np.zeros((self.dim, xs[j].size)) for j in range(self._nfree)]
+        for i, p in enumerate(self._plan):
+            if p >= 0:
+                out[p] = out[p] + Js[i]
+        return r, out
+
+
+@dataclass
+class CompactedNLP:
+    """``nlp``: the minimal graph; ``fixed``: substituted constants; ``rep``: original key →
+    representative key; ``constant_violation``: violation of factors that lost every variable
+    (e.g. two fixed values tied by an Equal) — positive means the original is infeasible."""
+
+    original: FactoredNLP
+    nlp: FactoredNLP
+    fixed: Values
+    rep: dict[str, str]
+    constant_violation: float
+
+    def expand(self, values: Mapping[str, np.ndarray]) -> Values:
+        """Values of every variable of the original graph from values of the compacted one."""
+        out = Values()
+        for v in self.original.variables:
+            k = v.key
+            if k in self.fixed:
+                out[k] = self.fixed[k]
+            else:
+                out[k] = values[self.rep.get(k, k)]
+        return out
+
+
+def compact(nlp: FactoredNLP) -> CompactedNLP:
+    """Remove Ref-fixed variables (full Ref only) and merge Equal-tied variables."""
+    parent = {k: k for k in nlp.keys}
+
+    def find(a: str) -> str:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    order = {k: i for i, k in enumerate(nlp.keys)}
+    for f in nlp.factors:
+        if isinstance(f, Equal):
+            a, b = find(f.keys[0]), find(f.keys[1])
+            if a != b:
+                if order[a] > order[b]:
+                    a, b = b, a
+                parent[b] = a
+    groups: dict[str, list[str]] = {}
+    for k in nlp.keys:
+        groups.setdefault(find(k), []).append(k)
+
+    # fixed values: a full Ref on any member fixes its whole group
+    ref_value: dict[str, np.ndarray] = {}
+    constant_violation = 0.0
+    for f in nlp.factors:
+        if isinstance(f, Ref) and f.idx is None:
+            g = find(f.keys[0])
+            if g in ref_value:
+                constant_violation = max(constant_violation,
+                                         float(np.max(np.abs(ref_value[g] - f.value))))
+            else:
+                ref_value[g] = f.value
+    fixed = Values()
+    for g, members in groups.items():
+        if g in ref_value:
+            for k in members:
+                fixed[k] = ref_value[g]
+    rep = {k: find(k) for k in nlp.keys if k not in fixed}
+
+    new_vars: list[Variable] = []
+    for g, members in groups.items():
+        if g in ref_value:
+            continue
+        v0 = nlp.variable(g)
+        lo = np.max([nlp.variable(k).lower for k in members], axis=0)
+        hi = np.min([nlp.variable(k).upper for k in members], axis=0)
+        if len(members) == 1 or (np.array_equal(lo, v0.lower) and np.array_equal(hi, v0.upper)):
+            new_vars.append(v0)
+        else:
+            new_vars.append(Variable(v0.key, v0.dim, v0.vtype, v0.entity, v0.time, lo, hi,
+                                     v0.init_center, v0.init_scale, v0.rotvec_slices, dict(v0.meta)))
+    out = FactoredNLP(new_vars, name=nlp.name)
+    ctx = EvalContext(False)
+    for f in nlp.factors:
+        if isinstance(f, Equal) and find(f.keys[0]) == find(f.keys[1]):
+            continue  # merged away (or both fixed: checked through ref_value)
+        if isinstance(f, Ref) and f.idx is None:
+            continue
+        if all(k in fixed for k in f.keys):
+            r, _ = f.evaluate([fixed[k] for k in f.keys], False, ctx)
+            r = np.asarray(r)
+            v = float(np.max(np.abs(r))) if f.kind.value == "eq" else (
+                max(0.0, float(np.max(r))) if f.kind.value == "ineq" else 0.0)
+            constant_violation = max(constant_violation, v)
+            continue
+        if any(k in fixed or rep.get(k, k) != k for k in f.keys):
+            out.add_factor(BoundFactor(f, rep, fixed))
+        else:
+            out.add_factor(f)
+    return CompactedNLP(nlp, out, fixed, rep, constant_violation)

@@ -1,0 +1,359 @@
+"""Augmented-Lagrangian solver with Gauss-Newton / Levenberg-Marquardt inner steps.
+
+The inner problem at iteration k minimises (thesis, background chapter, PHR form)::
+
+    L_A(x) = Σ‖r_c(x)‖² + ρ/2 Σ (h_j(x) + λ_j/ρ)² + ρ/2 Σ max(0, g_j(x) + μ_j/ρ)²
+
+i.e. a sum of squares ‖R(x)‖², minimised by damped Gauss-Newton steps on the sparse block
+Jacobian, with box bounds handled by a projected step on the free variables (variables at a bound
+whose gradient pushes outwards are frozen). Duals: λ ← λ + ρ h, μ ← max(0, μ + ρ g); ρ grows when
+the violation does not shrink enough. Equalities are ``h = 0``, inequalities ``g ≤ 0``.
+
+Infeasibility is a result, not an exception: when the violation stalls while ρ grows, the solver
+stops with status ``INFEASIBLE`` and reports the violation of every factor at the convergence
+point (conflict extraction uses it).
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ftamp.errors import InvalidValueError
+from ftamp.nlp.assembly import Assembly
+from ftamp.nlp.factor import Factor, Kind, QuadraticCost
+from ftamp.nlp.graph import FactoredNLP
+from ftamp.nlp.values import Values
+
+__all__ = ["NLPStatus", "ALConfig", "NLPResult", "AugmentedLagrangian", "solve", "sample_values"]
+
+
+class NLPStatus(enum.Enum):
+    FEASIBLE = "feasible"                      #: every constraint within tolerance
+    INFEASIBLE = "infeasible"                  #: converged to a point that violates constraints
+    ITERATION_LIMIT = "iteration_limit"
+    TIME_LIMIT = "time_limit"
+    NUMERICAL_FAILURE = "numerical_failure"    #: NaN/inf in a factor, or a singular system
+
+
+@dataclass(frozen=True)
+class ALConfig:
+    """Settings of :class:`AugmentedLagrangian`. ``mode``: 'feasibility' (constraints and the
+    NLP's own cost factors only), 'projection' (adds ‖x − x_ref‖² with ``ref_weight``)."""
+
+    tol: float = 1e-4
+    max_outer: int = 30
+    max_inner: int = 50
+    max_evaluations: int = 2000
+    rho0: float = 10.0
+    rho_factor: float = 5.0
+    rho_max: float = 1e7
+    shrink_required: float = 0.3
+    infeasible_rho: float = 1e3
+    infeasible_patience: int = 3
+    infeasible_stall: float = 0.6
+    damping0: float = 1e-3
+    regularization: float = 1e-6
+    time_limit: float = 60.0
+    restarts: int = 1
+    ref_weight: float = 1.0
+    dense_threshold: int = 600
+    wrap_rotvecs: bool = True
+
+
+@dataclass
+class NLPResult:
+    """Outcome of a solve. ``violations[i]`` is the violation of ``nlp.factors[i]`` at the
+    returned point (max |h| for equalities, max(g, 0) for inequalities, 0 for costs)."""
+
+    status: NLPStatus
+    values: Values
+    violations: np.ndarray
+    max_violation: float
+    cost: float
+    iterations: int
+    outer_iterations: int
+    evaluations: int
+    time_s: float
+    attempts: int = 1
+    message: str = ""
+    factors: tuple[Factor, ...] = field(default=(), repr=False)
+
+    @property
+    def feasible(self) -> bool:
+        return self.status is NLPStatus.FEASIBLE
+
+    def violated(self, tol: float | None = None) -> list[int]:
+        """Indices of the factors violated by more than ``tol`` (default: 10× the solve tol)."""
+        t = 1e-3 if tol is None else tol
+        return [int(i) for i in np.flatnonzero(self.violations > t)]
+
+    def violated_factors(self, tol: float | None = None) -> list[Factor]:
+        return [self.factors[i] for i in self.violated(tol)]
+
+    def __repr__(self) -> str:
+        return (f"NLPResult({self.status.value}, max_violation={self.max_violation:.2e}, "
+                f"iterations={self.iterations}, evaluations={self.evaluations}, "
+                f"time={self.time_s * 1e3:.1f} ms, attempts={self.attempts})")
+
+
+def sample_values(nlp: FactoredNLP, rng: np.random.Generator, given: Mapping | None = None) -> Values:
+    """Random initial values for every variable of ``nlp``, keeping those in ``given``."""
+    out = Values()
+    for v in nlp.variables:
+        if given is not None and v.key in given:
+            out[v.key] = given[v.key]
+        else:
+            out[v.key] = v.sample(rng)
+    return out
+
+
+class _Stop(Exception):
+    def __init__(self, status: NLPStatus, message: str):
+        self.status = status
+        self.message = message
+
+
+class AugmentedLagrangian:
+    """``AugmentedLagrangian(config).solve(nlp, init, seed)`` → :class:`NLPResult`."""
+
+    def __init__(self, config: ALConfig | None = None,
+                 callback: Callable[[dict], None] | None = None):
+        self.config = config or ALConfig()
+        self.callback = callback
+
+    # -- public -------------------------------------------------------------------------------
+    def solve(self, nlp: FactoredNLP, init: Mapping | None = None, seed: int = 0,
+              x_ref: Mapping | None = None) -> NLPResult:
+        cfg = self.config
+        t0 = time.perf_counter()
+        deadline = t0 + cfg.time_limit
+        work = nlp
+        if x_ref is not None:
+            extra = [QuadraticCost(k, x_ref[k], cfg.ref_weight, name=f"Proj({k})")
+                     for k in nlp.keys if k in x_ref]
+            work = FactoredNLP(nlp.variables, list(nlp.factors) + extra, nlp.name)
+        asm = Assembly(work)
+        n_orig = len(nlp.factors)
+        best: NLPResult | None = None
+        total_evals = 0
+        attempts = 0
+        for attempt in range(max(1, cfg.restarts)):
+            attempts += 1
+            rng = np.random.default_rng([int(seed), attempt])
+            if attempt == 0 and init is not None:
+                vals = sample_values(nlp, rng, init)
+                for k in nlp.keys:
+                    if k in init:
+                        a = np.asarray(init[k], dtype=float).reshape(-1)
+                        if not np.all(np.isfinite(a)):
+                            raise InvalidValueError("initial value is not finite", source="init",
+                                                    field=k, value=a.tolist())
+            else:
+                vals = sample_values(nlp, rng)
+            x0 = np.clip(asm.to_vector(vals), asm.lower, asm.upper)
+            res = self._solve_once(asm, x0, deadline)
+            total_evals += res.evaluations
+            res.violations = res.violations[:n_orig]
+            res.factors = nlp.factors
+            if best is None or _better(res, best):
+                best = res
+            if res.status in (NLPStatus.FEASIBLE, NLPStatus.TIME_LIMIT, NLPStatus.NUMERICAL_FAILURE):
+                break
+            if time.perf_counter() > deadline:
+                break
+        assert best is not None
+        best.attempts = attempts
+        best.evaluations = total_evals
+        best.time_s = time.perf_counter() - t0
+        return best
+
+    # -- one attempt ----------------------------------------------------------------------------
+    def _solve_once(self, asm: Assembly, x: np.ndarray, deadline: float) -> NLPResult:
+        cfg = self.config
+        t0 = time.perf_counter()
+        eq, iq, co = asm.eq_rows, asm.ineq_rows, asm.cost_rows
+        lam = np.zeros(eq.size)
+        mu = np.zeros(iq.size)
+        rho = cfg.rho0
+        evals0 = asm.n_evaluations
+        state = {"inner": 0, "outer": 0}
+        status, message = NLPStatus.ITERATION_LIMIT, "outer iteration limit"
+        ev = asm.evaluate(x, jac=True)
+        viol_hist: list[float] = []
+        stalls = 0
+        try:
+            if ev.bad_factor >= 0:
+                raise _Stop(NLPStatus.NUMERICAL_FAILURE,
+                            f"factor {asm.factors[ev.bad_factor].name} returned NaN/inf")
+            for outer in range(cfg.max_outer):
+                state["outer"] = outer + 1
+                x, ev = self._inner(asm, x, ev, lam, mu, rho, deadline, state)
+                r = ev.r
+                h, g = r[eq], r[iq]
+                viol = max(float(np.max(np.abs(h))) if h.size else 0.0,
+                           float(np.max(g)) if g.size else 0.0, 0.0)
+                if self.callback is not None:
+                    self.callback({"outer": outer, "violation": viol, "rho": rho,
+                                   "inner": state["inner"]})
+                if viol <= cfg.tol:
+                    if co.size == 0 or (viol_hist and viol_hist[-1] <= cfg.tol):
+                        status, message = NLPStatus.FEASIBLE, "constraints within tolerance"
+                        break
+                lam = lam + rho * h
+                mu = np.maximum(0.0, mu + rho * g)
+                if viol_hist and viol > cfg.infeasible_stall * viol_hist[-1] and viol > cfg.tol:
+                    stalls += 1
+                else:
+                    stalls = 0
+                if viol > cfg.tol and rho >= cfg.infeasible_rho and stalls >= cfg.infeasible_patience:
+                    status, message = NLPStatus.INFEASIBLE, (
+                        f"violation stalled at {viol:.3g} with rho={rho:.3g}")
+                    viol_hist.append(viol)
+                    break
+                if not viol_hist or viol > cfg.shrink_required * viol_hist[-1]:
+                    rho = min(rho * cfg.rho_factor, cfg.rho_max)
+                viol_hist.append(viol)
+                if asm.n_evaluations - evals0 >= cfg.max_evaluations:
+                    status, message = NLPStatus.ITERATION_LIMIT, "evaluation limit"
+                    break
+            else:
+                if viol_hist and viol_hist[-1] > cfg.tol and rho >= cfg.infeasible_rho:
+                    status, message = NLPStatus.INFEASIBLE, "outer iterations exhausted while infeasible"
+        except _Stop as s:
+            status, message = s.status, s.message
+        except (np.linalg.LinAlgError, sla.LinAlgError, RuntimeError) as e:  # singular systems
+            status, message = NLPStatus.NUMERICAL_FAILURE, f"linear algebra failure: {e}"
+        viols = asm.factor_violations(ev.r) if np.all(np.isfinite(ev.r)) else np.full(len(asm.factors), np.inf)
+        cost = float(ev.r[co] @ ev.r[co]) if co.size else 0.0
+        return NLPResult(status, asm.to_values(x), viols,
+                         float(viols.max()) if viols.size else 0.0, cost,
+                         state["inner"], state["outer"], asm.n_evaluations - evals0,
+                         time.perf_counter() - t0, message=message)
+
+    # -- inner Gauss-Newton/LM on the augmented Lagrangian ----------------------------------------
+    def _residual(self, asm: Assembly, r: np.ndarray, lam, mu, rho):
+        """Row weights and stacked residual R of the augmented Lagrangian."""
+        s = np.sqrt(0.5 * rho)
+        w = np.ones(asm.m)
+        R = r.copy()
+        eq, iq = asm.eq_rows, asm.ineq_rows
+        if eq.size:
+            R[eq] = s * (r[eq] + lam / rho)
+            w[eq] = s
+        if iq.size:
+            z = r[iq] + mu / rho
+            active = z > 0
+            R[iq] = np.where(active, s * z, 0.0)
+            w[iq] = np.where(active, s, 0.0)
+        return w, R
+
+    def _inner(self, asm: Assembly, x, ev, lam, mu, rho, deadline, state):
+        cfg = self.config
+        lo, hi = asm.lower, asm.upper
+        damping = cfg.damping0
+        w, R = self._residual(asm, ev.r, lam, mu, rho)
+        phi = float(R @ R)
+        dense = asm.dense
+        for it in range(cfg.max_inner):
+            if time.perf_counter() > deadline:
+                raise _Stop(NLPStatus.TIME_LIMIT, "time limit")
+            if dense:
+                JR = ev.J * w[:, None]
+                grad = JR.T @ R
+                H = JR.T @ JR
+            else:
+                J = ev.J
+                JR = sp.csr_matrix((J.data * w[asm.csr_rows], J.indices, J.indptr), shape=J.shape)
+                grad = JR.T @ R
+                H = (JR.T @ JR).tocsc()
+            # Bounds: freeze variables at a bound whose gradient points outwards.
+            free = ~(((x <= lo) & (grad > 0)) | ((x >= hi) & (grad < 0)))
+            nfree = int(free.sum())
+            if nfree == 0:
+                break
+            allfree = nfree == asm.n
+            gfree = grad if allfree else grad[free]
+            if float(np.max(np.abs(gfree))) < 1e-12 * (1.0 + phi):
+                break
+            if dense:
+                Hf = H if allfree else H[np.ix_(free, free)]
+            else:
+                Hf = H if allfree else H[free][:, free]
+            eye = None
+            accepted = False
+            for _ in range(12):
+                d = damping + cfg.regularization
+                if dense:
+                    A = Hf.copy()
+                    A[np.diag_indices_from(A)] += d
+                    try:
+                        df = np.linalg.solve(A, -gfree)
+                    except (np.linalg.LinAlgError, sla.LinAlgError):
+                        damping *= 10.0
+                        continue
+                else:
+                    if eye is None:
+                        eye = sp.identity(nfree, format="csc")
+                    df = spla.spsolve(Hf + eye * d, -gfree, permc_spec="MMD_AT_PLUS_A")
+                if not np.all(np.isfinite(df)):
+                    damping *= 10.0
+                    continue
+                if allfree:
+                    x_new = np.clip(x + df, lo, hi)
+                else:
+                    delta = np.zeros(asm.n)
+                    delta[free] = df
+                    x_new = np.clip(x + delta, lo, hi)
+                step = x_new - x
+                if cfg.wrap_rotvecs and asm.rotvec_starts.size:
+                    asm.wrap_rotvecs(x_new)
+                ev_new = asm.evaluate(x_new, jac=True)
+                if ev_new.bad_factor >= 0:
+                    damping *= 10.0
+                    continue
+                w_new, R_new = self._residual(asm, ev_new.r, lam, mu, rho)
+                phi_new = float(R_new @ R_new)
+                if phi_new < phi:
+                    lin = R + JR @ step
+                    pred = phi - float(lin @ lin)
+                    ratio = (phi - phi_new) / pred if pred > 0 else 1.0
+                    damping = max(damping / 3.0, 1e-9) if ratio > 0.25 else damping * 2.0
+                    accepted = True
+                    state["inner"] += 1
+                    small = float(np.max(np.abs(step))) < 1e-10 * (1.0 + float(np.max(np.abs(x))))
+                    tiny_gain = (phi - phi_new) < 1e-12 * (1.0 + phi)
+                    x, ev, w, R, phi = x_new, ev_new, w_new, R_new, phi_new
+                    if small or tiny_gain:
+                        return x, ev
+                    break
+                damping *= 10.0
+                if damping > 1e12:
+                    break
+            if not accepted:
+                break
+        return x, ev
+
+
+def _better(a: NLPResult, b: NLPResult) -> bool:
+    if a.feasible != b.feasible:
+        return a.feasible
+    if a.feasible:
+        return a.cost < b.cost
+    return a.max_violation < b.max_violation
+
+
+def solve(nlp: FactoredNLP, init: Mapping | None = None, seed: int = 0,
+          config: ALConfig | None = None, x_ref: Mapping | None = None, **overrides) -> NLPResult:
+    """Solve ``nlp`` with the Augmented-Lagrangian solver. Keyword overrides patch the config."""
+    cfg = config or ALConfig()
+    if overrides:
+        cfg = replace(cfg, **overrides)
+    return AugmentedLagrangian(cfg).solve(nlp, init, seed, x_ref)

@@ -1,0 +1,150 @@
+"""Forbid a sequence of partial states in every plan (the conflict reformulation).
+
+Given a task with states ``s_0 .. s_K`` along a plan, the plan *contains* ``<p_0 .. p_L>`` when
+there is an offset ``j`` (``0 <= j <= K - L``) with ``p_l ⊆ s_{j+l}`` for every ``l``.
+:func:`forbid_sequence` returns a task whose plans, projected on operator names, are exactly the
+plans of the input task that do not contain the sequence (appendix B of the RA-L 2022 paper,
+restated in /work/shared/docs/FNPP_DETAILS.md, for any ``L``).
+
+Construction. New binary variables ``b_0 .. b_L`` (values ``"0"``, ``"1"``) track the matched
+prefix: after step ``t``, ``b_l = 1`` iff ``p_{l-i} ⊆ s_{t-i}`` for ``i = 0..l``. Hence, for each
+operator ``a`` with successor ``s'``:
+
+* ``b_0 := [p_0 ⊆ s']``;
+* ``b_l := b_{l-1} ∧ [p_l ⊆ s']`` for ``1 <= l < L``;
+* ``b_L := b_L ∨ (b_{L-1} ∧ [p_L ⊆ s'])`` -- sticky: once the whole sequence was seen the
+  state is a dead end, since the goal asks for ``b_L = 0``;
+* ``s0' = s0 ∪ {b_0 = [p_0 ⊆ s0], b_l = 0 for l >= 1}``.
+
+``[p_l ⊆ s']`` is turned into conditions on the state *before* ``a``: a fact of ``p_l`` that an
+unconditional effect of ``a`` sets is true or false outright (the FNPP_DETAILS rule "if eff(a)
+assigns a variable of p_l a different value, the condition is false"), one fixed by a
+precondition likewise, and the remaining facts ``C`` must hold in ``s``. The value 1 is set under
+``b_{l-1} = 1 ∧ C``; the value 0 under ``b_{l-1} = 0`` or under ``v = d'`` for each ``(v, d) ∈ C``
+and ``d' != d`` -- so the effects that fire together always agree (no conflicting effects). When
+``a`` has *conditional* effects on a variable of ``p_l``, the relevant variables (those of
+``p_l`` and of the conditions of those effects) are enumerated instead, which is exact for any
+operator. Apply the function again on its output to forbid more sequences.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping, Sequence
+from typing import Union
+
+from ftamp.errors import InputError
+from ftamp.symbolic.sas import Effect, Fact, Operator, PartialState, SASTask, Variable, holds
+
+__all__ = ["forbid_sequence", "contains_sequence", "forbid_variable_prefix"]
+
+PartialSpec = Union[Mapping[str, str], Sequence[Fact]]
+
+
+def _as_partial(task: SASTask, p: PartialSpec, l: int) -> PartialState:
+    if isinstance(p, Mapping):
+        return task.partial_state(p)
+    facts = tuple(sorted(tuple(f) for f in p))
+    task._check_partial(facts, f"SASTask {task.name!r}", f"sequence[{l}]")
+    return facts
+
+
+def contains_sequence(states: Sequence[Sequence[int]], sequence: Sequence[PartialState]) -> bool:
+    """True when some offset ``j`` has ``sequence[l] ⊆ states[j + l]`` for every ``l``."""
+    n = len(sequence)
+    return any(all(holds(sequence[l], states[j + l]) for l in range(n))
+               for j in range(len(states) - n + 1))
+
+
+def forbid_variable_prefix(task: SASTask) -> str:
+    """The first unused ``forbid<n>_`` prefix for the new variables."""
+    names = {v.name for v in task.variables}
+    n = 0
+    while any(name.startswith(f"forbid{n}_") for name in names):
+        n += 1
+    return f"forbid{n}_"
+
+
+def _condition_dnf(task: SASTask, op: Operator, p: PartialState
+                   ) -> tuple[list[PartialState], list[PartialState]]:
+    """Conditions on the state before ``op`` under which ``p ⊆ s'`` (true list) and under which
+    not (false list), each a list of conjunctions; the two sets of states are disjoint."""
+    pre = dict(op.pre)
+    pvars = {v for v, _ in p}
+    cond_on_p = [e for e in op.effects if e.var in pvars and e.conditions]
+    if not cond_on_p:
+        uncond = op.unconditional
+        residual = []
+        for v, d in p:
+            if v in uncond:
+                if uncond[v] != d:
+                    return [], [()]
+            elif v in pre:
+                if pre[v] != d:
+                    return [], [()]
+            else:
+                residual.append((v, d))
+        if not residual:
+            return [()], []
+        false = [((v, d2),) for v, d in residual
+                 for d2 in range(len(task.variables[v].values)) if d2 != d]
+        return [tuple(residual)], false
+    # general case: enumerate the variables the outcome depends on
+    effects_on_p = [e for e in op.effects if e.var in pvars]
+    relevant = sorted((pvars | {v for e in effects_on_p for v, _ in e.conditions}) - set(pre))
+    true, false = [], []
+    for values in itertools.product(*(range(len(task.variables[v].values)) for v in relevant)):
+        s = dict(pre)
+        s.update(zip(relevant, values))
+        new = {v: s[v] for v in pvars}
+        conflict = False
+        written: dict[int, int] = {}
+        for e in effects_on_p:
+            if all(s[v] == d for v, d in e.conditions):
+                if written.get(e.var, e.value) != e.value:
+                    conflict = True
+                written[e.var] = e.value
+                new[e.var] = e.value
+        conj = tuple(zip(relevant, values))
+        if not conflict and all(new[v] == d for v, d in p):
+            true.append(conj)
+        else:  # a conflicting transition is invalid in both tasks; call it "no match"
+            false.append(conj)
+    return true, false
+
+
+def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
+                    prefix: str | None = None) -> SASTask:
+    """A task whose plans are the plans of ``task`` that never pass through ``sequence``.
+
+    ``sequence``: partial states ``p_0 .. p_L`` (at least one), each as ``{var: value}`` names or
+    a sequence of ``(var, value)`` index facts. ``prefix``: name prefix of the new variables
+    ``<prefix>b0 .. <prefix>b<L>`` (default: the first free ``forbid<n>_``). Operator names,
+    order and costs are kept.
+    """
+    if len(sequence) == 0:
+        raise InputError("the sequence to forbid needs at least one partial state",
+                         source=f"SASTask {task.name!r}", field="sequence", value=list(sequence))
+    seq = [_as_partial(task, p, l) for l, p in enumerate(sequence)]
+    L = len(seq) - 1
+    pre_name = prefix if prefix is not None else forbid_variable_prefix(task)
+    n0 = len(task.variables)
+    b = [n0 + l for l in range(L + 1)]
+    new_vars = tuple(Variable(f"{pre_name}b{l}", ("0", "1")) for l in range(L + 1))
+    ops = []
+    for op in task.operators:
+        effects = list(op.effects)
+        for l, p in enumerate(seq):
+            true, false = _condition_dnf(task, op, p)
+            prev = ((b[l - 1], 1),) if l > 0 else ()
+            for c in true:
+                effects.append(Effect(b[l], 1, tuple(sorted(c + prev))))
+            if l == L:
+                continue  # b_L is sticky
+            if l > 0:
+                effects.append(Effect(b[l], 0, ((b[l - 1], 0),)))
+            effects.extend(Effect(b[l], 0, c) for c in false)
+        ops.append(Operator(op.name, op.pre, tuple(effects), op.cost))
+    init = task.init + (int(holds(seq[0], task.init)),) + (0,) * L
+    goal = task.goal + ((b[L], 0),)
+    return SASTask(task.variables + new_vars, tuple(ops), init, goal, task.name)
