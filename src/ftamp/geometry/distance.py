@@ -208,11 +208,11 @@ _GOLDEN = 0.5 * (np.sqrt(5.0) - 1.0)
 
 
 def capsule_box_distances(box_R, box_t, box_half, cap_R, cap_t, cap_length, cap_radius,
-                          iterations: int = 30) -> BatchDistances:
+                          iterations: int = 20) -> BatchDistances:
     """Distances of N (box A, capsule B) pairs, vectorised (capsule axis = local z of ``cap_R``).
 
     ``d = min_s sdf_box(c + s·a) - r`` over the capsule segment ``s ∈ [-L/2, L/2]``. The box's
-    signed distance function is convex, so a golden-section search (``iterations`` steps,
+    signed distance function is convex, so a golden-section search (``iterations`` steps, default 20,
     interval shrinks by 0.618 each) finds the minimiser. When separated or touching this is
     the exact capsule–box distance; when penetrating it is the depth of the deepest segment point
     plus the radius, which is ≤ the true penetration depth (still negative iff they overlap

@@ -52,7 +52,11 @@ class Assembly:
         kinds = np.empty(m, dtype=np.int8)
         code = {Kind.EQ: 0, Kind.INEQ: 1, Kind.COST: 2}
         for f, r0 in zip(self.factors, rows0):
-            kinds[r0:r0 + f.dim] = code[f.kind]
+            if f.kind is Kind.MIXED:
+                kinds[r0:r0 + f.n_eq] = 0
+                kinds[r0 + f.n_eq:r0 + f.dim] = 1
+            else:
+                kinds[r0:r0 + f.dim] = code[f.kind]
         self.eq_rows = np.flatnonzero(kinds == 0)
         self.ineq_rows = np.flatnonzero(kinds == 1)
         self.cost_rows = np.flatnonzero(kinds == 2)
@@ -191,11 +195,7 @@ class Assembly:
         """Per-factor violation: max |h| for equalities, max(g, 0) for inequalities, 0 for costs."""
         out = np.zeros(len(self.factors))
         for i, f in enumerate(self.factors):
-            seg = r[self.row0[i]:self.row0[i] + f.dim]
-            if f.kind is Kind.EQ:
-                out[i] = np.max(np.abs(seg))
-            elif f.kind is Kind.INEQ:
-                out[i] = max(0.0, float(np.max(seg)))
+            out[i] = f.violation(r[self.row0[i]:self.row0[i] + f.dim])
         return out
 
     def wrap_rotvecs(self, x: np.ndarray, threshold: float = 1.5 * np.pi) -> None:

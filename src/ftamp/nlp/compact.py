@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ftamp.nlp.factor import EvalContext, Equal, Factor, Ref
+from ftamp.nlp.factor import EvalContext, Equal, Factor, Kind, Ref
 from ftamp.nlp.graph import FactoredNLP
 from ftamp.nlp.values import Values
 from ftamp.nlp.variable import Variable
@@ -43,7 +43,8 @@ class BoundFactor(Factor):
         self._plan = plan
         self._const = {i: np.asarray(fixed[k], dtype=float) for i, k in enumerate(inner.keys) if k in fixed}
         self._nfree = len(keys)
-        super().__init__(keys, inner.kind, inner.dim, name=inner.name)
+        super().__init__(keys, inner.kind, inner.dim, name=inner.name,
+                         n_eq=inner.n_eq if inner.kind is Kind.MIXED else None)
 
     @property
     def ftype(self) -> str:  # type: ignore[override]
@@ -149,10 +150,7 @@ def compact(nlp: FactoredNLP) -> CompactedNLP:
             continue
         if all(k in fixed for k in f.keys):
             r, _ = f.evaluate([fixed[k] for k in f.keys], False, ctx)
-            r = np.asarray(r)
-            v = float(np.max(np.abs(r))) if f.kind.value == "eq" else (
-                max(0.0, float(np.max(r))) if f.kind.value == "ineq" else 0.0)
-            constant_violation = max(constant_violation, v)
+            constant_violation = max(constant_violation, f.violation(np.asarray(r)))
             continue
         if any(k in fixed or rep.get(k, k) != k for k in f.keys):
             out.add_factor(BoundFactor(f, rep, fixed))

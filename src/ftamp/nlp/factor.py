@@ -32,6 +32,7 @@ class Kind(enum.Enum):
     EQ = "eq"
     INEQ = "ineq"
     COST = "cost"
+    MIXED = "mixed"  #: the first ``n_eq`` rows are equalities, the others inequalities
 
 
 class EvalContext:
@@ -56,9 +57,10 @@ class Factor:
     """Base class of every factor. Subclasses set ``ftype`` and implement :meth:`evaluate`."""
 
     ftype: ClassVar[str] = "factor"
-    __slots__ = ("keys", "kind", "dim", "name")
+    __slots__ = ("keys", "kind", "dim", "name", "n_eq")
 
-    def __init__(self, keys: Sequence[str], kind: Kind, dim: int, name: str | None = None):
+    def __init__(self, keys: Sequence[str], kind: Kind, dim: int, name: str | None = None,
+                 n_eq: int | None = None):
         if not keys:
             raise NLPStructureError(f"{self.ftype}: a factor needs at least one variable key")
         if len(set(keys)) != len(keys):
@@ -67,6 +69,10 @@ class Factor:
             raise NLPStructureError(f"{self.ftype}: kind must be a Kind, got {kind!r}")
         if int(dim) != dim or dim <= 0:
             raise NLPStructureError(f"{self.ftype}: output dimension must be positive, got {dim!r}")
+        if kind is Kind.MIXED:
+            if n_eq is None or not 0 <= n_eq <= dim:
+                raise NLPStructureError(f"{self.ftype}: a MIXED factor needs 0 <= n_eq <= dim, got {n_eq!r}")
+        self.n_eq = int(n_eq) if kind is Kind.MIXED else (dim if kind is Kind.EQ else 0)
         self.keys: tuple[str, ...] = tuple(keys)
         self.kind = kind
         self.dim = int(dim)
@@ -84,6 +90,22 @@ class Factor:
     def label(self) -> tuple:
         """Label for subgraph matching: the type and the parameters that change its meaning."""
         return (self.ftype,)
+
+    def violation(self, r: np.ndarray) -> float:
+        """Violation of this factor for its residual ``r``: max |h| over equality rows and
+        max(g, 0) over inequality rows; 0 for costs."""
+        k = self.kind
+        if k is Kind.EQ:
+            return float(np.max(np.abs(r)))
+        if k is Kind.INEQ:
+            return max(0.0, float(np.max(r)))
+        if k is Kind.MIXED:
+            ne = self.n_eq
+            v = float(np.max(np.abs(r[:ne]))) if ne else 0.0
+            if ne < r.size:
+                v = max(v, float(np.max(r[ne:])))
+            return max(v, 0.0)
+        return 0.0
 
     def __repr__(self) -> str:
         return f"<{self.name} {self.kind.value} dim={self.dim}>"

@@ -104,14 +104,16 @@ def _collect(task: SASTask, candidates: list[tuple[str, ...]], k: int, base_stat
 
 def topk_symk(task: SASTask, k: int, *, time_limit_s: float = 60.0,
               memory_limit_mb: int | None = 4096, loopless: bool = False,
-              search: str | None = None, sas_text: str | None = None) -> TopKResult:
+              search: str | None = None, sas_text: str | None = None,
+              binary: str | None = None) -> TopKResult:
     """The ``k`` cheapest plans of ``task`` by SymK (bidirectional symbolic top-k search).
 
     ``loopless=True`` restricts to plans that never revisit a state. ``search`` overrides the
-    whole ``--search`` string. SymK needs ~0.5 GB of memory per call.
+    whole ``--search`` string; ``binary`` the SymK binary path. SymK needs ~0.5 GB of memory
+    per call.
     """
     _check_k(k)
-    binary = find_symk_binary()
+    binary = Path(binary) if binary else find_symk_binary()
     cfg = search or (f"symk_bd(simple={str(loopless).lower()},"
                      f"plan_selection=top_k(num_plans={k},dump_plans=false))")
     text = sas_text if sas_text is not None else to_sas(task)
@@ -145,6 +147,11 @@ def topk_forbiditerative(task: SASTask, k: int, *, mode: str = "topk",
     ``mode``: ``"topk"`` (top-k, as ``planners.plan_topk``) or ``"diverse"`` (as
     ``planners.plan_diverse_agl``; known to return invalid plans on conditional-effect domains,
     which end up in ``rejected``).
+
+    Caveat: forbiditerative's top-k search (``astar(celmcut, pruning=stubborn_sets_simple)``) is
+    incomplete on tasks with conditional effects (stubborn sets are unsound there): it can report
+    "no solution" for a solvable task. Such a result has status UNSOLVABLE and says so in
+    ``message``; prefer :func:`topk_symk` for conditional-effect tasks.
     """
     _check_k(k)
     if mode not in _FI_PLANNERS:
@@ -193,5 +200,9 @@ def topk_forbiditerative(task: SASTask, k: int, *, mode: str = "topk",
         status = PlannerStatus.SOLVED
     else:
         status = status_from_exit_code(out.returncode)
-    return _collect(task, candidates, k, status, f"forbiditerative-{mode}", out, bad,
-                    "" if status is PlannerStatus.SOLVED else f"exit code {out.returncode}")
+    message = "" if status is PlannerStatus.SOLVED else f"exit code {out.returncode}"
+    if task.has_conditional_effects and not candidates and not out.timed_out:
+        message = ("forbiditerative returned no plan, but its pruning is incomplete with "
+                   "conditional effects: not a proof of unsolvability")
+        log.warning("%s on task %r", message, task.name)
+    return _collect(task, candidates, k, status, f"forbiditerative-{mode}", out, bad, message)

@@ -1,0 +1,140 @@
+"""Primitive collision bodies attached to robot frames, for the optimiser.
+
+The optimiser never sees the URDF meshes (≈6.5 µs per mesh–box query even in C++); it sees a small
+set of primitive shapes rigidly attached to link frames, each of which *contains* its link's
+collision mesh (conservative: a distance computed on the approximation is never larger than the
+true one). The Panda uses one capsule per link (11 bodies incl. hand and fingers), fitted to the
+mesh vertices (see :func:`fit_capsule`); capsules follow a link's elongated shape with ≈1.5–2 cm
+of bloat, where a similar count of spheres would be far looser.
+
+Self-collision pair rule (:func:`self_collision_pairs`): two bodies are checked unless
+(a) they hang on the same pinocchio joint or on joints at tree distance 1 (adjacent links: they
+always touch at the shared joint), or (b) their joints are at tree distance 2 and the two bodies
+already overlap at the reference configuration (such pairs are in permanent contact by design
+of the approximation, e.g. the large base capsule and link 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from ftamp.errors import InvalidValueError
+from ftamp.geometry.distance import signed_distance
+from ftamp.geometry.shapes import Capsule, Shape
+
+__all__ = ["CollisionBody", "capsule_between", "fit_capsule", "segment_distances",
+           "self_collision_pairs"]
+
+
+@dataclass(frozen=True)
+class CollisionBody:
+    """A primitive ``shape`` at ``local_pose`` (4×4, in ``frame``'s coordinates) on a robot frame.
+
+    ``name`` is unique within a robot; ``link`` is the URDF link whose mesh it approximates
+    (equal to ``frame`` for the Panda).
+    """
+
+    name: str
+    frame: str
+    local_pose: np.ndarray = field(compare=False)
+    shape: Shape
+    link: str = ""
+
+    def __repr__(self) -> str:
+        t = np.round(self.local_pose[:3, 3], 4).tolist()
+        return f"CollisionBody({self.name!r}, frame={self.frame!r}, t={t}, shape={self.shape!r})"
+
+
+def capsule_between(a, b, radius: float) -> tuple[np.ndarray, Capsule]:
+    """Local pose (4×4, z axis from a to b, origin at the midpoint) and capsule of segment a–b."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    axis = b - a
+    length = float(np.linalg.norm(axis))
+    T = np.eye(4)
+    T[:3, 3] = 0.5 * (a + b)
+    if length > 1e-12:
+        z = axis / length
+        # rotation taking e_z to z (Rodrigues about e_z × z)
+        T[:3, :3] = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), z).matrix()
+    return T, Capsule(length, radius)
+
+
+def segment_distances(points, a, b) -> np.ndarray:
+    """Euclidean distances of points (N,3) to the segment a–b."""
+    P = np.asarray(points, dtype=float)
+    a = np.asarray(a, dtype=float)
+    ab = np.asarray(b, dtype=float) - a
+    L2 = float(ab @ ab)
+    s = np.clip(((P - a) @ ab) / max(L2, 1e-18), 0.0, 1.0)
+    return np.linalg.norm(P - (a + s[:, None] * ab), axis=1)
+
+
+def fit_capsule(points, margin: float = 5e-4) -> tuple[np.ndarray, np.ndarray, float]:
+    """Capsule ``(a, b, r)`` containing every point, with small volume (Nelder–Mead on a, b).
+
+    ``r`` is the exact maximal point-to-segment distance plus ``margin``, so the result is
+    conservative by construction whatever the optimiser reached. Used offline to produce the
+    Panda constants in :mod:`ftamp.robots.panda`.
+    """
+    from scipy.optimize import minimize
+
+    P = np.asarray(points, dtype=float)
+    if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 2:
+        raise InvalidValueError("need an (N, 3) array of points, N >= 2", field="points",
+                                value=P.shape)
+    c = P.mean(axis=0)
+    _, _, Vt = np.linalg.svd(P - c)
+    ax = Vt[0]
+    proj = (P - c) @ ax
+
+    def vol(x):
+        r = segment_distances(P, x[:3], x[3:]).max()
+        return np.pi * r * r * np.linalg.norm(x[3:] - x[:3]) + 4.0 / 3.0 * np.pi * r ** 3
+
+    best = None
+    for x0 in (np.concatenate([c + 0.7 * proj.min() * ax, c + 0.7 * proj.max() * ax]),
+               np.concatenate([c, c])):
+        res = minimize(vol, x0, method="Nelder-Mead",
+                       options={"maxiter": 20000, "xatol": 1e-7, "fatol": 1e-12})
+        if best is None or res.fun < best.fun:
+            best = res
+    a, b = best.x[:3], best.x[3:]
+    return a, b, float(segment_distances(P, a, b).max() + margin)
+
+
+def self_collision_pairs(bodies, body_joints, parents, world_poses) -> list[tuple[int, int]]:
+    """Index pairs ``(i, j)``, ``i < j``, of bodies to check for self-collision (rule above).
+
+    ``body_joints[i]`` is the pinocchio joint id of body i, ``parents`` the model's joint parent
+    array, ``world_poses[i]`` the 4×4 world pose of body i at the reference configuration.
+    """
+
+    def chain(j):
+        out = [j]
+        while j != 0:
+            j = parents[j]
+            out.append(j)
+        return out
+
+    def tree_distance(j1, j2):
+        c1, c2 = chain(j1), chain(j2)
+        common = next(j for j in c1 if j in c2)
+        return c1.index(common) + c2.index(common)
+
+    pairs = []
+    for i in range(len(bodies)):
+        for j in range(i + 1, len(bodies)):
+            dist = tree_distance(body_joints[i], body_joints[j])
+            if dist <= 1:
+                continue
+            if dist == 2:
+                d = signed_distance(bodies[i].shape, world_poses[i], bodies[j].shape,
+                                    world_poses[j]).d
+                if d < 0.0:
+                    continue
+            pairs.append((i, j))
+    return pairs

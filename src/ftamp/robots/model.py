@@ -1,0 +1,395 @@
+"""URDF-loaded kinematic robot models (pinocchio) with a per-configuration kinematics cache.
+
+Conventions
+-----------
+* ``q`` holds only the controllable joints (locked joints, e.g. the Panda fingers, are removed
+  with ``pin.buildReducedModel``). All joints here are 1-dof revolute/prismatic, so ``q`` is
+  Euclidean (``nq == nv``); models with other joint types are rejected.
+* The base pose (any SE(3)) is baked into the model: the placements of the joints, frames and
+  geometries hanging on the universe are pre-multiplied by it, so every pose and Jacobian is in
+  the world frame.
+* Jacobians are 6×nq, ``LOCAL_WORLD_ALIGNED`` (linear velocity of the frame origin and angular
+  velocity, both in world axes), matching the twist convention of :mod:`ftamp.geometry`.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from ftamp.errors import InvalidValueError, RobotModelError
+from ftamp.geometry.se3 import as_se3
+from ftamp.geometry.shapes import Shape
+from ftamp.robots.collision_model import CollisionBody, self_collision_pairs
+
+__all__ = ["Kinematics", "MeshDistances", "RobotModel"]
+
+log = logging.getLogger(__name__)
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_REQ = coal.DistanceRequest()
+_REQ.enable_signed_distance = True
+
+
+def _bake_base_pose(model: pin.Model, geoms: Sequence[pin.GeometryModel], base: pin.SE3) -> None:
+    """Pre-multiply everything attached to the universe by ``base`` (in place)."""
+    for j in range(1, model.njoints):
+        if model.parents[j] == 0:
+            model.jointPlacements[j] = base * model.jointPlacements[j]
+    for f in range(1, model.nframes):
+        fr = model.frames[f]
+        if fr.parentJoint == 0:
+            fr.placement = base * fr.placement
+            model.frames[f] = fr
+    for gm in geoms:
+        for g in range(gm.ngeoms):
+            go = gm.geometryObjects[g]
+            if go.parentJoint == 0:
+                go.placement = base * go.placement
+                gm.geometryObjects[g] = go
+
+
+@dataclass(frozen=True)
+class MeshDistances:
+    """Signed distances between each URDF collision geometry and each given shape.
+
+    ``d[i, k]`` is the distance between geometry ``geometry_names[i]`` (on link ``links[i]``) and
+    the k-th shape; ``min_distance()`` the smallest per shape.
+    """
+
+    geometry_names: tuple[str, ...]
+    links: tuple[str, ...]
+    d: np.ndarray = field(compare=False)
+
+    def min_distance(self) -> np.ndarray:
+        return self.d.min(axis=0) if self.d.size else np.full(self.d.shape[1], np.inf)
+
+    def __repr__(self) -> str:
+        return f"MeshDistances({len(self.geometry_names)} geometries x {self.d.shape[1]} shapes)"
+
+
+class Kinematics:
+    """Kinematics of one robot at one configuration ``q``: frame poses, Jacobians, bodies.
+
+    Computed once (``forwardKinematics`` + ``updateFramePlacements``; joint Jacobians on first
+    request). Several caches may live at once: the robot's pinocchio ``Data`` is shared and is
+    recomputed transparently (≈1 µs) when another cache used it in between.
+    """
+
+    def __init__(self, robot: "RobotModel", q) -> None:
+        q = np.asarray(q, dtype=float).reshape(-1)
+        if q.shape != (robot.nq,):
+            raise InvalidValueError(f"configuration of robot '{robot.name}' needs {robot.nq} entries",
+                                    field="q", value=q.shape)
+        self.robot = robot
+        self.q = q.copy()
+        self.q.flags.writeable = False
+        self._jacobians = False
+        self._compute()
+
+    def _compute(self) -> None:
+        r = self.robot
+        if self._jacobians:
+            pin.computeJointJacobians(r.model, r.data, self.q)
+        else:
+            pin.forwardKinematics(r.model, r.data, self.q)
+        pin.updateFramePlacements(r.model, r.data)
+        r._owner = self
+        r._owner_jac = self._jacobians
+
+    def _data(self, jacobians: bool = False) -> pin.Data:
+        r = self.robot
+        if jacobians:
+            self._jacobians = True
+        if r._owner is not self or (self._jacobians and not r._owner_jac):
+            self._compute()
+        return r.data
+
+    def frame_pose(self, frame: str | int) -> pin.SE3:
+        """World pose of a frame (a copy)."""
+        fid = self.robot.frame_id(frame) if isinstance(frame, str) else frame
+        return pin.SE3(self._data().oMf[fid])
+
+    def frame_matrix(self, frame: str | int) -> np.ndarray:
+        """World pose of a frame as a 4×4 matrix."""
+        return self.frame_pose(frame).homogeneous
+
+    def frame_jacobian(self, frame: str | int) -> np.ndarray:
+        """6×nq ``LOCAL_WORLD_ALIGNED`` Jacobian of a frame (linear first)."""
+        fid = self.robot.frame_id(frame) if isinstance(frame, str) else frame
+        data = self._data(jacobians=True)
+        return np.array(pin.getFrameJacobian(self.robot.model, data, fid, _LWA))
+
+    def collision_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """World positions ``(N,3)`` and rotations ``(N,3,3)`` of ``robot.collision_bodies``."""
+        data = self._data()
+        ids = self.robot._body_frame_ids
+        pos = np.empty((len(ids), 3))
+        rot = np.empty((len(ids), 3, 3))
+        for k, fid in enumerate(ids):
+            M = data.oMf[fid]
+            pos[k] = M.translation
+            rot[k] = M.rotation
+        return pos, rot
+
+    def collision_jacobians(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions ``(N,3)``, rotations ``(N,3,3)`` and Jacobians ``(N,6,nq)`` of all bodies.
+
+        Each Jacobian is ``LOCAL_WORLD_ALIGNED`` at the body's origin (its shape's centre), the
+        frame the twist gradients of :mod:`ftamp.geometry.distance` refer to.
+        """
+        data = self._data(jacobians=True)
+        pos, rot = self.collision_poses()
+        model = self.robot.model
+        J = np.empty((len(pos), 6, self.robot.nq))
+        for k, fid in enumerate(self.robot._body_frame_ids):
+            J[k] = pin.getFrameJacobian(model, data, fid, _LWA)
+        return pos, rot, J
+
+    def __repr__(self) -> str:
+        return f"Kinematics(robot={self.robot.name!r}, q={np.round(self.q, 4).tolist()})"
+
+
+class RobotModel:
+    """A kinematic robot: pinocchio model (controllable joints only), frames, limits, geometry.
+
+    Build with :meth:`from_urdf` or the constructors in :mod:`ftamp.robots.panda`.
+    """
+
+    def __init__(self, name: str, model: pin.Model, collision_model: pin.GeometryModel, *,
+                 source: str, base_pose: pin.SE3, gripper_frame: str | None = None,
+                 collision_bodies: Sequence[CollisionBody] = (), home=None,
+                 package_dirs: Sequence[str] = ()) -> None:
+        for j in range(1, model.njoints):
+            if model.joints[j].nq != 1 or model.joints[j].nv != 1:
+                raise RobotModelError("only 1-dof joints are supported after locking",
+                                      source=source, field="joint", value=model.names[j])
+        self.name = name
+        self.source = source
+        self.package_dirs = tuple(package_dirs)
+        self.base_pose = pin.SE3(base_pose)
+        self.model = model
+        self.collision_model = collision_model
+        self.joint_names: tuple[str, ...] = tuple(model.names[1:])
+        self.lower = np.array(model.lowerPositionLimit, dtype=float)
+        self.upper = np.array(model.upperPositionLimit, dtype=float)
+        self.velocity_limit = np.array(model.velocityLimit, dtype=float)
+        self.gripper_frame = gripper_frame
+        if gripper_frame is not None:
+            self.frame_id(gripper_frame)
+        self.collision_bodies: tuple[CollisionBody, ...] = ()
+        self._body_frame_ids: list[int] = []
+        self.self_collision_pairs: tuple[tuple[int, int], ...] = ()
+        self._add_collision_bodies(collision_bodies)
+        self.data = model.createData()
+        self._owner: Kinematics | None = None
+        self._owner_jac = False
+        self.home = self.neutral() if home is None else np.clip(np.asarray(home, dtype=float),
+                                                                self.lower, self.upper)
+        self._geom_data = None
+        self._convex: list | None = None
+        if self.collision_bodies:
+            self._compute_self_pairs()
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_urdf(cls, path: str | os.PathLike, name: str, base_pose=None, *,
+                  locked_joints: Mapping[str, float] | None = None,
+                  package_dirs: Sequence[str | os.PathLike] = (), gripper_frame: str | None = None,
+                  collision_bodies: Sequence[CollisionBody] = (), home=None) -> "RobotModel":
+        """Load a URDF; lock ``locked_joints`` ({joint name: value}); bake ``base_pose`` in."""
+        model, geom, src = load_urdf(path, package_dirs)
+        return cls.from_pinocchio(model, geom, name, base_pose, source=src,
+                                  locked_joints=locked_joints, gripper_frame=gripper_frame,
+                                  collision_bodies=collision_bodies, home=home,
+                                  package_dirs=[str(p) for p in package_dirs])
+
+    @classmethod
+    def from_pinocchio(cls, model: pin.Model, geom: pin.GeometryModel, name: str, base_pose=None,
+                       *, source: str, locked_joints: Mapping[str, float] | None = None,
+                       gripper_frame: str | None = None,
+                       collision_bodies: Sequence[CollisionBody] = (), home=None,
+                       package_dirs: Sequence[str] = ()) -> "RobotModel":
+        """Wrap a full pinocchio model: lock joints, bake the base pose (copies the inputs)."""
+        model = pin.Model(model)
+        geom = geom.copy()
+        if locked_joints:
+            qref = pin.neutral(model)
+            ids = []
+            for jname, value in locked_joints.items():
+                if not model.existJointName(jname):
+                    raise RobotModelError("unknown joint to lock", source=source,
+                                          field="locked_joints", value=jname)
+                jid = model.getJointId(jname)
+                if model.joints[jid].nq != 1:
+                    raise RobotModelError("only 1-dof joints can be locked", source=source,
+                                          field="locked_joints", value=jname)
+                qref[model.joints[jid].idx_q] = float(value)
+                ids.append(jid)
+            model, geom = pin.buildReducedModel(model, geom, ids, qref)
+        base = pin.SE3.Identity() if base_pose is None else as_se3(base_pose)
+        _bake_base_pose(model, [geom], base)
+        return cls(name, model, geom, source=source, base_pose=base, gripper_frame=gripper_frame,
+                   collision_bodies=collision_bodies, home=home, package_dirs=package_dirs)
+
+    def _add_collision_bodies(self, bodies: Sequence[CollisionBody]) -> None:
+        names = set()
+        ids = []
+        for b in bodies:
+            if b.name in names:
+                raise RobotModelError("duplicate collision body name", source=self.source,
+                                      field="collision_bodies", value=b.name)
+            names.add(b.name)
+            parent = self.model.frames[self.frame_id(b.frame)]
+            placement = parent.placement * as_se3(b.local_pose)
+            fname = f"collision/{b.name}"
+            ids.append(self.model.addFrame(
+                pin.Frame(fname, parent.parentJoint, placement, pin.FrameType.OP_FRAME)))
+        self.collision_bodies = tuple(bodies)
+        self._body_frame_ids = ids
+
+    def _compute_self_pairs(self) -> None:
+        kin = self.fk(self.home)
+        pos, rot = kin.collision_poses()
+        poses = []
+        for p, R in zip(pos, rot):
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = R, p
+            poses.append(T)
+        joints = [self.model.frames[f].parentJoint for f in self._body_frame_ids]
+        self.self_collision_pairs = tuple(self_collision_pairs(
+            self.collision_bodies, joints, list(self.model.parents), poses))
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def nq(self) -> int:
+        return int(self.model.nq)
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.model.frames)
+
+    def frame_id(self, frame: str) -> int:
+        """Index of a named frame; raises :class:`RobotModelError` naming it when unknown."""
+        if not self.model.existFrame(frame):
+            raise RobotModelError(f"robot '{self.name}' has no frame of this name",
+                                  source=self.source, field="frame", value=frame)
+        return int(self.model.getFrameId(frame))
+
+    def neutral(self) -> np.ndarray:
+        """``pin.neutral`` clipped into the joint limits."""
+        return np.clip(np.asarray(pin.neutral(self.model), dtype=float), self.lower, self.upper)
+
+    def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
+        """Uniform sample inside the joint limits (deterministic for a seeded ``rng``)."""
+        return rng.uniform(self.lower, self.upper)
+
+    def fk(self, q) -> Kinematics:
+        """Kinematics cache at ``q`` (frame poses, Jacobians, collision bodies)."""
+        return Kinematics(self, q)
+
+    def frame_pose(self, q, frame: str) -> pin.SE3:
+        """World pose of ``frame`` at ``q``."""
+        return self.fk(q).frame_pose(frame)
+
+    def frame_jacobian(self, q, frame: str) -> np.ndarray:
+        """6×nq ``LOCAL_WORLD_ALIGNED`` Jacobian of ``frame`` at ``q``."""
+        return self.fk(q).frame_jacobian(frame)
+
+    # ------------------------------------------------------------------ exact meshes
+    def _mesh_geometries(self) -> list:
+        if self._convex is None:
+            out = []
+            for go in self.collision_model.geometryObjects:
+                g = go.geometry
+                if isinstance(g, coal.BVHModelBase):
+                    g = g.clone()
+                    g.buildConvexRepresentation(False)
+                    g = g.convex
+                out.append(g)
+            self._convex = out
+            self._geom_data = pin.GeometryData(self.collision_model)
+        return self._convex
+
+    def mesh_distances(self, q, shapes_with_poses: Sequence[tuple[Shape, object]]) -> MeshDistances:
+        """Signed distances between the URDF collision meshes at ``q`` and shapes at world poses.
+
+        Slow but exact up to one approximation: each mesh is taken as its convex hull (what coal
+        needs for a signed distance; the Panda's collision meshes are convex hulls already).
+        Meant for the independent validator, not the optimiser.
+        """
+        geoms = self._mesh_geometries()
+        q = np.asarray(q, dtype=float).reshape(-1)
+        if q.shape != (self.nq,):
+            raise InvalidValueError(f"configuration of robot '{self.name}' needs {self.nq} entries",
+                                    field="q", value=q.shape)
+        data = self.model.createData()
+        pin.forwardKinematics(self.model, data, q)
+        pin.updateGeometryPlacements(self.model, data, self.collision_model, self._geom_data)
+        tfs = [coal.Transform3s(M.rotation, M.translation) for M in self._geom_data.oMg]
+        others = []
+        for shape, pose in shapes_with_poses:
+            M = as_se3(pose)
+            others.append((shape.to_coal(), coal.Transform3s(M.rotation, M.translation)))
+        d = np.empty((len(geoms), len(others)))
+        res = coal.DistanceResult()
+        for i, (g, T) in enumerate(zip(geoms, tfs)):
+            for k, (go, To) in enumerate(others):
+                res.clear()
+                d[i, k] = coal.distance(g, T, go, To, _REQ, res)
+        names = tuple(go.name for go in self.collision_model.geometryObjects)
+        links = tuple(self.model.frames[go.parentFrame].name
+                      for go in self.collision_model.geometryObjects)
+        return MeshDistances(names, links, d)
+
+    def mesh_vertices(self) -> dict[str, list[tuple[int, np.ndarray]]]:
+        """Vertices of every collision geometry, per link: ``{link: [(joint id, (M,3) in joint frame)]}``.
+
+        Boxes contribute their 8 corners. Used to verify the conservative approximation.
+        """
+        out: dict[str, list[tuple[int, np.ndarray]]] = {}
+        for go in self.collision_model.geometryObjects:
+            g = go.geometry
+            if isinstance(g, coal.BVHModelBase):
+                V = np.array(g.vertices())
+            elif isinstance(g, coal.Box):
+                V = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                              for sz in (-1, 1)]) * np.asarray(g.halfSide)
+            else:
+                continue
+            M = go.placement
+            Vj = V @ np.asarray(M.rotation).T + np.asarray(M.translation)
+            link = self.model.frames[go.parentFrame].name
+            out.setdefault(link, []).append((int(go.parentJoint), Vj))
+        return out
+
+    def __repr__(self) -> str:
+        return (f"RobotModel(name={self.name!r}, nq={self.nq}, joints={list(self.joint_names)}, "
+                f"bodies={len(self.collision_bodies)}, source={self.source!r})")
+
+
+def load_urdf(path: str | os.PathLike, package_dirs: Sequence[str | os.PathLike] = ()
+              ) -> tuple[pin.Model, pin.GeometryModel, str]:
+    """Load a URDF's kinematic and collision models; :class:`RobotModelError` names the path."""
+    p = Path(path)
+    src = str(p)
+    if not p.is_file():
+        raise RobotModelError("URDF file not found", source=src, field="urdf")
+    try:
+        model = pin.buildModelFromUrdf(src)
+    except Exception as exc:  # pinocchio raises ValueError/RuntimeError on malformed files
+        raise RobotModelError(f"cannot parse URDF: {exc}", source=src, field="urdf") from exc
+    try:
+        geom = pin.buildGeomFromUrdf(model, src, pin.COLLISION,
+                                     package_dirs=[str(d) for d in package_dirs])
+    except Exception as exc:
+        raise RobotModelError(f"cannot load collision geometry: {exc}", source=src,
+                              field="urdf") from exc
+    return model, geom, src
