@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -34,3 +35,15 @@ def live_children(pid: int) -> list[int]:
         if int(fields[1]) == pid and fields[0] not in ("Z", "X"):
             out.append(int(entry))
     return out
+
+
+def kill_leftovers(pid_dir: Path) -> None:
+    """SIGKILL the processes a test job recorded in ``pid_dir`` that are still running (so a
+    failing test does not leave them behind)."""
+    for f in pid_dir.glob("*.pid"):
+        pid = int(f.read_text())
+        if pid_alive(pid):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass

@@ -13,8 +13,8 @@ import pytest
 
 from ftamp.errors import InputError
 from ftamp.runner import (RECORD_FIELDS, Job, LocalPool, ResultStore, read_records,
-                          run_job_in_subprocess, run_jobs)
-from runner_test_helpers import HERE, live_children, pid_alive
+                          run_job_in_subprocess, run_jobs, sweep_stale_job_dirs)
+from runner_test_helpers import HERE, kill_leftovers, live_children, pid_alive
 
 MOD = "runner_jobs_for_tests"
 PYPATH = [str(HERE)]
@@ -129,10 +129,13 @@ def test_timeout_kills_the_whole_process_group(tmp_path):
     rec = {r["key"]: r for r in read_records(tmp_path / "r.jsonl")}["hang"]
     assert rec["status"] == "timeout" and rec["result"] is None and rec["timeout_s"] == 3.0
     assert "timed out after 3 s" in rec["error"] and rec["wall_s"] >= 3.0
-    pids = {name: int((pid_dir / f"{name}.pid").read_text()) for name in ("worker", "grandchild")}
-    # The grandchild was reparented away from us, so it is not reaped by us: check it is gone.
-    _wait_until(lambda: not any(pid_alive(p) for p in pids.values()), 10,
-                f"the timed-out job's processes {pids} to disappear")
+    try:
+        pids = {n: int((pid_dir / f"{n}.pid").read_text()) for n in ("worker", "grandchild")}
+        # The grandchild was reparented away from us, so it is not reaped by us: check it is gone.
+        _wait_until(lambda: not any(pid_alive(p) for p in pids.values()), 10,
+                    f"the timed-out job's processes {pids} to disappear")
+    finally:
+        kill_leftovers(pid_dir)
     assert live_children(os.getpid()) == []
 
 
@@ -175,7 +178,10 @@ def test_sigkill_midway_then_resume_gives_exactly_all_records(tmp_path):
     store, pid_dir = tmp_path / "kill.jsonl", tmp_path / "pids"
     pid_dir.mkdir()
     cmd = [sys.executable, str(HERE / "runner_kill_script.py"), str(store), str(pid_dir)]
-    proc = subprocess.Popen(cmd, start_new_session=True)
+    tmp = tmp_path / "tmp"  # the runs' TMPDIR, to see that no job folder is left behind
+    tmp.mkdir()
+    env = {**os.environ, "TMPDIR": str(tmp)}
+    proc = subprocess.Popen(cmd, start_new_session=True, env=env)
     try:
         def three_stored() -> bool:
             if proc.poll() is not None:
@@ -208,9 +214,48 @@ def test_sigkill_midway_then_resume_gives_exactly_all_records(tmp_path):
     assert len(raw_after.splitlines()) == k  # k complete lines, nothing else
     assert all(r["status"] == "ok" for r in before)
 
-    subprocess.run(cmd, check=True, timeout=120)
+    subprocess.run(cmd, check=True, timeout=120, env=env)
     after = read_records(store)
     assert after[:k] == before  # nothing lost or rewritten
     assert sorted(r["key"] for r in after) == sorted(f"kill/seed={i}" for i in range(20))
     assert len(store.read_bytes().splitlines()) == 20
     assert all(r["status"] == "ok" and r["result"]["i"] == r["kwargs"]["i"] for r in after)
+    assert not list(tmp.iterdir())  # folders the kill left behind were swept by the resume
+
+
+def test_jobs_of_a_sigkilled_run_do_not_outlive_it(tmp_path):
+    pid_dir, tmp = tmp_path / "pids", tmp_path / "tmp"
+    pid_dir.mkdir()
+    tmp.mkdir()
+    cmd = [sys.executable, str(HERE / "runner_kill_script.py"), str(tmp_path / "r.jsonl"),
+           str(pid_dir), "hang"]
+    proc = subprocess.Popen(cmd, start_new_session=True, env={**os.environ, "TMPDIR": str(tmp)})
+    try:
+        _wait_until(lambda: (pid_dir / "worker.pid").exists(), 60, "the hanging job to start")
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    try:
+        pids = [int((pid_dir / f"{n}.pid").read_text()) for n in ("worker", "grandchild")]
+        _wait_until(lambda: not any(pid_alive(p) for p in pids), 10,
+                    f"the orphaned job's processes {pids} to exit")
+    finally:
+        kill_leftovers(pid_dir)
+    _wait_until(lambda: not list(tmp.iterdir()), 10, "the orphaned job's folder to go")
+    assert read_records(tmp_path / "r.jsonl") == []
+
+
+def test_sweep_removes_only_folders_of_dead_launchers(tmp_path):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f"ftamp-job-{dead.pid}-abc"
+    mine = tmp_path / f"ftamp-job-{os.getpid()}-abc"
+    other = tmp_path / "ftamp-job-notapid"
+    for d in (stale, mine, other):
+        d.mkdir()
+        (d / "job.json").write_text("{}")
+    assert sweep_stale_job_dirs(str(tmp_path)) == 1
+    assert not stale.exists() and mine.exists() and other.exists()

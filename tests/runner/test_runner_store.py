@@ -23,6 +23,7 @@ def test_job_kwargs_are_frozen_as_their_json_round_trip():
     assert job.kwargs == {"seed": 3, "pose": [1.0, 2.0]}
     assert Job.from_dict(job.to_dict()) == job
     assert "lab_1/fnpp_trng/seed=3" in repr(job)
+    assert len({job, Job.from_dict(job.to_dict()), Job("other", "pkg.mod:fn", {})}) == 2
 
 
 @pytest.mark.parametrize("fn", ["nofunction", "a:b:c", ":f", "mod:", "1mod:f", "mod:f-g", 3])

@@ -51,6 +51,7 @@ class RobotFrame:
     key: str            #: variable key of the robot configuration
     frame: str          #: frame name in the robot model
     fid: int = -1       #: frame index (resolved at construction; unknown names raise)
+    waypoint: int | None = None  #: for a trajectory variable: which waypoint (of robot.nq values)
 
     def __post_init__(self) -> None:
         if self.fid < 0:
@@ -81,7 +82,7 @@ class ChainEval:
     J: dict[str, np.ndarray]  # key -> 6×n (v; w) world-aligned twist of the end frame at p
 
 
-def robot_kinematics(robot, key: str, q: np.ndarray, jac: bool, ctx: EvalContext):
+def robot_kinematics(robot, key, q: np.ndarray, jac: bool, ctx: EvalContext):
     """Cached kinematics of ``robot`` at ``q`` (one per robot variable and evaluation point)."""
     ck = ("kin", id(robot), key)
     kin = ctx.cache.get(ck)
@@ -115,10 +116,22 @@ def evaluate_chain(chain: Chain, values: dict[str, np.ndarray], jac: bool, ctx: 
                 Je = None
         elif isinstance(e, RobotFrame):
             key = e.key
-            kin = robot_kinematics(e.robot, key, values[key], jac, ctx)
+            if e.waypoint is None:
+                kin = robot_kinematics(e.robot, key, values[key], jac, ctx)
+            else:
+                n = e.robot.nq
+                w = e.waypoint
+                kin = robot_kinematics(e.robot, (key, w), values[key][w * n:(w + 1) * n], jac, ctx)
             M = kin.frame_pose(e.fid)
             Ri, ti = M.rotation, M.translation
-            Je = kin.frame_jacobian(e.fid) if jac else None
+            if jac:
+                Je = kin.frame_jacobian(e.fid)
+                if e.waypoint is not None:
+                    full = np.zeros((6, values[key].size))
+                    full[:, w * n:(w + 1) * n] = Je
+                    Je = full
+            else:
+                Je = None
         else:  # pragma: no cover - construction guards
             raise TypeError(f"unknown chain element {e!r}")
         p_new = p + R @ ti

@@ -15,7 +15,8 @@ Example::
 """
 
 from ftamp.runner.executors import (Executor, LocalPool, ProgressCallback, RayExecutor,
-                                    RunSummary, run_job_in_subprocess, run_jobs)
+                                    RunSummary, run_job_in_subprocess, run_jobs,
+                                    sweep_stale_job_dirs)
 from ftamp.runner.jobs import (RECORD_FIELDS, STATUS_ERROR, STATUS_OK, STATUS_TIMEOUT, STATUSES,
                                TIMING_FIELDS, Job, make_record, resolve_fn, strip_timing)
 from ftamp.runner.store import ResultStore, read_records
@@ -24,5 +25,5 @@ __all__ = [
     "Executor", "Job", "LocalPool", "ProgressCallback", "RECORD_FIELDS", "RayExecutor",
     "ResultStore", "RunSummary", "STATUSES", "STATUS_ERROR", "STATUS_OK", "STATUS_TIMEOUT",
     "TIMING_FIELDS", "make_record", "read_records", "resolve_fn", "run_job_in_subprocess",
-    "run_jobs", "strip_timing",
+    "run_jobs", "strip_timing", "sweep_stale_job_dirs",
 ]

@@ -7,13 +7,15 @@ renamed, so the launcher sees a whole file or none).
 
 The worker is started as the leader of a new session / process group by its launcher, which kills
 that whole group on timeout. A daemon thread watches the parent: if the launcher dies (e.g. it was
-SIGKILLed), the worker kills its own process group, so no job outlives the run that started it.
+SIGKILLed), the worker removes the job's temporary folder and kills its own process group, so no job outlives the run
+that started it.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import sys
 import threading
@@ -23,10 +25,13 @@ import traceback
 _WATCH_PERIOD_S = 0.2
 
 
-def _watch_parent(parent_pid: int) -> None:
+def _watch_parent(parent_pid: int, job_dir: str) -> None:
     while True:
         if os.getppid() != parent_pid:
             try:
+                # The launcher is gone and cannot clean up the job's temporary folder: do it here.
+                if os.path.basename(job_dir).startswith("ftamp-job-"):
+                    shutil.rmtree(job_dir, ignore_errors=True)
                 os.killpg(os.getpgid(0), signal.SIGKILL)
             finally:
                 os._exit(137)
@@ -44,7 +49,8 @@ def _write_atomic(path: str, payload: dict) -> None:
 
 def main(argv: list[str]) -> int:
     job_path, out_path, parent_pid = argv[0], argv[1], int(argv[2])
-    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True,
+    job_dir = os.path.dirname(os.path.abspath(job_path))
+    threading.Thread(target=_watch_parent, args=(parent_pid, job_dir), daemon=True,
                      name="ftamp-parent-watch").start()
     try:
         from ftamp.runner.jobs import Job, resolve_fn

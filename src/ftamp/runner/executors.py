@@ -5,7 +5,9 @@ leader of a new session, so it is its own process group. On timeout the launcher
 group with SIGKILL (the job, and any children it started that did not move to a session of their
 own) and reaps the worker: no orphans. When a job ends normally, whatever it left running in its
 group is killed too. If the launcher itself dies, the worker notices (its parent pid changes) and
-kills its own group within about 0.2 s. The launcher detects the exit with ``waitid(WNOWAIT)``
+kills its own group within about 0.2 s (and removes the job's temporary folder; folders that a
+killed launcher leaves behind otherwise are swept by the next run, see
+:func:`sweep_stale_job_dirs`). The launcher detects the exit with ``waitid(WNOWAIT)``
 before it reaps, so the group id cannot have been reused when it is killed.
 
 Two executors share that launcher, so they produce the same records (apart from the timing fields,
@@ -86,6 +88,51 @@ def _check_options(timeout_s: float | None, pythonpath: Sequence[str],
                          value=poll_interval_s, has_value=True)
 
 
+_JOB_DIR_PREFIX = "ftamp-job-"
+
+
+def _job_dir_prefix() -> str:
+    return f"{_JOB_DIR_PREFIX}{os.getpid()}-"
+
+
+def _pid_running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def sweep_stale_job_dirs(tmp_dir: str | None = None) -> int:
+    """Remove the temporary job folders (``ftamp-job-<launcher pid>-*``) whose launcher is dead.
+
+    A launcher killed by SIGKILL between creating a job's folder and starting its worker, or
+    between the worker's exit and its own clean-up, cannot remove the folder (in every other
+    case the orphaned worker removes it). Executors call this when they start. Returns how many
+    folders were removed.
+    """
+    root = tmp_dir or tempfile.gettempdir()
+    removed = 0
+    try:
+        entries = list(os.scandir(root))
+    except OSError:
+        return 0
+    for entry in entries:
+        parts = entry.name.split("-")
+        if not entry.name.startswith(_JOB_DIR_PREFIX) or len(parts) < 4 or not parts[2].isdigit():
+            continue
+        pid = int(parts[2])
+        if pid == os.getpid() or _pid_running(pid):
+            continue
+        shutil.rmtree(entry.path, ignore_errors=True)
+        removed += not os.path.exists(entry.path)
+    if removed:
+        logger.info("removed %d stale job folder(s) from %s", removed, root)
+    return removed
+
+
 class _JobProcess:
     """One job in one worker process (group): start, poll (non-blocking), kill."""
 
@@ -114,7 +161,7 @@ class _JobProcess:
         self._started_at = utc_now_iso()
         self._t0 = time.monotonic()
         try:
-            self._dir = tempfile.mkdtemp(prefix="ftamp-job-")
+            self._dir = tempfile.mkdtemp(prefix=_job_dir_prefix())
             job_path = os.path.join(self._dir, "job.json")
             with open(job_path, "w", encoding="utf-8") as f:
                 json.dump(self.job.to_dict(), f)
@@ -261,6 +308,7 @@ def run_job_in_subprocess(job: Job, *, timeout_s: float | None = None,
 def _run_job_dict(job: dict, timeout_s: float | None, pythonpath: list[str],
                   env: dict[str, str] | None, log_dir: str | None) -> dict:
     """The body of a Ray task (module level so that Ray pickles it by reference)."""
+    sweep_stale_job_dirs()
     return run_job_in_subprocess(Job.from_dict(job), timeout_s=timeout_s, pythonpath=pythonpath,
                                  env=env, log_dir=log_dir)
 
@@ -319,6 +367,7 @@ class LocalPool(Executor):
         return f"LocalPool(workers={self.workers}, timeout_s={self.timeout_s})"
 
     def execute(self, jobs: Sequence[Job], on_result: Callable[[dict], None]) -> None:
+        sweep_stale_job_dirs()
         queue = deque(jobs)
         running: list[_JobProcess] = []
         try:

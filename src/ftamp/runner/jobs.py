@@ -102,6 +102,9 @@ class Job:
                                  has_value=True)
             object.__setattr__(self, "timeout_s", float(self.timeout_s))
 
+    def __hash__(self) -> int:  # kwargs is a dict: hash its canonical JSON instead
+        return hash((self.key, self.fn, json.dumps(self.kwargs, sort_keys=True), self.timeout_s))
+
     def to_dict(self) -> dict:
         """The job as a JSON-serialisable dict (what is sent to a worker)."""
         return {"key": self.key, "fn": self.fn, "kwargs": self.kwargs, "timeout_s": self.timeout_s}

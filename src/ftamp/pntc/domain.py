@@ -1,0 +1,132 @@
+"""The discrete component of a PNTC problem: a SAS+ task over the entities of a :class:`World`.
+
+Variables (thesis, "Factorization of the Discrete State Space"):
+``parent_X`` for every movable object X, with values ``X_init`` (its initial location), the
+placeable surfaces, the robots and the other blocks; ``robot_R ∈ {free, full}``; and, as in
+blocksworld, ``clear_Y ∈ {yes, no}`` for every block that others can be stacked on (so that a
+robot only picks the top of a stack and two objects are never placed on one block).
+
+Operators: ``pick X R P`` (from surface/object/initial location P), ``place X R S`` (on a
+surface or block S), ``handover X R1 R2``. Operator names read like the thesis' plans.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+from ftamp.errors import InputError, UnknownNameError
+from ftamp.pntc.world import World
+from ftamp.symbolic import SASTask, validate_plan
+
+__all__ = ["DomainOptions", "Domain", "State"]
+
+State = dict  # var name -> value name (a full or a partial state)
+
+
+@dataclass(frozen=True)
+class DomainOptions:
+    actions: tuple[str, ...] = ("pick", "place", "handover")
+    stack_on_objects: bool = True        #: blocks may be placed on blocks
+    #: objects that can carry others (default: every block)
+    supports: tuple[str, ...] | None = None
+    #: which robot may pick which object (None: all); a conservative reachability filter
+    #: is *not* applied here — infeasibility is the geometry's job.
+    pick_robots: Mapping[str, tuple[str, ...]] | None = None
+
+
+@dataclass(eq=False)
+class Domain:
+    world: World
+    goal: dict[str, str]
+    options: DomainOptions = field(default_factory=DomainOptions)
+
+    def __post_init__(self) -> None:
+        w = self.world
+        self.robots = list(w.robots)
+        self.objects = list(w.objects)
+        self.surfaces = [s for s, v in w.surfaces.items() if v.placeable]
+        sup = self.options.supports
+        if sup is None:
+            sup = tuple(o for o in self.objects if w.objects[o].kind == "block") if self.options.stack_on_objects else ()
+        for s in sup:
+            if s not in w.objects:
+                raise UnknownNameError("unknown support object", field="supports", value=s)
+        self.supports = list(sup)
+        self.task = self._build_task()
+
+    # -- SAS+ ---------------------------------------------------------------------------------
+    def parent_values(self, x: str) -> list[str]:
+        vals = [f"{x}_init"] + self.surfaces + self.robots
+        vals += [y for y in self.supports if y != x]
+        return vals
+
+    def _build_task(self) -> SASTask:
+        w = self.world
+        b = SASTask.builder("pntc")
+        for x in self.objects:
+            b.add_variable(f"parent_{x}", self.parent_values(x))
+        for r in self.robots:
+            b.add_variable(f"robot_{r}", ["free", "full"])
+        for y in self.supports:
+            b.add_variable(f"clear_{y}", ["yes", "no"])
+        init = {f"parent_{x}": f"{x}_init" for x in self.objects}
+        init.update({f"robot_{r}": "free" for r in self.robots})
+        covered = {w.objects[x].init_support for x in self.objects}
+        init.update({f"clear_{y}": ("no" if y in covered else "yes") for y in self.supports})
+        b.set_init(init)
+        goal = {}
+        for k, v in self.goal.items():
+            var = k if k.startswith(("parent_", "robot_", "clear_")) else f"parent_{k}"
+            goal[var] = v
+        try:
+            b.set_goal(goal)
+        except Exception as e:  # the symbolic layer names the bad fact
+            raise InputError(f"bad goal: {e}", field="goal", value=self.goal) from None
+        acts = set(self.options.actions)
+        pick_robots = self.options.pick_robots or {}
+        for x in self.objects:
+            robots_x = pick_robots.get(x, tuple(self.robots))
+            clear_x = {f"clear_{x}": "yes"} if x in self.supports else {}
+            if "pick" in acts:
+                for r in robots_x:
+                    for p in [f"{x}_init"] + self.surfaces + [y for y in self.supports if y != x]:
+                        pre = {f"parent_{x}": p, f"robot_{r}": "free", **clear_x}
+                        eff = {f"parent_{x}": r, f"robot_{r}": "full"}
+                        if p in self.supports:
+                            eff[f"clear_{p}"] = "yes"
+                        if p == f"{x}_init" and w.objects[x].init_support in self.supports:
+                            eff[f"clear_{w.objects[x].init_support}"] = "yes"
+                        b.add_operator(f"pick {x} {r} {p}", pre=pre, eff=eff)
+            if "place" in acts:
+                for r in robots_x:
+                    for s in self.surfaces + [y for y in self.supports if y != x]:
+                        pre = {f"parent_{x}": r}
+                        eff = {f"parent_{x}": s, f"robot_{r}": "free"}
+                        if s in self.supports:
+                            pre[f"clear_{s}"] = "yes"
+                            eff[f"clear_{s}"] = "no"
+                        b.add_operator(f"place {x} {r} {s}", pre=pre, eff=eff)
+            if "handover" in acts:
+                for r1 in robots_x:
+                    for r2 in robots_x:
+                        if r1 != r2:
+                            b.add_operator(f"handover {x} {r1} {r2}",
+                                           pre={f"parent_{x}": r1, f"robot_{r2}": "free"},
+                                           eff={f"parent_{x}": r2, f"robot_{r1}": "free",
+                                                f"robot_{r2}": "full"})
+        return b.build()
+
+    # -- states ---------------------------------------------------------------------------------
+    def state_dict(self, state: Sequence[int]) -> State:
+        t = self.task
+        return {v.name: v.values[i] for v, i in zip(t.variables, state)}
+
+    def state_sequence(self, plan: Iterable[str]) -> list[State]:
+        """The states s_0..s_K visited by a plan (operator names); raises if it is invalid."""
+        plan = list(plan)
+        pv = validate_plan(self.task, plan)
+        if not pv.valid and pv.failed_step is not None and pv.failed_step < len(plan):
+            raise InputError(f"plan is not applicable: {pv.reason}", field="plan",
+                             value=plan[pv.failed_step])
+        return [self.state_dict(s) for s in pv.states]

@@ -1,0 +1,119 @@
+"""The geometric world of a PNTC problem: robots, surfaces, obstacles and movable objects.
+
+This is the runtime form of a problem file's scene (``ftamp.scene``): robots are loaded
+:class:`~ftamp.robots.RobotModel` instances, every shape is a :mod:`ftamp.geometry.shapes`
+primitive and every pose a 4×4 world matrix.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ftamp.errors import InputError, UnknownNameError
+from ftamp.geometry.shapes import Box, Capsule, Sphere
+
+__all__ = ["RobotEntity", "Surface", "Obstacle", "MovableObject", "World"]
+
+
+@dataclass(frozen=True, eq=False)
+class RobotEntity:
+    name: str
+    model: object            #: RobotModel
+    q_init: np.ndarray
+    mobile: bool = False     #: the first three joints are a planar base (x, y, θ)
+    #: collision body names of the hand (excluded against the object it holds)
+    hand_bodies: tuple[str, ...] = ("panda_hand", "panda_leftfinger", "panda_rightfinger")
+    #: collision body names that never collide with the surface the robot is mounted on
+    mount_bodies: tuple[str, ...] = ("panda_link0", "panda_link1")
+
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def gripper_frame(self) -> str:
+        return self.model.gripper_frame
+
+
+@dataclass(frozen=True, eq=False)
+class Surface:
+    """A box whose top face objects can be placed on (``placeable``), e.g. a table."""
+
+    name: str
+    shape: Box
+    pose: np.ndarray
+    placeable: bool = True
+    rgba: tuple = (0.8, 0.8, 0.8, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Obstacle:
+    name: str
+    shape: object
+    pose: np.ndarray
+    rgba: tuple = (0.5, 0.5, 0.5, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class MovableObject:
+    """A block, ball or stick. ``init_pose`` is the world pose at step 0; ``init_support`` the
+    surface or object it rests on initially (excluded from collisions with it)."""
+
+    name: str
+    kind: str
+    shape: object
+    init_pose: np.ndarray
+    init_support: str | None = None
+    grasps: tuple[str, ...] = ("top",)
+    rgba: tuple = (0.9, 0.3, 0.2, 1.0)
+
+    @property
+    def size(self) -> np.ndarray:
+        s = self.shape
+        if isinstance(s, Box):
+            return np.asarray(s.size, dtype=float)
+        if isinstance(s, Sphere):
+            return np.full(3, 2 * s.radius)
+        if isinstance(s, Capsule):
+            return np.array([2 * s.radius, 2 * s.radius, s.length + 2 * s.radius])
+        raise InputError("unsupported object shape", field=f"objects.{self.name}.shape", value=s)
+
+
+@dataclass(eq=False)
+class World:
+    robots: dict[str, RobotEntity] = field(default_factory=dict)
+    surfaces: dict[str, Surface] = field(default_factory=dict)
+    obstacles: dict[str, Obstacle] = field(default_factory=dict)
+    objects: dict[str, MovableObject] = field(default_factory=dict)
+    margin: float = 0.01
+
+    def __post_init__(self) -> None:
+        names: list[str] = []
+        for d in (self.robots, self.surfaces, self.obstacles, self.objects):
+            names.extend(d)
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise InputError("entity names must be unique", field="names", value=sorted(dup))
+        for n in names:
+            if n.endswith("_init"):
+                raise InputError("entity names must not end in '_init' (reserved)", field="names", value=n)
+
+    def entity(self, name: str):
+        for d in (self.robots, self.surfaces, self.obstacles, self.objects):
+            if name in d:
+                return d[name]
+        raise UnknownNameError("unknown entity", field="entity", value=name)
+
+    def support_shape(self, name: str) -> Box:
+        """The box an object can be placed on: a surface or a (block) object."""
+        if name in self.surfaces:
+            return self.surfaces[name].shape
+        if name in self.objects:
+            return Box(tuple(self.objects[name].size))
+        raise UnknownNameError("not a support", field="support", value=name)
+
+    def __repr__(self) -> str:
+        return (f"World(robots={list(self.robots)}, surfaces={list(self.surfaces)}, "
+                f"obstacles={list(self.obstacles)}, objects={list(self.objects)})")
