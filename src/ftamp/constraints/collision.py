@@ -17,13 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ftamp.constraints.chain import Chain, ChainEval, chain_keys, evaluate_chain
+from ftamp.constraints.chain import Chain, ChainEval, RobotFrame, chain_keys, evaluate_chain, robot_kinematics
 import math
 
 import coal
 
 from ftamp.geometry.distance import signed_distance
-from ftamp.geometry.shapes import bounding_radius
+from ftamp.constraints._capsules import capsule_pairs
+from ftamp.geometry.shapes import Capsule, bounding_radius
 from ftamp.nlp.factor import EvalContext, Factor, Kind
 
 __all__ = ["Body", "Collision", "body_pose"]
@@ -36,10 +37,10 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
-def _signed_distance(geo_a, A, geo_b, B):
-    """coal signed distance of two geometries at chain poses; (d, witness a, witness b, n a→b)."""
+def _signed_distance_rt(geo_a, Ra, pa, geo_b, Rb, pb):
+    """coal signed distance of two geometries at poses; (d, witness a, witness b, n a→b)."""
     res = coal.DistanceResult()
-    d = coal.distance(geo_a, coal.Transform3s(A.R, A.p), geo_b, coal.Transform3s(B.R, B.p),
+    d = coal.distance(geo_a, coal.Transform3s(Ra, pa), geo_b, coal.Transform3s(Rb, pb),
                       _REQUEST, res)
     wa = res.getNearestPoint1()
     wb = res.getNearestPoint2()
@@ -60,13 +61,66 @@ class Body:
     chain: Chain
     shape: object
     name: str = ""
+    #: set automatically when the chain is a single robot collision-body frame: (element, index)
+    robot_body: tuple | None = None
+
+    def __post_init__(self) -> None:
+        if self.robot_body is None and len(self.chain) == 1 and isinstance(self.chain[0], RobotFrame):
+            el = self.chain[0]
+            ids = getattr(el.robot, "_body_frame_ids", None)
+            if ids is not None and el.fid in ids:
+                object.__setattr__(self, "robot_body", (el, list(ids).index(el.fid)))
 
     @property
     def radius(self) -> float:
         return bounding_radius(self.shape)
 
 
+def _robot_bodies_eval(robot, key, waypoint, vals, jac: bool, ctx: EvalContext):
+    """World poses (and Jacobians w.r.t. the variable) of all collision bodies of a robot at one
+    configuration, computed in one batch and cached in the evaluation context."""
+    ck = ("robot_bodies", id(robot), key, waypoint, jac)
+    out = ctx.cache.get(ck)
+    if out is not None:
+        return out
+    if not jac and ("robot_bodies", id(robot), key, waypoint, True) in ctx.cache:
+        return ctx.cache[("robot_bodies", id(robot), key, waypoint, True)]
+    x = vals[key]
+    n = robot.nq
+    q = x if waypoint is None else x[waypoint * n:(waypoint + 1) * n]
+    kin = robot_kinematics(robot, key if waypoint is None else (key, waypoint), q, jac, ctx)
+    if jac:
+        pos, rot, J = kin.collision_jacobians()
+        if waypoint is not None:
+            full = np.zeros((J.shape[0], 6, x.size))
+            full[:, :, waypoint * n:(waypoint + 1) * n] = J
+            J = full
+    else:
+        pos, rot = kin.collision_poses()
+        J = None
+    out = (pos, rot, J)
+    ctx.cache[ck] = out
+    return out
+
+
+def _robot_group(bodies) -> tuple | None:
+    """(element, body indices) if all bodies are collision bodies of one robot variable."""
+    if not bodies or any(b.robot_body is None for b in bodies):
+        return None
+    el0 = bodies[0].robot_body[0]
+    for b in bodies:
+        el = b.robot_body[0]
+        if el.robot is not el0.robot or el.key != el0.key or el.waypoint != el0.waypoint:
+            return None
+    return el0, np.array([b.robot_body[1] for b in bodies], dtype=int)
+
+
 def body_pose(body: Body, vals: dict, jac: bool, ctx: EvalContext) -> ChainEval:
+    rb = body.robot_body
+    if rb is not None:
+        el, idx = rb
+        pos, rot, J = _robot_bodies_eval(el.robot, el.key, el.waypoint, vals, jac, ctx)
+        return ChainEval(rot[idx], pos[idx], {el.key: J[idx]} if jac else {})
     ck = ("body", id(body), jac)
     ce = ctx.cache.get(ck)
     if ce is None:
@@ -81,7 +135,8 @@ class Collision(Factor):
     """``margin − sd(a_i, b_j) ≤ 0`` for every pair (i, j) (all pairs, or ``pairs``)."""
 
     ftype = "Collision"
-    __slots__ = ("bodies_a", "bodies_b", "pairs", "margin", "cull", "entities", "_radii", "_col")
+    __slots__ = ("bodies_a", "bodies_b", "pairs", "margin", "cull", "entities", "_radii", "_col", "_geo_a", "_geo_b", "_capsules",
+                 "_group_a", "_group_b")
 
     def __init__(self, bodies_a: Sequence[Body], bodies_b: Sequence[Body], margin: float = 0.0,
                  pairs: Sequence[tuple[int, int]] | None = None, cull: float = 0.05,
@@ -103,50 +158,108 @@ class Collision(Factor):
                     keys.append(k)
         super().__init__(keys, Kind.INEQ, max(len(self.pairs), 1), name)
         self._col = {k: i for i, k in enumerate(self.keys)}
+        self._geo_a = [b.shape.to_coal() for b in self.bodies_a]
+        self._geo_b = [b.shape.to_coal() for b in self.bodies_b]
+        self._group_a = _robot_group(self.bodies_a)
+        self._group_b = _robot_group(self.bodies_b)
+        caps = all(isinstance(b.shape, Capsule) for b in self.bodies_a + self.bodies_b)
+        self._capsules = None if not caps else tuple(
+            (np.array([b.shape.length for b in bs]), np.array([b.shape.radius for b in bs]))
+            for bs in (self.bodies_a, self.bodies_b))
         if len(self.pairs) == 0:
             raise ValueError("Collision factor without body pairs")
 
     def label(self) -> tuple:
         return (self.ftype,)
 
+    def jacobian_columns(self):
+        cols: dict[str, set | None] = {}
+        for b in self.bodies_a + self.bodies_b:
+            for e in b.chain:
+                key = getattr(e, "key", None)
+                if key is None:
+                    continue
+                wp = getattr(e, "waypoint", None)
+                if wp is None:
+                    cols[key] = None
+                elif key not in cols or cols[key] is not None:
+                    n = e.robot.nq
+                    cols.setdefault(key, set()).update(range(wp * n, (wp + 1) * n))
+        if all(c is None for c in cols.values()):
+            return None
+        return tuple(None if cols[k] is None else sorted(cols[k]) for k in self.keys)
+
+    def _side(self, bodies, group, vals, jac, ctx):
+        """Positions (N,3), rotations (N,3,3) and per-key stacked Jacobians {key: (N,6,n)}."""
+        if group is not None:
+            el, idx = group
+            pos, rot, J = _robot_bodies_eval(el.robot, el.key, el.waypoint, vals, jac, ctx)
+            return pos[idx], rot[idx], ({el.key: J[idx]} if jac else {})
+        ces = [body_pose(b, vals, jac, ctx) for b in bodies]
+        P = np.array([c.p for c in ces])
+        R = np.array([c.R for c in ces])
+        Jst: dict[str, np.ndarray] = {}
+        if jac:
+            for bi, c in enumerate(ces):
+                for k, Jk in c.J.items():
+                    if k not in Jst:
+                        Jst[k] = np.zeros((len(ces), 6, Jk.shape[1]))
+                    Jst[k][bi] = Jk
+        return P, R, Jst
+
     def evaluate(self, xs, jac, ctx):
         vals = dict(zip(self.keys, xs))
-        pa = [body_pose(b, vals, jac, ctx) for b in self.bodies_a]
-        pb = [body_pose(b, vals, jac, ctx) for b in self.bodies_b]
-        ga_geo = [b.shape.to_coal() for b in self.bodies_a]
-        gb_geo = [b.shape.to_coal() for b in self.bodies_b]
+        PA, RA, JA = self._side(self.bodies_a, self._group_a, vals, jac, ctx)
+        PB, RB, JB = self._side(self.bodies_b, self._group_b, vals, jac, ctx)
         ra, rb = self._radii
+        I, Jj = self.pairs[:, 0], self.pairs[:, 1]
+        diff = PB[Jj] - PA[I]
+        dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        lb = dist - ra[I] - rb[Jj]
+        r = self.margin - lb
+        near = np.flatnonzero(lb <= self.margin + self.cull)
         m = len(self.pairs)
-        r = np.empty(m)
-        Js = [np.zeros((m, x.size)) for x in xs] if jac else None
-        col = self._col
-        thresh = self.margin + self.cull
-        margin = self.margin
-        for row, (i, j) in enumerate(self.pairs):
-            A, B = pa[i], pb[j]
-            diff = B.p - A.p
-            dist = math.sqrt(diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2])
-            lb = dist - ra[i] - rb[j]
-            if lb > thresh:
-                # far apart: the bounding-sphere lower bound, with its exact gradient
-                r[row] = margin - lb
+        # gradient rows: −∂d/∂twist_a = (n, (w_a−c_a)×n), +∂d/∂twist_b = (n, (w_b−c_b)×n); for far
+        # rows the bound's gradient (u, 0)
+        if jac:
+            ga = np.zeros((m, 6))
+            gb = np.zeros((m, 6))
+            u = diff / np.maximum(dist, 1e-12)[:, None]
+            ga[:, :3] = u
+            gb[:, :3] = u
+        if near.size:
+            if self._capsules is not None:
+                (La, ra_c), (Lb, rb_c) = self._capsules
+                ii, jj = I[near], Jj[near]
+                d, wa, wb, n = capsule_pairs(PA[ii], RA[ii], La[ii], ra_c[ii], PB[jj], RB[jj],
+                                             Lb[jj], rb_c[jj])
+                r[near] = self.margin - d
                 if jac:
-                    u = diff / dist
-                    for k, Jk in A.J.items():
-                        Js[col[k]][row] += u @ Jk[:3]
-                    for k, Jk in B.J.items():
-                        Js[col[k]][row] -= u @ Jk[:3]
-                continue
-            d, wa, wb, n = _signed_distance(ga_geo[i], A, gb_geo[j], B)
-            r[row] = margin - d
-            if jac:
-                # ∂d/∂twist_a = (−n, −(w_a − c_a) × n), ∂d/∂twist_b = (n, (w_b − c_b) × n)
-                ca = _cross(wa - A.p, n)
-                cb = _cross(wb - B.p, n)
-                for k, Jk in A.J.items():
-                    Js[col[k]][row] += n @ Jk[:3] + ca @ Jk[3:]
-                for k, Jk in B.J.items():
-                    Js[col[k]][row] -= n @ Jk[:3] + cb @ Jk[3:]
+                    ga[near, :3] = n
+                    gb[near, :3] = n
+                    ga[near, 3:] = np.cross(wa - PA[ii], n)
+                    gb[near, 3:] = np.cross(wb - PB[jj], n)
+            else:
+                geo_a, geo_b = self._geo_a, self._geo_b
+                for row in near:
+                    i, j = I[row], Jj[row]
+                    d, wa, wb, n = _signed_distance_rt(geo_a[i], RA[i], PA[i], geo_b[j], RB[j], PB[j])
+                    r[row] = self.margin - d
+                    if jac:
+                        ga[row, :3] = n
+                        gb[row, :3] = n
+                        ga[row, 3:] = _cross(wa - PA[i], n)
+                        gb[row, 3:] = _cross(wb - PB[j], n)
+        if not jac:
+            return r, None
+        Js = []
+        for key, x in zip(self.keys, xs):
+            out = np.zeros((m, x.size))
+            if key in JA:
+                out += np.einsum("mi,min->mn", ga, JA[key][I])
+            if key in JB:
+                out -= np.einsum("mi,min->mn", gb, JB[key][Jj])
+            Js.append(out)
         return r, Js
 
     def distances(self, values: dict) -> np.ndarray:

@@ -1,112 +1,76 @@
-"""Factors on trajectory variables: waypoints of one entity between two keyframes.
+"""Factors on trajectories: the waypoints of one entity between two keyframes.
 
-A trajectory variable ``τ`` of a robot with ``n`` joints and ``W`` waypoints is the vector
-``[τ_0, …, τ_{W−1}]`` (W·n entries). ``TrajBoundary`` ties its first waypoint to the keyframe
-before and its last to the keyframe after; ``Smoothness`` is the squared-acceleration cost by
-finite differences; ``ZeroVelocity`` keeps every waypoint of an object's relative-pose trajectory
-equal to the keyframe value (the object does not move w.r.t. its parent during the phase).
+The trajectory of a robot in the phase that ends at keyframe k is a sequence of waypoint
+variables ``tau_{R}_{k}_{w}``, w = 0..W−1, each a joint vector (one variable per waypoint keeps
+every Jacobian block compact; drawings group them into one τ node as in the thesis figures).
+``Boundary`` ties the first waypoint to keyframe k−1 and the last to keyframe k; ``Smoothness``
+is the squared acceleration of three consecutive waypoints; ``ZeroVelocity`` keeps an object's
+relative pose constant during a phase; ``MaxStep`` bounds the joint motion between waypoints.
 """
 
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse as sp
 
-from ftamp.nlp.factor import Factor, Kind
+from ftamp.nlp.factor import Equal, Factor, Kind
 
-__all__ = ["TrajBoundary", "Smoothness", "ZeroVelocity", "MaxStep"]
+__all__ = ["Boundary", "Smoothness", "ZeroVelocity", "MaxStep"]
 
 
-class TrajBoundary(Factor):
-    """τ[w] − x = 0 for waypoint ``w`` (0 = start, −1 = end)."""
+class Boundary(Equal):
+    """τ_w − x = 0 between a boundary waypoint and a keyframe variable."""
 
     ftype = "Boundary"
-    __slots__ = ("n", "W", "w", "_Jt", "_Jx")
+    __slots__ = ("end",)
 
-    def __init__(self, tau_key: str, key: str, n: int, W: int, end: bool, name: str | None = None):
-        self.n, self.W = int(n), int(W)
-        self.w = W - 1 if end else 0
-        super().__init__((tau_key, key), Kind.EQ, n, name)
-        Jt = np.zeros((n, n * W))
-        Jt[:, self.w * n:(self.w + 1) * n] = np.eye(n)
-        self._Jt, self._Jx = Jt, -np.eye(n)
+    def __init__(self, tau_key: str, key: str, dim: int, end: bool, name: str | None = None):
+        super().__init__(tau_key, key, dim, name)
+        self.end = bool(end)
 
     def label(self) -> tuple:
-        return (self.ftype, "end" if self.w else "start")
-
-    def expected_dims(self):
-        return (self.n * self.W, self.n)
-
-    def evaluate(self, xs, jac, ctx):
-        tau, x = xs
-        n, w = self.n, self.w
-        return tau[w * n:(w + 1) * n] - x, ([self._Jt, self._Jx] if jac else None)
+        return (self.ftype, "end" if self.end else "start")
 
 
-def _second_difference(W: int, n: int) -> np.ndarray:
-    D = np.zeros((W - 2, W))
-    for i in range(W - 2):
-        D[i, i], D[i, i + 1], D[i, i + 2] = 1.0, -2.0, 1.0
-    return np.kron(D, np.eye(n))
+class ZeroVelocity(Equal):
+    """τ_w − x = 0: an object's relative pose at a waypoint equals its keyframe value."""
+
+    ftype = "ZeroVelocity"
 
 
 class Smoothness(Factor):
-    """Cost ‖w · Δ²τ‖²: squared accelerations (second differences) of the waypoints."""
+    """Cost ‖w (τ_{w−1} − 2 τ_w + τ_{w+1})‖²: squared acceleration by finite differences."""
 
     ftype = "Smoothness"
-    __slots__ = ("_A",)
+    __slots__ = ("_J",)
 
-    def __init__(self, tau_key: str, n: int, W: int, weight: float = 1.0, name: str | None = None):
-        if W < 3:
-            raise ValueError("Smoothness needs at least 3 waypoints")
-        self._A = weight * _second_difference(W, n)
-        super().__init__((tau_key,), Kind.COST, self._A.shape[0], name)
-
-    def expected_dims(self):
-        return (self._A.shape[1],)
-
-    def evaluate(self, xs, jac, ctx):
-        return self._A @ xs[0], ([self._A] if jac else None)
-
-
-class ZeroVelocity(Factor):
-    """τ[i] − x = 0 for every waypoint i (W·d equalities)."""
-
-    ftype = "ZeroVelocity"
-    __slots__ = ("W", "d", "_Jt", "_Jx")
-
-    def __init__(self, tau_key: str, key: str, d: int, W: int, name: str | None = None):
-        self.W, self.d = int(W), int(d)
-        super().__init__((tau_key, key), Kind.EQ, W * d, name)
-        self._Jt = np.eye(W * d)
-        self._Jx = -np.tile(np.eye(d), (W, 1))
+    def __init__(self, k0: str, k1: str, k2: str, n: int, weight: float = 1.0, name: str | None = None):
+        super().__init__((k0, k1, k2), Kind.COST, n, name)
+        I = weight * np.eye(n)
+        self._J = [I, -2.0 * I, I]
 
     def expected_dims(self):
-        return (self.W * self.d, self.d)
+        return (self.dim,) * 3
 
     def evaluate(self, xs, jac, ctx):
-        tau, x = xs
-        return tau - np.tile(x, self.W), ([self._Jt, self._Jx] if jac else None)
+        w = self._J[0][0, 0]
+        return w * (xs[0] - 2.0 * xs[1] + xs[2]), (self._J if jac else None)
 
 
 class MaxStep(Factor):
-    """|τ[i+1] − τ[i]| ≤ δ per joint: keeps consecutive waypoints close, so that collision
-    checks at the waypoints say something about the motion between them."""
+    """|τ_{w+1} − τ_w| ≤ δ per joint (2n inequalities)."""
 
     ftype = "MaxStep"
-    __slots__ = ("_D", "delta")
+    __slots__ = ("delta", "_J")
 
-    def __init__(self, tau_key: str, n: int, W: int, delta: float, name: str | None = None):
-        D = np.zeros((W - 1, W))
-        for i in range(W - 1):
-            D[i, i], D[i, i + 1] = -1.0, 1.0
-        D = np.kron(D, np.eye(n))
-        self._D = np.vstack([D, -D])
+    def __init__(self, k0: str, k1: str, n: int, delta: float, name: str | None = None):
+        super().__init__((k0, k1), Kind.INEQ, 2 * n, name)
         self.delta = float(delta)
-        super().__init__((tau_key,), Kind.INEQ, self._D.shape[0], name)
+        I = np.eye(n)
+        self._J = [np.vstack([-I, I]), np.vstack([I, -I])]
 
     def expected_dims(self):
-        return (self._D.shape[1],)
+        return (self.dim // 2,) * 2
 
     def evaluate(self, xs, jac, ctx):
-        return self._D @ xs[0] - self.delta, ([self._D] if jac else None)
+        d = xs[1] - xs[0]
+        return np.concatenate([d, -d]) - self.delta, (self._J if jac else None)

@@ -64,18 +64,30 @@ class Assembly:
         self._slices: list[list[slice]] = []
         rr, cc, blocks = [], [], []
         pos = 0
+        self._cols: list[list] = []   # per factor, per block: column subset (or None)
         for f, r0 in zip(self.factors, rows0):
             sl = []
-            for k in f.keys:
+            jc = f.jacobian_columns()
+            cols_f = []
+            for j, k in enumerate(f.keys):
                 c0 = self.offset[k]
                 d = self.nlp.variable(k).dim
                 sl.append(slice(c0, c0 + d))
-                R, C = np.meshgrid(np.arange(r0, r0 + f.dim), np.arange(c0, c0 + d), indexing="ij")
+                cj = None if jc is None else jc[j]
+                if cj is not None:
+                    cj = np.asarray(cj, dtype=int)
+                    if cj.size == d:
+                        cj = None
+                cols_f.append(cj)
+                colidx = np.arange(c0, c0 + d) if cj is None else c0 + cj
+                R, C = np.meshgrid(np.arange(r0, r0 + f.dim), colidx, indexing="ij")
                 rr.append(R.ravel())
                 cc.append(C.ravel())
-                blocks.append((pos, pos + f.dim * d, (f.dim, d)))
-                pos += f.dim * d
+                width = d if cj is None else cj.size
+                blocks.append((pos, pos + f.dim * width, (f.dim, d)))
+                pos += f.dim * width
             self._slices.append(sl)
+            self._cols.append(cols_f)
         self.nnz = pos
         self._blocks = blocks
         self._factor_data = []  # (start, stop) of each factor's entries in block order
@@ -145,6 +157,7 @@ class Assembly:
         row0 = self.row0
         for fi, f in enumerate(self.factors):
             sl = self._slices[fi]
+            colsub = self._cols[fi]
             res, Js = f.evaluate([x[s] for s in sl], jac, ctx)
             r0 = row0[fi]
             try:
@@ -165,8 +178,10 @@ class Assembly:
                             f"{np.shape(J)}, expected {shape}")
                     if dense:
                         Jd[r0:r0 + f.dim, sl[j]] = J
-                    else:
+                    elif colsub[j] is None:
                         data[a:b] = np.ravel(J)
+                    else:
+                        data[a:b] = np.asarray(J)[:, colsub[j]].ravel()
                     bi += 1
         bad = -1
         if not np.all(np.isfinite(r)):

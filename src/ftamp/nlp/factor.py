@@ -83,6 +83,12 @@ class Factor:
                  ) -> tuple[np.ndarray, list[np.ndarray] | None]:
         raise NotImplementedError
 
+    def jacobian_columns(self) -> tuple | None:
+        """Structural sparsity: per variable, the column indices its Jacobian block can have
+        non-zero (None for a variable, or for the whole factor, means dense). Blocks are still
+        returned dense; the assembly keeps only these columns."""
+        return None
+
     def expected_dims(self) -> tuple[int, ...] | None:
         """Sizes of the variables this factor expects (checked when added to a graph)."""
         return None

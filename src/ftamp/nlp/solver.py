@@ -60,6 +60,7 @@ class ALConfig:
     infeasible_patience: int = 3
     infeasible_stall: float = 0.6
     damping0: float = 1e-3
+    inner_rtol: float = 1e-6   #: stop an inner solve when a step gains less than this × L_A
     regularization: float = 1e-6
     time_limit: float = 60.0
     restarts: int = 1
@@ -329,7 +330,8 @@ class AugmentedLagrangian:
                     accepted = True
                     state["inner"] += 1
                     small = float(np.max(np.abs(step))) < 1e-10 * (1.0 + float(np.max(np.abs(x))))
-                    tiny_gain = (phi - phi_new) < 1e-12 * (1.0 + phi)
+                    # gains below 0.1·ρ·tol² cannot move a violation across the tolerance
+                    tiny_gain = (phi - phi_new) < cfg.inner_rtol * phi + 0.1 * rho * cfg.tol ** 2
                     x, ev, w, R, phi = x_new, ev_new, w_new, R_new, phi_new
                     if small or tiny_gain:
                         return x, ev

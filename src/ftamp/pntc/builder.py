@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ftamp.constraints import (Body, Collision, Const, Kin, PlaceOn, PoseVar, RobotFrame, Smoothness,
-                               TopGrasp, TouchGrasp, TrajBoundary, TwoFingerGrasp, ZeroVelocity)
+from ftamp.constraints import (Body, Boundary, Collision, Const, Kin, PlaceOn, PoseVar, RobotFrame,
+                               Smoothness, TopGrasp, TouchGrasp, TwoFingerGrasp, ZeroVelocity)
 from ftamp.geometry.shapes import Box
 from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
 from ftamp.pntc.domain import Domain, State
@@ -162,14 +162,14 @@ class _Builder:
         return (np.array([0, 0, h, 0, 0, 0]),
                 np.array([half[0], half[1], 0.01, 0.05, 0.05, np.pi]))
 
-    def tauvar(self, e: str, k: int, n: int, lower=None, upper=None, center=None) -> str:
-        key = f"tau_{e}_{k}"
+    def tauvar(self, e: str, k: int, w: int, n: int, lower=None, upper=None, center=None,
+               rotvec: bool = False) -> str:
+        """Waypoint w of entity e in the phase that ends at keyframe k."""
+        key = f"tau_{e}_{k}_{w}"
         if key not in self._vars:
-            W = self.opt.waypoints
-            lo = None if lower is None else np.tile(lower, W)
-            hi = None if upper is None else np.tile(upper, W)
-            c = None if center is None else np.tile(center, W)
-            v = Variable(key, n * W, VarType.TRAJECTORY, e, k, lo, hi, init_center=c, init_scale=0.3)
+            v = Variable(key, n, VarType.TRAJECTORY, e, k, lower, upper, init_center=center,
+                         init_scale=0.3, rotvec_slices=((3, 6),) if rotvec else (),
+                         meta={"waypoint": w})
             self._vars[key] = self.nlp.add_variable(v)
         return key
 
@@ -198,27 +198,25 @@ class _Builder:
             return (Const(T[:3, :3], T[:3, 3], parent),)
         if parent in self.w.robots:
             ent = self.w.robots[parent]
-            if waypoint is None:
-                return (RobotFrame(ent.model, self.qvar(parent, k), ent.gripper_frame),)
-            return (RobotFrame(ent.model, self.tau_robot(parent, tau_k), ent.gripper_frame,
-                               waypoint=waypoint),)
+            key = self.qvar(parent, k) if waypoint is None else self.tau_robot(parent, tau_k, waypoint)
+            return (RobotFrame(ent.model, key, ent.gripper_frame),)
         if parent in self.w.objects:
             return self.chain(parent, k, facts, waypoint, tau_k)
         raise KeyError(parent)
 
-    def tau_robot(self, r: str, k: int) -> str:
+    def tau_robot(self, r: str, k: int, w: int) -> str:
         m = self.w.robots[r].model
-        return self.tauvar(r, k, m.nq, m.lower, m.upper, self.w.robots[r].q_init)
+        return self.tauvar(r, k, w, m.nq, m.lower, m.upper, self.w.robots[r].q_init)
 
     # -- bodies ---------------------------------------------------------------------------------
     def robot_bodies(self, r: str, k: int, skip=(), waypoint=None, tau_k=None):
         ent = self.w.robots[r]
-        key = self.qvar(r, k) if waypoint is None else self.tau_robot(r, tau_k)
+        key = self.qvar(r, k) if waypoint is None else self.tau_robot(r, tau_k, waypoint)
         out = []
         for b in ent.model.collision_bodies:
             if b.name in skip:
                 continue
-            out.append(Body((RobotFrame(ent.model, key, f"collision/{b.name}", waypoint=waypoint),),
+            out.append(Body((RobotFrame(ent.model, key, f"collision/{b.name}"),),
                             b.shape, f"{r}/{b.name}"))
         return out
 
@@ -226,6 +224,9 @@ class _Builder:
         ch = self.chain(x, k, facts, waypoint, tau_k)
         if ch is None:
             return None
+        off = self.w.objects[x].shape_offset
+        if off is not None:
+            ch = ch + (Const(off[:3, :3], off[:3, 3], f"{x}/shape"),)
         return [Body(ch, self.w.objects[x].shape, x)]
 
     # -- rules ----------------------------------------------------------------------------------
@@ -255,7 +256,8 @@ class _Builder:
     def _grasp(self, x: str, k: int) -> Factor:
         obj = self.w.objects[x]
         key = self.xvar(x, k)
-        g = obj.grasps[0] if obj.grasps else "top"
+        # the most general allowed model: two-finger grasps include top grasps
+        g = next((m for m in ("two_finger", "top", "touch") if m in obj.grasps), "top")
         name = f"Grasp({key})"
         if g == "top":
             return TopGrasp(key, obj.size, axis="x" if obj.size[0] >= obj.size[1] else "y",
@@ -396,25 +398,23 @@ class _Builder:
         W = self.opt.waypoints
         for r, ent in self.w.robots.items():
             n = ent.model.nq
-            tau = self.tau_robot(r, k + 1)
-            self.add(TrajBoundary(tau, self.qvar(r, k), n, W, end=False, name=f"Boundary({tau},start)"),
+            taus = [self.tau_robot(r, k + 1, w) for w in range(W)]
+            self.add(Boundary(taus[0], self.qvar(r, k), n, end=False, name=f"Boundary({r},{k + 1},start)"),
                      "traj", k, {})
-            self.add(TrajBoundary(tau, self.qvar(r, k + 1), n, W, end=True, name=f"Boundary({tau},end)"),
+            self.add(Boundary(taus[-1], self.qvar(r, k + 1), n, end=True, name=f"Boundary({r},{k + 1},end)"),
                      "traj", k, {})
-            self.add(Smoothness(tau, n, W, self.opt.smoothness_weight, name=f"Smoothness({tau})"),
-                     "traj", k, {})
+            for w in range(1, W - 1):
+                self.add(Smoothness(taus[w - 1], taus[w], taus[w + 1], n, self.opt.smoothness_weight,
+                                    name=f"Smoothness({taus[w]})"), "traj", k, {})
         if self.opt.object_trajectories:
             for x in self.w.objects:
                 p = self.states[k].get(f"parent_{x}")
                 if p is None:
                     continue
-                key = f"tau_{x}_{k+1}"
-                if key not in self._vars:
-                    self._vars[key] = self.nlp.add_variable(
-                        Variable(key, 6 * W, VarType.TRAJECTORY, x, k + 1, rotvec_slices=tuple(
-                            (6 * i + 3, 6 * i + 6) for i in range(W))))
-                self.add(ZeroVelocity(key, self.xvar(x, k), 6, W, name=f"ZeroVelocity({key})"),
-                         "traj", k, {k: {f"parent_{x}": p}})
+                for w in range(W):
+                    key = self.tauvar(x, k + 1, w, 6, rotvec=True)
+                    self.add(ZeroVelocity(key, self.xvar(x, k), 6, name=f"ZeroVelocity({key})"),
+                             "traj", k, {k: {f"parent_{x}": p}})
         if self.opt.trajectory_collisions:
             for wp in range(1, W - 1):
                 self.collision_rules(k, waypoint=wp, tau_k=k + 1)

@@ -12,7 +12,7 @@ surface or block S), ``handover X R1 R2``. Operator names read like the thesis' 
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from ftamp.errors import InputError, UnknownNameError
@@ -33,6 +33,10 @@ class DomainOptions:
     #: which robot may pick which object (None: all); a conservative reachability filter
     #: is *not* applied here — infeasibility is the geometry's job.
     pick_robots: Mapping[str, tuple[str, ...]] | None = None
+    #: ``allows(action, robot, obj) -> bool``: per-action restrictions from the problem file
+    allows: Callable[[str, str, str], bool] | None = None
+    #: surfaces/blocks objects may be placed on (None: all)
+    place_targets: tuple[str, ...] | None = None
 
 
 @dataclass(eq=False)
@@ -85,11 +89,13 @@ class Domain:
             raise InputError(f"bad goal: {e}", field="goal", value=self.goal) from None
         acts = set(self.options.actions)
         pick_robots = self.options.pick_robots or {}
+        allows = self.options.allows or (lambda a, r, x: True)
+        targets = self.options.place_targets
         for x in self.objects:
             robots_x = pick_robots.get(x, tuple(self.robots))
             clear_x = {f"clear_{x}": "yes"} if x in self.supports else {}
             if "pick" in acts:
-                for r in robots_x:
+                for r in (r for r in robots_x if allows("pick", r, x)):
                     for p in [f"{x}_init"] + self.surfaces + [y for y in self.supports if y != x]:
                         pre = {f"parent_{x}": p, f"robot_{r}": "free", **clear_x}
                         eff = {f"parent_{x}": r, f"robot_{r}": "full"}
@@ -99,8 +105,10 @@ class Domain:
                             eff[f"clear_{w.objects[x].init_support}"] = "yes"
                         b.add_operator(f"pick {x} {r} {p}", pre=pre, eff=eff)
             if "place" in acts:
-                for r in robots_x:
+                for r in (r for r in robots_x if allows("place", r, x)):
                     for s in self.surfaces + [y for y in self.supports if y != x]:
+                        if targets is not None and s not in targets:
+                            continue
                         pre = {f"parent_{x}": r}
                         eff = {f"parent_{x}": s, f"robot_{r}": "free"}
                         if s in self.supports:
@@ -110,7 +118,7 @@ class Domain:
             if "handover" in acts:
                 for r1 in robots_x:
                     for r2 in robots_x:
-                        if r1 != r2:
+                        if r1 != r2 and allows("handover", r1, x) and allows("handover", r2, x):
                             b.add_operator(f"handover {x} {r1} {r2}",
                                            pre={f"parent_{x}": r1, f"robot_{r2}": "free"},
                                            eff={f"parent_{x}": r2, f"robot_{r1}": "free",

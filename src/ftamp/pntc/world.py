@@ -23,8 +23,9 @@ class RobotEntity:
     model: object            #: RobotModel
     q_init: np.ndarray
     mobile: bool = False     #: the first three joints are a planar base (x, y, θ)
-    #: collision body names of the hand (excluded against the object it holds)
-    hand_bodies: tuple[str, ...] = ("panda_hand", "panda_leftfinger", "panda_rightfinger")
+    #: collision body names that touch the object it holds (excluded against it); the palm
+    #: (panda_hand) stays checked, so a grasp cannot sink the hand into the object
+    hand_bodies: tuple[str, ...] = ("panda_leftfinger", "panda_rightfinger")
     #: collision body names that never collide with the surface the robot is mounted on
     mount_bodies: tuple[str, ...] = ("panda_link0", "panda_link1")
 
@@ -68,6 +69,8 @@ class MovableObject:
     init_support: str | None = None
     grasps: tuple[str, ...] = ("top",)
     rgba: tuple = (0.9, 0.3, 0.2, 1.0)
+    #: 4×4 from the object frame to its shape's frame (a capsule stick lies along x)
+    shape_offset: np.ndarray | None = None
 
     @property
     def size(self) -> np.ndarray:

@@ -1,0 +1,48 @@
+"""Vectorised exact signed distance between capsules (segment–segment closest points)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def segment_closest_points(p1, q1, p2, q2):
+    """Closest points of N segment pairs [p1,q1], [p2,q2] (arrays N×3); Ericson, RTCD 5.1.9."""
+    d1 = q1 - p1
+    d2 = q2 - p2
+    r = p1 - p2
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    f = np.einsum("ij,ij->i", d2, r)
+    c = np.einsum("ij,ij->i", d1, r)
+    b = np.einsum("ij,ij->i", d1, d2)
+    eps = 1e-12
+    denom = a * e - b * b
+    s = np.where(denom > eps, np.clip((b * f - c * e) / np.where(denom > eps, denom, 1.0), 0.0, 1.0), 0.0)
+    s = np.where(a <= eps, 0.0, s)
+    t = np.where(e > eps, (b * s + f) / np.where(e > eps, e, 1.0), 0.0)
+    # clamp t and recompute s where needed
+    t_lo = t < 0.0
+    t_hi = t > 1.0
+    s = np.where(t_lo, np.clip(-c / np.where(a > eps, a, 1.0), 0.0, 1.0), s)
+    s = np.where(t_hi, np.clip((b - c) / np.where(a > eps, a, 1.0), 0.0, 1.0), s)
+    s = np.where(a <= eps, 0.0, s)
+    t = np.clip(t, 0.0, 1.0)
+    t = np.where(e <= eps, 0.0, t)
+    # where the first segment is degenerate, t from the point-segment projection
+    t = np.where(a <= eps, np.clip(np.where(e > eps, f / np.where(e > eps, e, 1.0), 0.0), 0.0, 1.0), t)
+    c1 = p1 + d1 * s[:, None]
+    c2 = p2 + d2 * t[:, None]
+    return c1, c2
+
+
+def capsule_pairs(PA, RA, LA, rA, PB, RB, LB, rB):
+    """Signed distances of N capsule pairs (centres P, rotations R (N×3×3), lengths L, radii r;
+    axis = local z). Returns d, witness points on each surface, and the unit normal A→B."""
+    za = RA[:, :, 2] * (0.5 * LA)[:, None]
+    zb = RB[:, :, 2] * (0.5 * LB)[:, None]
+    c1, c2 = segment_closest_points(PA - za, PA + za, PB - zb, PB + zb)
+    diff = c2 - c1
+    dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+    n = np.where(dist[:, None] > 1e-12, diff / np.maximum(dist, 1e-12)[:, None], np.array([0.0, 0.0, 1.0]))
+    d = dist - rA - rB
+    return d, c1 + n * rA[:, None], c2 - n * rB[:, None], n

@@ -1,0 +1,85 @@
+"""From a problem file's :class:`~ftamp.scene.Problem` to the PNTC world and domain."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ftamp.errors import ProblemFileError
+from ftamp.pntc.domain import Domain, DomainOptions
+from ftamp.pntc.world import MovableObject, Obstacle, RobotEntity, Surface, World
+from ftamp.robots import RobotModel, mobile_panda, panda
+
+__all__ = ["world_from_problem", "domain_from_problem"]
+
+
+def _se3(T: np.ndarray) -> pin.SE3:
+    return pin.SE3(T[:3, :3].copy(), T[:3, 3].copy())
+
+
+def _robot(spec, source) -> RobotEntity:
+    base = spec.base.matrix()
+    if spec.kind == "panda":
+        model = panda(spec.name, _se3(base))
+        q = np.asarray(spec.q_home if spec.q_home is not None else model.home, dtype=float)
+        mobile = False
+    elif spec.kind == "mobile_panda":
+        kw = {}
+        if spec.base_limits is not None:
+            (x0, x1), (y0, y1) = spec.base_limits
+            kw = {"x_limits": (x0, x1), "y_limits": (y0, y1)}
+        # the base pose is the start of the planar joints: put the model at the world origin
+        model = mobile_panda(spec.name, None, **kw)
+        yaw = float(np.arctan2(base[1, 0], base[0, 0]))
+        arm = np.asarray(spec.q_home, dtype=float) if spec.q_home is not None else model.home[3:]
+        q = np.concatenate([[base[0, 3], base[1, 3], yaw], arm])
+        mobile = True
+    else:
+        model = RobotModel.from_urdf(spec.urdf, spec.name, _se3(base),
+                                     gripper_frame=spec.gripper_frame)
+        q = np.asarray(spec.q_home if spec.q_home is not None else model.home, dtype=float)
+        mobile = False
+    if q.size != model.nq:
+        raise ProblemFileError(f"q_init needs {model.nq} values", source=source,
+                               field=f"robots.{spec.name}.q_init", value=q.tolist())
+    q = np.clip(q, model.lower, model.upper)
+    return RobotEntity(spec.name, model, q, mobile)
+
+
+def _rgba(c, default):
+    if c is None:
+        return default
+    c = tuple(float(v) for v in c)
+    return c + (1.0,) if len(c) == 3 else c
+
+
+def world_from_problem(problem) -> World:
+    src = problem.source
+    robots = {r.name: _robot(r, src) for r in problem.robots}
+    surfaces = {s.name: Surface(s.name, s.shape(), s.pose.matrix(), s.placeable,
+                                _rgba(s.color, (0.8, 0.8, 0.8, 1.0))) for s in problem.surfaces}
+    obstacles = {o.name: Obstacle(o.name, o.shape(), o.pose.matrix(), _rgba(o.color, (0.4, 0.4, 0.4, 1.0)))
+                 for o in problem.obstacles}
+    objects = {}
+    for o in problem.objects:
+        objects[o.name] = MovableObject(
+            o.name, o.kind, o.shape(), problem.initial_world_pose(o.name), o.init_parent,
+            tuple(problem.grasp_models(o.name)), _rgba(o.color, (0.9, 0.3, 0.2, 1.0)),
+            shape_offset=None if not o.is_capsule else o.shape_offset())
+    return World(robots, surfaces, obstacles, objects, margin=problem.settings.collision_margin)
+
+
+def domain_from_problem(problem, world: World | None = None) -> Domain:
+    world = world or world_from_problem(problem)
+    acts = {a.name: a for a in problem.actions}
+
+    def allows(action: str, robot: str, obj: str) -> bool:
+        a = acts.get(action)
+        return a is not None and a.allows(robot, obj)
+
+    place = acts.get("place")
+    opts = DomainOptions(actions=tuple(acts), allows=allows,
+                         place_targets=None if place is None else place.targets)
+    goal = dict(problem.goal.parents_dict())
+    goal.update({f"robot_{r}": v for r, v in problem.goal.robots_dict().items()})
+    return Domain(world, goal, opts)
