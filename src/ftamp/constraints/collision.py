@@ -170,7 +170,8 @@ class Collision(Factor):
             raise ValueError("Collision factor without body pairs")
 
     def label(self) -> tuple:
-        return (self.ftype,)
+        return (self.ftype, tuple(b.name.split("/")[-1] for b in self.bodies_a),
+                tuple(b.name.split("/")[-1] for b in self.bodies_b), round(self.margin, 6))
 
     def jacobian_columns(self):
         cols: dict[str, set | None] = {}

@@ -38,7 +38,7 @@ class ChainPoseEqual(Factor):
         super().__init__(keys, Kind.EQ, 6, name)
 
     def label(self) -> tuple:
-        return (self.ftype, self.variant)
+        return (self.ftype, self.variant) + tuple(self.entities)
 
     def evaluate(self, xs, jac, ctx):
         vals = dict(zip(self.keys, xs))

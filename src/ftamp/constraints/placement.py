@@ -33,7 +33,7 @@ class PlaceOn(Factor):
         return (6,)
 
     def label(self) -> tuple:
-        return ("Pose", "on")
+        return ("Pose", "on", self.support)
 
     def evaluate(self, xs, jac, ctx):
         x = xs[0]

@@ -137,6 +137,10 @@ class Ref(Factor):
     def expected_dims(self):
         return (self._J.shape[1],) if self.idx is not None else (self.value.size,)
 
+    def label(self) -> tuple:
+        return (self.ftype, tuple(np.round(self.value, 9)),
+                None if self.idx is None else tuple(self.idx.tolist()))
+
     def evaluate(self, xs, jac, ctx):
         x = xs[0]
         r = (x if self.idx is None else x[self.idx]) - self.value

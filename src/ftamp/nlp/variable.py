@@ -94,9 +94,11 @@ class Variable:
         hi = np.where(ok, hi2, hi)
         return rng.uniform(lo, hi)
 
-    def label(self) -> tuple[str, str]:
-        """Node label for subgraph matching: semantic type and entity, *no* time index."""
-        return (self.vtype, self.entity)
+    def label(self) -> tuple:
+        """Node label for subgraph matching: semantic type, entity and (when the variable is a
+        relative pose) the frame it is relative to — *no* time index."""
+        parent = self.meta.get("parent") if self.meta else None
+        return (self.vtype, self.entity) if parent is None else (self.vtype, self.entity, parent)
 
     def __repr__(self) -> str:
         t = "" if self.time is None else f", t={self.time}"

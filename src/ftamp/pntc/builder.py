@@ -315,15 +315,18 @@ class _Builder:
                 if x not in contacts or y not in contacts:
                     continue
                 (cx, fx), (cy, fy) = contacts[x], contacts[y]
-                if y in cx or x in cy:
-                    continue  # resting on each other (now, or at this switch)
+                px, py = self.states[k][f"parent_{x}"], self.states[k][f"parent_{y}"]
+                resting = px == y or py == x
+                if not resting and (y in cx or x in cy):
+                    continue  # touching at this switch (one was just taken off the other)
                 facts = _copy(fx)
                 for kk, v in fy.items():
                     facts.setdefault(kk, {}).update(v)
                 bx = self.object_body(x, k, {}, waypoint, tau_k)
                 by = self.object_body(y, k, {}, waypoint, tau_k)
-                self.add(Collision(bx, by, m, entities=(x, y), name=f"Collision({x},{y}@{tag})"),
-                         rule, k, facts)
+                # an object resting on another may touch it but not penetrate it: margin 0
+                self.add(Collision(bx, by, 0.0 if resting else m, entities=(x, y),
+                                   name=f"Collision({x},{y}@{tag})"), rule, k, facts)
 
     def _contacts(self, x: str, k: int, waypoint: int | None, facts: Facts) -> set | None:
         """Entities object x may touch here: its parent (its support, or the robot holding it)

@@ -1,0 +1,185 @@
+"""Solutions as data and files.
+
+A :class:`Solution` is what every solver returns and what the CLI writes (``solution.json``):
+the discrete plan and its states, and the motion in a solver-independent form — robot joint
+vectors and *world* poses of the objects at every keyframe, and robot waypoints of every
+phase. The independent validator, the viewer and the pictures read only this.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import tempfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ftamp.errors import InputError
+
+__all__ = ["Solution", "SolveStatus", "solution_from_values", "versions", "FORMAT"]
+
+FORMAT = "ftamp-solution/1"
+
+
+class SolveStatus:
+    SOLVED = "solved"
+    NO_PLAN = "no_plan"            #: the search space was exhausted (unsolvable)
+    TIMEOUT = "timeout"            #: no plan within the time limit
+    ERROR = "error"
+
+
+def versions() -> dict[str, str]:
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version()}
+    for pkg in ("ftamp", "numpy", "scipy", "pin", "coal", "up-fast-downward"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            pass
+    return out
+
+
+@dataclass
+class Solution:
+    problem: str
+    solver: str
+    seed: int
+    status: str
+    plan: list[str] = field(default_factory=list)
+    states: list[dict[str, str]] = field(default_factory=list)
+    #: keyframes[k] = {"robots": {R: q}, "objects": {X: [x, y, z, qw, qx, qy, qz]}}
+    keyframes: list[dict[str, dict[str, list[float]]]] = field(default_factory=list)
+    #: trajectories[k-1][R] = waypoints (W × nq) of the phase from keyframe k-1 to k
+    trajectories: list[dict[str, list[list[float]]]] = field(default_factory=list)
+    stats: dict[str, Any] = field(default_factory=dict)
+    conflicts: list[dict[str, Any]] = field(default_factory=list)
+    problem_file: str | None = None
+    problem_sha256: str | None = None
+    time_s: float = 0.0
+    message: str = ""
+    versions: dict[str, str] = field(default_factory=versions)
+    format: str = FORMAT
+
+    @property
+    def solved(self) -> bool:
+        return self.status == SolveStatus.SOLVED
+
+    @property
+    def plan_length(self) -> int:
+        return len(self.plan)
+
+    # -- accessors --------------------------------------------------------------------------------
+    def robot_q(self, k: int, robot: str) -> np.ndarray:
+        return np.asarray(self.keyframes[k]["robots"][robot], dtype=float)
+
+    def object_pose(self, k: int, obj: str) -> np.ndarray:
+        """World 4×4 of object ``obj`` at keyframe ``k``."""
+        return pose7_to_matrix(self.keyframes[k]["objects"][obj])
+
+    # -- files --------------------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write atomically (temporary file + rename): a reader never sees half a file."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".solution-", suffix=".json")
+        try:
+            with os.fdopen(fd, "w") as f:
+                json.dump(self.to_dict(), f, indent=1, allow_nan=False)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> "Solution":
+        path = Path(path)
+        try:
+            d = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise InputError("solution file not found", source=str(path)) from None
+        except json.JSONDecodeError as e:
+            raise InputError(f"not valid JSON: {e.msg} (line {e.lineno})", source=str(path)) from None
+        if not isinstance(d, dict) or d.get("format") != FORMAT:
+            raise InputError(f"not an {FORMAT} file", source=str(path), field="format",
+                             value=d.get("format") if isinstance(d, dict) else type(d).__name__)
+        known = set(cls.__dataclass_fields__)
+        unknown = set(d) - known
+        if unknown:
+            raise InputError("unknown fields", source=str(path), field=sorted(unknown)[0],
+                             value=sorted(unknown))
+        for req in ("problem", "solver", "seed", "status"):
+            if req not in d:
+                raise InputError("missing field", source=str(path), field=req)
+        return cls(**d)
+
+
+def pose7_to_matrix(p) -> np.ndarray:
+    p = np.asarray(p, dtype=float)
+    T = np.eye(4)
+    T[:3, 3] = p[:3]
+    T[:3, :3] = pin.Quaternion(p[3], p[4], p[5], p[6]).normalized().toRotationMatrix()
+    return T
+
+
+def matrix_to_pose7(T: np.ndarray) -> list[float]:
+    q = pin.Quaternion(np.asarray(T[:3, :3]))
+    q.normalize()
+    return [float(T[0, 3]), float(T[1, 3]), float(T[2, 3]), float(q.w), float(q.x), float(q.y), float(q.z)]
+
+
+def file_sha256(path) -> str | None:
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def solution_from_values(graph, values, *, problem: str, solver: str, seed: int,
+                         trajectory_values=None, **kw) -> Solution:
+    """Build a :class:`Solution` from a solved PNTC graph: robot configurations and the world
+    poses of the objects at every keyframe (relative poses composed along each step's
+    kinematic tree), and robot waypoints when ``trajectory_values`` are given."""
+    from ftamp.constraints.chain import evaluate_chain
+    from ftamp.nlp.factor import EvalContext
+
+    dom = graph.domain
+    w = dom.world
+    kfs = []
+    for k, s in enumerate(graph.states):
+        robots = {r: np.asarray(values[f"{r}_{k}"]).tolist() for r in w.robots}
+        objects = {}
+        # build the world pose of each object by its chain (same rules as the builder)
+        from ftamp.pntc.builder import _Builder  # local: keeps solution.py light to import
+
+        b = _Builder(dom, graph.states, graph.options, anchored=False)
+        vals = {kk: np.asarray(v) for kk, v in values.items()}
+        for x in w.objects:
+            ch = b.chain(x, k, {})
+            ce = evaluate_chain(ch, vals, False, EvalContext())
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = ce.R, ce.p
+            objects[x] = matrix_to_pose7(T)
+        kfs.append({"robots": robots, "objects": objects})
+    trajs = []
+    if trajectory_values is not None:
+        W = graph.options.waypoints
+        for k in range(1, len(graph.states)):
+            trajs.append({r: [np.asarray(trajectory_values[f"tau_{r}_{k}_{i}"]).tolist() for i in range(W)]
+                          for r in w.robots})
+    return Solution(problem=problem, solver=solver, seed=seed, status=SolveStatus.SOLVED,
+                    plan=list(kw.pop("plan", [])), states=[dict(s) for s in graph.states],
+                    keyframes=kfs, trajectories=trajs, **kw)

@@ -1,0 +1,158 @@
+"""The Factored-NLP Planner (thesis ch. 5): plan → factored NLP → conflict → reformulate.
+
+Loop: Fast Downward finds a plan of the (reformulated) SAS+ task; PNTC builds its factored NLP;
+a small infeasible subgraph is extracted (:mod:`ftamp.solvers.conflicts`) and traced back to a
+sequence of partial states, which :func:`~ftamp.symbolic.forbid_sequence` compiles into the
+task so that no plan containing it at *any* time index remains. When the keyframes are feasible
+the trajectories are optimised; if they fail, the whole state sequence is forbidden.
+
+Variants (configuration, not code): ``fnpp_t`` (time search only), ``fnpp_tr`` (+ relaxations),
+``fnpp_trn`` (+ convergence-point heuristic), ``fnpp_trng`` (+ graph database; the default).
+
+Soft conflicts (``options={"soft_conflicts": n}``; beyond the thesis): a conflict found from a
+single initialisation is first retried with ``n`` other seeds before it becomes permanent, so an
+unlucky local optimum does not forbid a feasible plan forever.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+from ftamp.pntc.builder import build_graph, trace_back
+from ftamp.pntc.relax import keyframes_nlp
+from ftamp.solution import Solution, SolveStatus
+from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.solvers.conflicts import ExtractionConfig, Oracle, extract_conflict
+from ftamp.solvers.graph_db import GraphDatabase
+from ftamp.solvers.registry import register
+from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory, plan_once
+from ftamp.symbolic import PlannerStatus, forbid_sequence
+
+__all__ = ["FactoredNLPPlanner", "VARIANTS"]
+
+VARIANTS = {
+    "fnpp_t": ExtractionConfig(time_search=True, relaxations=False, convergence_heuristic=False,
+                               graph_database=False),
+    "fnpp_tr": ExtractionConfig(time_search=True, relaxations=True, convergence_heuristic=False,
+                                graph_database=False),
+    "fnpp_trn": ExtractionConfig(time_search=True, relaxations=True, convergence_heuristic=True,
+                                 graph_database=False),
+    "fnpp_trng": ExtractionConfig(time_search=True, relaxations=True, convergence_heuristic=True,
+                                  graph_database=True),
+}
+
+
+class FactoredNLPPlanner:
+    def __init__(self, variant: str = "fnpp_trng", extraction: ExtractionConfig | None = None):
+        self.name = variant
+        self.extraction = extraction or VARIANTS[variant]
+        self.description = DESCRIPTIONS.get(variant, "Factored-NLP Planner")
+
+    def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
+              problem_name: str = "") -> Solution:
+        cfg = config or SolverConfig()
+        dl = Deadline(cfg.time_limit)
+        stats = Stats()
+        db = GraphDatabase() if self.extraction.graph_database else None
+        oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl, db)
+        task = domain.task
+        conflicts: list[dict] = []
+        soft = int(cfg.options.get("soft_conflicts", 0))
+        seen_soft: dict = {}
+
+        def report(event: str, **kw):
+            if progress is not None:
+                progress({"event": event, "elapsed": dl.elapsed, "limit": cfg.time_limit,
+                          "nlp_count": stats.nlp_calls, "plans": stats.plans_tried,
+                          "conflicts": len(conflicts), **kw})
+
+        def done(status: str, message: str, plan=()):
+            return Solution(problem_name, self.name, cfg.seed, status, plan=list(plan),
+                            stats=_stats(stats, db), conflicts=conflicts, time_s=dl.elapsed,
+                            message=message)
+
+        while not dl.expired:
+            res = plan_once(task, cfg, dl, stats)
+            if res.status is PlannerStatus.UNSOLVABLE:
+                return done(SolveStatus.NO_PLAN, "no plan within limits: every task plan is "
+                            "geometrically infeasible (or the goal is unreachable)")
+            if res.status is not PlannerStatus.SOLVED:
+                return done(SolveStatus.TIMEOUT, f"task planner: {res.status.value}")
+            plan = list(res.plan)
+            stats.plans_tried += 1
+            report("plan", plan=plan)
+            states = domain.state_sequence(plan)
+            graph = build_graph(domain, states)
+            kf = keyframes_nlp(graph)
+            conflict = extract_conflict(graph, oracle, self.extraction, kf)
+            if dl.expired:
+                break
+            if conflict is None:
+                # keyframes feasible: solve them as a whole (cached) and optimise trajectories
+                res_kf = oracle.result(kf)
+                values = res_kf.values if res_kf is not None and res_kf.feasible else None
+                if values is None:  # the database said feasible; a solve from scratch failed
+                    values = _solve_values(kf, cfg, dl, stats)
+                if values is not None:
+                    sol = finish_with_trajectory(domain, plan, values, cfg, dl, stats,
+                                                 problem=problem_name, solver=self.name)
+                    if sol is not None:
+                        sol.stats = _stats(stats, db)
+                        sol.conflicts = conflicts
+                        sol.time_s = dl.elapsed
+                        report("solved", plan=plan)
+                        return sol
+                seq = [dict(s) for s in states]
+                offset, kind = 0, "trajectory"
+            else:
+                offset, seq, anchored = trace_back(graph, conflict.factors)
+                kind = conflict.relaxation
+                key = _seq_key(seq)
+                if soft and seen_soft.get(key, 0) < soft:
+                    # retry the conflict's subgraph with other seeds before forbidding it
+                    seen_soft[key] = seen_soft.get(key, 0) + 1
+                    sub = graph.nlp.subgraph(conflict.factors)
+                    retry = Oracle(oracle.cfg, 1, cfg.seed + 1000 * seen_soft[key], stats, dl)
+                    if retry.feasible(sub):
+                        oracle._cache.clear()
+                        report("soft_conflict_released", window=conflict.window)
+                        continue
+            stats.conflicts += 1
+            conflicts.append({"offset": offset, "partial_states": seq, "kind": kind,
+                              "n_factors": len(conflict.factors) if conflict else len(graph.nlp),
+                              "plan": plan})
+            report("conflict", kind=kind, length=len(seq))
+            task = forbid_sequence(task, seq)
+        return done(SolveStatus.TIMEOUT, "no plan within the time limit")
+
+
+def _seq_key(seq):
+    return tuple(tuple(sorted(p.items())) for p in seq)
+
+
+def _solve_values(nlp, cfg, dl, stats):
+    from ftamp.nlp.solver import AugmentedLagrangian
+
+    r = AugmentedLagrangian(replace(_nlp_cfg(cfg, dl), restarts=cfg.restarts)).solve(nlp, seed=cfg.seed)
+    stats.count_nlp(r, len(nlp.variables))
+    return r.values if r.feasible else None
+
+
+def _stats(stats: Stats, db: GraphDatabase | None) -> dict:
+    d = stats.to_dict()
+    if db is not None:
+        d.update(db_queries=db.queries, db_hits_feasible=db.hits_feasible,
+                 db_hits_infeasible=db.hits_infeasible)
+    return d
+
+
+DESCRIPTIONS = {
+    "fnpp_t": "Factored-NLP Planner: time search for conflicts",
+    "fnpp_tr": "Factored-NLP Planner: time search + relaxations",
+    "fnpp_trn": "Factored-NLP Planner: + convergence-point heuristic",
+    "fnpp_trng": "Factored-NLP Planner: + database of feasible/infeasible subgraphs (default)",
+}
+
+for _name in VARIANTS:
+    register(_name, DESCRIPTIONS[_name], lambda _n=_name: FactoredNLPPlanner(_n))

@@ -1,0 +1,97 @@
+"""Databases of feasible and infeasible subgraphs (Factored-NLP Planner, "Database of
+feasible subgraphs").
+
+Before solving a candidate subgraph, look it up: if it is (isomorphic to) a subgraph of a known
+feasible graph it is feasible — and the stored solution, mapped through the isomorphism, is a
+warm start; if a known infeasible graph is (isomorphic to) a subgraph of it, it is infeasible.
+Matching is labelled subgraph monomorphism (VF2) on variable (semantic type, entity) and factor
+labels, with the argument position on every edge, and *without* time indices.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import networkx as nx
+from networkx.algorithms import isomorphism as iso
+
+from ftamp.nlp import FactoredNLP, Values
+
+__all__ = ["GraphDatabase", "DBEntry"]
+
+
+def _node_match(a, b):
+    return a["label"] == b["label"]
+
+
+def _edge_match(a, b):
+    return a["arg"] == b["arg"]
+
+
+@dataclass
+class DBEntry:
+    graph: nx.Graph
+    values: Values | None
+    n_factors: int
+    signature: frozenset = field(default_factory=frozenset)
+
+
+def _signature(g: nx.Graph) -> dict:
+    out: dict = {}
+    for _, d in g.nodes(data=True):
+        out[d["label"]] = out.get(d["label"], 0) + 1
+    return out
+
+
+class GraphDatabase:
+    def __init__(self, max_entries: int = 500):
+        self.feasible: list[DBEntry] = []
+        self.infeasible: list[DBEntry] = []
+        self.max_entries = max_entries
+        self.hits_feasible = 0
+        self.hits_infeasible = 0
+        self.queries = 0
+
+    @staticmethod
+    def _contains(big: DBEntry | nx.Graph, small: nx.Graph, big_sig: dict, small_sig: dict):
+        # cheap necessary condition: label multiset inclusion
+        for lab, c in small_sig.items():
+            if big_sig.get(lab, 0) < c:
+                return None
+        gm = iso.GraphMatcher(big, small, node_match=_node_match, edge_match=_edge_match)
+        for mapping in gm.subgraph_monomorphisms_iter():
+            return mapping  # first one: big node -> small node
+        return None
+
+    def lookup(self, nlp: FactoredNLP) -> tuple[bool | None, Values | None]:
+        """(True, warm-start values) if known feasible, (False, None) if known infeasible,
+        (None, None) if unknown."""
+        self.queries += 1
+        g = nlp.to_networkx()
+        sig = _signature(g)
+        for e in self.infeasible:
+            if self._contains(g, e.graph, sig, e.signature) is not None:
+                self.hits_infeasible += 1
+                return False, None
+        for e in self.feasible:
+            m = self._contains(e.graph, g, e.signature, sig)
+            if m is not None:
+                self.hits_feasible += 1
+                vals = None
+                if e.values is not None:
+                    vals = Values()
+                    for big_node, small_node in m.items():
+                        if big_node[0] == "v":
+                            vals[small_node[1]] = e.values[big_node[1]]
+                return True, vals
+        return None, None
+
+    def add(self, nlp: FactoredNLP, feasible: bool, values: Values | None = None) -> None:
+        g = nlp.to_networkx()
+        entry = DBEntry(g, values.copy() if values is not None else None, len(nlp), _signature(g))
+        lst = self.feasible if feasible else self.infeasible
+        lst.append(entry)
+        # keep the most informative: large feasible graphs, small infeasible ones
+        if len(lst) > self.max_entries:
+            lst.sort(key=lambda e: e.n_factors, reverse=feasible)
+            del lst[self.max_entries:]

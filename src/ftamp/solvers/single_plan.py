@@ -1,0 +1,90 @@
+"""The simplest TAMP solver: one task plan from Fast Downward, then its factored NLP.
+
+It succeeds only when the first plan is geometrically feasible; the planners of the thesis
+differ in what they learn when it is not. Useful as a smoke test and as the lower bound of
+every benchmark table.
+"""
+
+from __future__ import annotations
+
+import time
+
+from ftamp.nlp.solver import AugmentedLagrangian
+from ftamp.pntc.builder import BuildOptions, build_graph
+from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
+from ftamp.solution import Solution, SolveStatus, solution_from_values
+from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.symbolic import FastDownwardConfig, PlannerStatus, run_fast_downward
+
+__all__ = ["SinglePlanSolver", "finish_with_trajectory", "plan_once"]
+
+
+def plan_once(task, cfg: SolverConfig, deadline: Deadline, stats: Stats):
+    t = time.perf_counter()
+    res = run_fast_downward(task, FastDownwardConfig(search=cfg.planner_search,
+                                                     time_limit_s=max(1.0, min(deadline.remaining, 60.0))))
+    stats.planner_calls += 1
+    stats.planner_time += time.perf_counter() - t
+    return res
+
+
+def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, deadline: Deadline,
+                           stats: Stats, *, problem: str, solver: str):
+    """From feasible keyframes to a Solution: optimise trajectories (if asked) warm-started
+    from the keyframes; if the trajectory NLP fails, the solution is reported unsolved."""
+    states = domain.state_sequence(plan)
+    if not cfg.trajectory:
+        g = build_graph(domain, states)
+        return solution_from_values(g, keyframe_values, problem=problem, solver=solver,
+                                    seed=cfg.seed, plan=plan, stats=stats.to_dict())
+    g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=cfg.waypoints))
+    init = interpolate_trajectories(g, keyframe_values)
+    al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
+    r = al.solve(g.nlp, init=init, seed=cfg.seed)
+    stats.count_nlp(r, len(g.nlp.variables))
+    if not r.feasible:
+        return None
+    return solution_from_values(g, r.values, problem=problem, solver=solver, seed=cfg.seed,
+                                plan=plan, trajectory_values=r.values, stats=stats.to_dict())
+
+
+def _nlp_cfg(cfg: SolverConfig, deadline: Deadline):
+    from dataclasses import replace
+
+    return replace(cfg.nlp, restarts=cfg.restarts,
+                   time_limit=max(0.05, min(cfg.nlp.time_limit, deadline.remaining)))
+
+
+class SinglePlanSolver:
+    name = "single_plan"
+    description = "one Fast Downward plan, then its keyframe and trajectory NLP (no learning)"
+
+    def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
+              problem_name: str = "") -> Solution:
+        cfg = config or SolverConfig()
+        dl = Deadline(cfg.time_limit)
+        stats = Stats()
+        res = plan_once(domain.task, cfg, dl, stats)
+        if res.status is not PlannerStatus.SOLVED:
+            status = SolveStatus.NO_PLAN if res.status is PlannerStatus.UNSOLVABLE else SolveStatus.TIMEOUT
+            return Solution(problem_name, self.name, cfg.seed, status, stats=stats.to_dict(),
+                            time_s=dl.elapsed, message=f"task planner: {res.status.value}")
+        plan = list(res.plan)
+        stats.plans_tried += 1
+        g = build_graph(domain, plan)
+        kf = AugmentedLagrangian(_nlp_cfg(cfg, dl)).solve(keyframes_nlp(g), seed=cfg.seed)
+        stats.count_nlp(kf, len(g.nlp.variables))
+        if progress:
+            progress({"event": "nlp", "plan": plan, "feasible": kf.feasible, "elapsed": dl.elapsed,
+                      "limit": cfg.time_limit})
+        if kf.feasible:
+            sol = finish_with_trajectory(domain, plan, kf.values, cfg, dl, stats,
+                                         problem=problem_name, solver=self.name)
+            if sol is not None:
+                sol.time_s = dl.elapsed
+                sol.stats = stats.to_dict()
+                return sol
+        return Solution(problem_name, self.name, cfg.seed,
+                        SolveStatus.TIMEOUT if dl.expired else SolveStatus.NO_PLAN, plan=plan,
+                        stats=stats.to_dict(), time_s=dl.elapsed,
+                        message="the first task plan is geometrically infeasible")
