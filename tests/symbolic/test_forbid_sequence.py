@@ -127,3 +127,26 @@ def test_fast_downward_avoids_the_conflict():
                                            g1.partial_state({"parent_B": "A"})])
     h = forbid_sequence(t, [{"parent_B": "A"}])
     assert run_fast_downward(h).status is PlannerStatus.UNSOLVABLE
+
+
+def _starts_with(states, seq) -> bool:
+    return len(states) >= len(seq) and all(
+        all(states[l][v] == d for v, d in p) for l, p in enumerate(seq))
+
+
+@pytest.mark.parametrize("seed", range(80))
+def test_anchored_reformulation_forbids_only_prefixes(seed):
+    """anchored=True: exactly the plans whose state sequence *starts* with the sequence go;
+    mixed with ordinary conflicts too."""
+    rng = random.Random(5000 + seed)
+    task = random_task(seed)
+    anchored = random_sequence(task, rng)
+    anywhere = random_sequence(task, rng) if rng.random() < 0.5 else None
+    expected = {names for names, states in plans_up_to(task, BOUND)
+                if not _starts_with(states, anchored)
+                and not (anywhere is not None and contains_sequence(states, anywhere))}
+    ref = forbid_sequence(task, anchored, anchored=True)
+    if anywhere is not None:
+        ref = forbid_sequence(ref, anywhere)
+    got = {names for names, _ in plans_up_to(ref, BOUND)}
+    assert got == expected, (task, anchored, anywhere)

@@ -174,6 +174,8 @@ class _Builder:
         return key
 
     def add(self, f: Factor, rule: str, step: int, facts: Facts, anchored: bool = False) -> None:
+        if facts.pop("_anchored", False):
+            anchored = True
         self.nlp.add_factor(f)
         self.origins[id(f)] = FactorOrigin(rule, step, _facts_tuple(facts), anchored)
 
@@ -321,7 +323,10 @@ class _Builder:
                     continue  # touching at this switch (one was just taken off the other)
                 facts = _copy(fx)
                 for kk, v in fy.items():
-                    facts.setdefault(kk, {}).update(v)
+                    if kk == "_anchored":
+                        facts[kk] = True
+                    else:
+                        facts.setdefault(kk, {}).update(v)
                 bx = self.object_body(x, k, {}, waypoint, tau_k)
                 by = self.object_body(y, k, {}, waypoint, tau_k)
                 # an object resting on another may touch it but not penetrate it: margin 0
@@ -341,22 +346,35 @@ class _Builder:
         p = self.states[k].get(key)
         if p is None:
             return None
+
+        def fact_at(j):
+            """parent of x at step j; None if the rule cannot be decided (unknown fact)."""
+            if j < 0 or j >= len(self.states):
+                # before the initial state / after the last one: known only in a full G, and
+                # the factor then depends on being at the start: it is anchored
+                if not self.anchored:
+                    return None
+                facts["_anchored"] = True
+                return ""
+            return self.states[j].get(key)
+
         out = {ent(p)}
+        needs = []
         if waypoint is None:
-            if k > 0 and key in self.states[k - 1]:
-                q = self.states[k - 1][key]
-                facts.setdefault(k - 1, {})[key] = q
+            needs.append(k - 1)
+        else:
+            c, W = self.opt.contact_waypoints, self.opt.waypoints
+            if waypoint < c:
+                needs.append(k - 1)
+            if waypoint >= W - 1 - c:
+                needs.append(k + 1)
+        for j in needs:
+            q = fact_at(j)
+            if q is None:
+                return None  # M's first/last step: the contact exception is undecidable
+            if q:
+                facts.setdefault(j, {})[key] = q
                 out.add(ent(q))
-            return out
-        c, W = self.opt.contact_waypoints, self.opt.waypoints
-        if waypoint < c and k > 0 and key in self.states[k - 1]:
-            q = self.states[k - 1][key]
-            facts.setdefault(k - 1, {})[key] = q
-            out.add(ent(q))
-        if waypoint >= W - 1 - c and k + 1 < len(self.states) and key in self.states[k + 1]:
-            q = self.states[k + 1][key]
-            facts.setdefault(k + 1, {})[key] = q
-            out.add(ent(q))
         return out
 
     def _static_bodies(self, exclude=()):
@@ -424,7 +442,7 @@ class _Builder:
 
 
 def _copy(f: Facts) -> Facts:
-    return {k: dict(v) for k, v in f.items()}
+    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in f.items()}
 
 
 def _build(domain: Domain, states: Sequence[State], options: BuildOptions, anchored: bool) -> PNTCGraph:

@@ -104,7 +104,7 @@ class FactoredNLPPlanner:
                         report("solved", plan=plan)
                         return sol
                 seq = [dict(s) for s in states]
-                offset, kind = 0, "trajectory"
+                offset, kind, anchored = 0, "trajectory", True
             else:
                 offset, seq, anchored = trace_back(graph, conflict.factors)
                 kind = conflict.relaxation
@@ -120,10 +120,11 @@ class FactoredNLPPlanner:
                         continue
             stats.conflicts += 1
             conflicts.append({"offset": offset, "partial_states": seq, "kind": kind,
+                              "anchored": bool(anchored),
                               "n_factors": len(conflict.factors) if conflict else len(graph.nlp),
                               "plan": plan})
             report("conflict", kind=kind, length=len(seq))
-            task = forbid_sequence(task, seq)
+            task = forbid_sequence(task, seq, anchored=bool(anchored))
         return done(SolveStatus.TIMEOUT, "no plan within the time limit")
 
 

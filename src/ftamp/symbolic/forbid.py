@@ -114,8 +114,11 @@ def _condition_dnf(task: SASTask, op: Operator, p: PartialState
 
 
 def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
-                    prefix: str | None = None) -> SASTask:
+                    prefix: str | None = None, anchored: bool = False) -> SASTask:
     """A task whose plans are the plans of ``task`` that never pass through ``sequence``.
+
+    ``anchored``: forbid the sequence only at the start of a plan (p_l ⊆ s_l for l = 0..L):
+    a conflict that depends on the initial state itself (e.g. the fixed initial configuration).
 
     ``sequence``: partial states ``p_0 .. p_L`` (at least one), each as ``{var: value}`` names or
     a sequence of ``(var, value)`` index facts. ``prefix``: name prefix of the new variables
@@ -135,6 +138,12 @@ def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
     for op in task.operators:
         effects = list(op.effects)
         for l, p in enumerate(seq):
+            if anchored and l == 0:
+                if L > 0:
+                    effects.append(Effect(b[0], 0, ()))  # the match can only start at s_0
+                else:
+                    continue  # L = 0: b_0 is decided by the initial state alone (sticky)
+                continue
             true, false = _condition_dnf(task, op, p)
             prev = ((b[l - 1], 1),) if l > 0 else ()
             for c in true:
