@@ -19,10 +19,7 @@ def _load_builtin() -> None:
     from ftamp.solvers.single_plan import SinglePlanSolver
 
     register("single_plan", SinglePlanSolver.description, SinglePlanSolver)
-    try:  # planners that exist in this version
-        from ftamp.solvers import fnpp  # noqa: F401
-    except ImportError:
-        pass
+    from ftamp.solvers import fnpp, mbts, one_way  # noqa: F401  (they register themselves)
 
 
 def solver_names() -> dict[str, str]:
