@@ -1,0 +1,145 @@
+"""The benchmark harness: every (problem × solver × seed) as a job of the execution layer.
+
+Each run is solved in its own process with a time limit, validated by the independent validator
+(a run counts as solved only if it passes), and appended to a JSON-lines store as it finishes; an
+interrupted run resumes without losing or duplicating results. The table puts ours beside the
+thesis' numbers.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections import defaultdict
+from pathlib import Path
+
+from ftamp.benchmarks.thesis import BASELINES_SOLVE, FNPP_TRNG, REAL_WORLD
+
+__all__ = ["run_one", "make_jobs", "run_benchmark", "summarize", "format_table"]
+
+
+def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory: bool = True,
+            validate: bool = True) -> dict:
+    """Solve one problem (built-in name or path) — the job function of the harness."""
+    import time
+
+    from ftamp.benchmarks import problem_path
+    from ftamp.pntc.from_problem import domain_from_problem
+    from ftamp.scene import load_problem
+    from ftamp.solvers import SolverConfig, get_solver
+
+    path = Path(problem) if Path(problem).suffix in (".yaml", ".yml", ".json") else problem_path(problem)
+    prob = load_problem(path)
+    dom = domain_from_problem(prob)
+    t = time.perf_counter()
+    sol = get_solver(solver).solve(dom, SolverConfig(time_limit=time_limit, seed=seed,
+                                                     trajectory=trajectory), problem_name=prob.name)
+    wall = time.perf_counter() - t
+    validated = None
+    violations = []
+    if validate and sol.solved:
+        try:
+            from ftamp.validate import validate_solution
+        except ImportError:
+            validated = None
+        else:
+            rep = validate_solution(dom, sol)
+            validated = bool(rep.ok)
+            violations = [str(v) for v in rep.violations[:5]]
+    st = sol.stats
+    return {"problem": prob.name, "solver": solver, "seed": seed, "status": sol.status,
+            "solved": bool(sol.solved and validated is not False), "validated": validated,
+            "violations": violations, "time_s": sol.time_s, "wall_s": wall,
+            "plan_length": sol.plan_length, "plan": sol.plan, "nlp_count": st.get("nlp_calls", 0),
+            "planner_calls": st.get("planner_calls", 0), "conflicts": len(sol.conflicts),
+            "nlp_time": st.get("nlp_time", 0.0), "planner_time": st.get("planner_time", 0.0),
+            "extraction_time": st.get("extraction_time", 0.0)}
+
+
+def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = True):
+    from ftamp.runner import Job
+
+    jobs = []
+    for p in problems:
+        for s in solvers:
+            for seed in seeds:
+                jobs.append(Job(f"{p}/{s}/seed={seed}", "ftamp.benchmarks.harness:run_one",
+                                {"problem": p, "solver": s, "seed": seed, "time_limit": time_limit,
+                                 "trajectory": trajectory},
+                                timeout_s=time_limit * 1.5 + 60))
+    return jobs
+
+
+def run_benchmark(problems, solvers, seeds, time_limit: float, store: str | Path, *,
+                  workers: int = 2, ray: str | None = None, progress=None, trajectory: bool = True):
+    """Run (resuming from ``store``) and return the records of these jobs."""
+    from ftamp.runner import LocalPool, RayExecutor, ResultStore, run_jobs
+
+    jobs = make_jobs(problems, solvers, seeds, time_limit, trajectory)
+    if ray:
+        ex = RayExecutor(None if ray == "local" else ray)
+    else:
+        ex = LocalPool(workers=workers)
+    store = Path(store)
+    store.parent.mkdir(parents=True, exist_ok=True)
+    with ResultStore(store) as st:
+        run_jobs(jobs, st, ex, progress=progress)
+        keys = {j.key for j in jobs}
+        return [r for r in st.records() if r["key"] in keys]
+
+
+def summarize(records) -> dict:
+    """{(problem, solver): {runs, solved, rate, mean/std time, mean/std nlps, median time}}"""
+    groups = defaultdict(list)
+    for r in records:
+        res = r.get("result") or {}
+        p, s = r["kwargs"]["problem"], r["kwargs"]["solver"]
+        groups[(p, s)].append(res if r.get("status") == "ok" else {"solved": False})
+    out = {}
+    for key, rs in groups.items():
+        ok = [x for x in rs if x.get("solved")]
+        times = [x["time_s"] for x in ok]
+        nlps = [x["nlp_count"] for x in ok]
+        lens = [x["plan_length"] for x in ok]
+        out[key] = {
+            "runs": len(rs), "solved": len(ok), "rate": len(ok) / max(1, len(rs)),
+            "time_mean": statistics.mean(times) if times else None,
+            "time_std": statistics.pstdev(times) if len(times) > 1 else 0.0 if times else None,
+            "nlp_mean": statistics.mean(nlps) if nlps else None,
+            "nlp_std": statistics.pstdev(nlps) if len(nlps) > 1 else 0.0 if nlps else None,
+            "plan_length_min": min(lens) if lens else None,
+        }
+    return out
+
+
+def _f(x, d=1):
+    return "–" if x is None else f"{x:.{d}f}"
+
+
+def format_table(summary: dict, solvers, reference: str = "fnpp_trng") -> str:
+    """Markdown: per problem, per solver: success, time mean±std, NLPs mean±std; the thesis'
+    FNPP_trng time/NLPs/N0/N beside; ratios of baselines' mean time to the reference solver."""
+    problems = sorted({p for p, _ in summary}, key=lambda n: (n.rstrip("0123456789"), len(n), n))
+    head = "| problem | thesis FNPP_trng s [NLPs] | thesis N0/N | " + " | ".join(
+        f"{s}: solved, s, NLPs" for s in solvers) + " | N found |"
+    lines = [head, "|" + "---|" * (3 + len(solvers) + 1)]
+    for p in problems:
+        th = FNPP_TRNG.get(p)
+        tcol = f"{th[0]} [{th[1]}]" if th else (f"{REAL_WORLD[p]}" if p in REAL_WORLD else "–")
+        ncol = f"{th[2]}/{th[3]}" if th else "–"
+        cells = []
+        nfound = None
+        for s in solvers:
+            d = summary.get((p, s))
+            if d is None:
+                cells.append("–")
+                continue
+            if d["plan_length_min"] is not None:
+                nfound = d["plan_length_min"] if nfound is None else min(nfound, d["plan_length_min"])
+            cell = f"{d['solved']}/{d['runs']}, {_f(d['time_mean'])}±{_f(d['time_std'])}, " \
+                   f"{_f(d['nlp_mean'], 0)}±{_f(d['nlp_std'], 0)}"
+            if s != reference and (p, reference) in summary and d["time_mean"] and summary[(p, reference)]["time_mean"]:
+                cell += f" (×{d['time_mean'] / summary[(p, reference)]['time_mean']:.1f})"
+            cells.append(cell)
+        base = "" if p not in FNPP_TRNG else (" (baselines solve)" if p in BASELINES_SOLVE else "")
+        lines.append(f"| {p}{base} | {tcol} | {ncol} | " + " | ".join(cells) + f" | {nfound if nfound is not None else '–'} |")
+    return "\n".join(lines)

@@ -1,0 +1,627 @@
+"""Independent validation of a :class:`~ftamp.solution.Solution` against its :class:`Domain`.
+
+The validator shares no code with the solvers' constraint evaluation (it never imports
+``ftamp.constraints``, ``ftamp.nlp`` nor ``ftamp.pntc.builder``). From the solution's keyframes
+and waypoints alone it recomputes, with fresh forward kinematics (pinocchio) and coal:
+
+1. **discrete** — the plan replays on ``domain.task`` (``ftamp.symbolic.validate_plan``), reaches
+   the goal, and ``solution.states`` equal the replayed states (kinds ``plan``, ``goal``,
+   ``states``);
+2. **objects** at every keyframe k, with p = parent of X in state k:
+   p = ``X_init``: the world pose equals the initial pose (``init_pose``); p a robot: a valid
+   grasp of one of ``obj.grasps`` in the gripper frame (``grasp``); p a surface or block: a stable
+   placement on its top face (``placement``); and for k ≥ 1, the world pose at k equals the one
+   obtained through the parent of state k−1 (static parent: unchanged; robot or block parent:
+   unchanged relative pose). This is kinematic consistency at switches and constancy between
+   them (``pose_continuity``);
+3. **joint limits** of every keyframe and waypoint (``joint_limit``);
+4. **collisions** (``collision``) with the URDF meshes' convex hulls, at every keyframe and along
+   every phase at ``substeps`` linear joint-space sub-steps between consecutive waypoints, held
+   objects moving rigidly with the gripper;
+5. **trajectory boundaries** (``trajectory_boundary``): a phase's first waypoint equals keyframe
+   k−1, its last keyframe k; the largest joint step is reported in ``metrics`` (and is a
+   ``joint_step`` violation only if ``max_joint_step`` is set).
+
+Malformed solutions (wrong lengths, NaN, missing robots in a phase) give ``structure``
+violations; a solution of another problem (other robot or object names) raises
+:class:`~ftamp.errors.InputError`.
+
+Allowed contacts (not reported):
+* a held object vs the ``hand_bodies`` (fingers) of the robot holding it — the palm is checked;
+* an object vs its support (the parent surface/block; ``init_support`` while at ``X_init``);
+* at a switch keyframe, and within the first (last) ``contact_waypoints`` waypoints of a phase
+  that starts (ends) at a switch of X: X vs the hand of the robot that released (picks) it —
+  every geometry rigidly attached to the gripper frame's joint plus ``hand_bodies`` — and vs its
+  previous (next) support;
+* a robot's ``mount_bodies`` vs the surface it stands on (a surface whose top face is within
+  2 cm of the mount link's origin and under it, at ``q_init``).
+Robot self-collision is not checked (the Panda meshes touch at the joints).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ftamp.errors import InputError
+from ftamp.solution import Solution, SolveStatus, pose7_to_matrix
+from ftamp.symbolic import validate_plan
+from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_placement, inv,
+                                            pose_error, shape_distance)
+
+__all__ = ["ValidationTolerances", "Violation", "ValidationReport", "validate_solution", "KINDS"]
+
+log = logging.getLogger(__name__)
+
+#: every violation kind the validator reports
+KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
+         "placement", "joint_limit", "collision", "trajectory_boundary", "joint_step", "check_error")
+
+
+@dataclass(frozen=True)
+class ValidationTolerances:
+    """Tolerances of the validator (metres, radians)."""
+
+    pose_pos: float = 1e-3            #: object pose equalities (init, continuity), translation
+    pose_rot: float = 1e-2            #: ... and rotation angle
+    grasp_opening: float = 0.08       #: Panda hand: largest object width between the fingers
+    grasp_axis_angle: float = 0.05    #: fingers vs object axis, approach vs −z (top grasp)
+    grasp_inside_margin: float = 0.005  #: tool point inside the object box shrunk by this
+    grasp_center: float = 0.01        #: tool point within this of the middle between the fingers
+    touch: float = 3e-3               #: touch grasp: |signed distance| of the tool point
+    placement_angle: float = 0.02     #: object z vs support z
+    placement_height: float = 2e-3    #: gap between the object's bottom and the top face
+    placement_com: float = 1e-3       #: centre of mass outside the top face by at most this
+    joint_limit: float = 1e-4         #: beyond a joint limit by at most this
+    boundary: float = 1e-3            #: |first/last waypoint − keyframe| (max over joints)
+    penetration: float = 2e-3         #: signed distance below −penetration is a collision
+    substeps: int = 4                 #: linear sub-steps per waypoint interval (collisions)
+    contact_waypoints: int = 3        #: waypoints at a phase end where switch contacts are allowed
+    max_joint_step: float | None = None  #: if set, a larger waypoint-to-waypoint step is reported
+
+    def __post_init__(self) -> None:
+        for name, v in self.__dict__.items():
+            if v is None:
+                continue
+            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                raise InputError("tolerance must be a finite number >= 0", field=f"tol.{name}", value=v)
+        if int(self.substeps) < 1:
+            raise InputError("needs at least one sub-step", field="tol.substeps", value=self.substeps)
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One failed check. ``step``: keyframe index (for a phase: the keyframe it ends at; for
+    ``plan``: the index of the plan step). ``waypoint``: the fractional waypoint index inside the
+    phase where it is worst (None at keyframes). ``magnitude``: the excess over the tolerance
+    (metres / radians; penetration depth for collisions)."""
+
+    kind: str
+    step: int | None
+    entities: tuple[str, ...]
+    magnitude: float
+    message: str
+    waypoint: float | None = None
+
+    def __str__(self) -> str:
+        where = "" if self.step is None else f" step {self.step}"
+        if self.waypoint is not None:
+            where += f" waypoint {self.waypoint:g}"
+        ents = ",".join(self.entities)
+        return f"[{self.kind}]{where} ({ents}) {self.magnitude:.3g}: {self.message}"
+
+
+@dataclass(frozen=True)
+class ValidationReport:
+    ok: bool
+    violations: list[Violation]
+    checked: dict[str, int]
+    metrics: dict[str, object] = field(default_factory=dict)  #: max_joint_step, min distances
+    time_s: float = 0.0
+
+    def kinds(self) -> set[str]:
+        return {v.kind for v in self.violations}
+
+    def of_kind(self, kind: str) -> list[Violation]:
+        return [v for v in self.violations if v.kind == kind]
+
+    def __str__(self) -> str:
+        head = "VALID" if self.ok else f"INVALID ({len(self.violations)} violations)"
+        lines = [f"{head} in {self.time_s:.2f} s"]
+        lines.append("checked: " + ", ".join(f"{k}={v}" for k, v in sorted(self.checked.items())))
+        if self.metrics:
+            lines.append("metrics: " + ", ".join(
+                f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(self.metrics.items())))
+        lines += ["  " + str(v) for v in self.violations]
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (f"ValidationReport(ok={self.ok}, violations={len(self.violations)}, "
+                f"kinds={sorted(self.kinds())})")
+
+
+def validate_solution(domain, solution: Solution, tol: ValidationTolerances = ValidationTolerances()
+                      ) -> ValidationReport:
+    """Check ``solution`` against ``domain`` (see the module docstring); never raises on a bad
+    solution, only on misuse (:class:`InputError` naming the field)."""
+    t0 = time.perf_counter()
+    v = _Validator(domain, solution, tol)
+    v.run()
+    return ValidationReport(ok=not v.violations, violations=v.violations, checked=dict(v.checked),
+                            metrics=v.metrics, time_s=time.perf_counter() - t0)
+
+
+# ----------------------------------------------------------------------------------------------
+def _finite(a) -> bool:
+    try:
+        return bool(np.all(np.isfinite(np.asarray(a, dtype=float))))
+    except (TypeError, ValueError):
+        return False
+
+
+class _Validator:
+    def __init__(self, domain, sol, tol: ValidationTolerances) -> None:
+        if not hasattr(domain, "world") or not hasattr(domain, "task"):
+            raise InputError("expected a ftamp.pntc.Domain", field="domain", value=type(domain).__name__)
+        if not isinstance(sol, Solution):
+            raise InputError("expected a ftamp.solution.Solution", field="solution",
+                             value=type(sol).__name__)
+        if not isinstance(tol, ValidationTolerances):
+            raise InputError("expected ValidationTolerances", field="tol", value=type(tol).__name__)
+        self.dom, self.sol, self.tol = domain, sol, tol
+        self.w = domain.world
+        self.violations: list[Violation] = []
+        self.checked: Counter = Counter()
+        self.metrics: dict = {}
+        self._check_names()
+
+    # -- misuse -------------------------------------------------------------------------------
+    def _check_names(self) -> None:
+        for k, kf in enumerate(self.sol.keyframes):
+            if not isinstance(kf, dict):
+                continue
+            for key, want in (("robots", set(self.w.robots)), ("objects", set(self.w.objects))):
+                got = kf.get(key)
+                if isinstance(got, dict) and set(got) != want:
+                    raise InputError(f"the solution's {key} are not those of this problem "
+                                     f"(expected {sorted(want)}); a solution of another problem?",
+                                     field=f"keyframes[{k}].{key}", value=sorted(got))
+        for i, tr in enumerate(self.sol.trajectories):
+            if isinstance(tr, dict) and not set(tr) <= set(self.w.robots):
+                raise InputError("unknown robots in a trajectory; a solution of another problem?",
+                                 field=f"trajectories[{i}]", value=sorted(set(tr) - set(self.w.robots)))
+        varnames = {x.name for x in self.dom.task.variables}
+        for k, s in enumerate(self.sol.states):
+            if isinstance(s, dict) and set(s) - varnames:
+                raise InputError("unknown state variables; a solution of another problem?",
+                                 field=f"states[{k}]", value=sorted(set(s) - varnames))
+
+    def add(self, kind, step, entities, magnitude, message, waypoint=None) -> None:
+        self.violations.append(Violation(kind, step, tuple(entities), float(magnitude), message, waypoint))
+
+    # -- driver -------------------------------------------------------------------------------
+    def run(self) -> None:
+        sol = self.sol
+        if sol.status != SolveStatus.SOLVED:
+            self.add("status", None, (), 0.0, f"solution status is {sol.status!r}, not 'solved'")
+        states = self._section(self.check_discrete)
+        if states is None:
+            return
+        self.S = states
+        if not self._section(self.parse_keyframes):
+            return
+        self._section(self.setup_geometry)
+        self._section(self.check_objects)
+        self._section(self.check_keyframe_limits)
+        self._section(self.check_keyframe_collisions)
+        self._section(self.check_trajectories)
+
+    def _section(self, fn):
+        try:
+            return fn()
+        except Exception as e:  # a bug or an unforeseen malformation: data, not an exception
+            log.exception("validator check %s failed", fn.__name__)
+            self.add("check_error", None, (), math.inf, f"{fn.__name__} could not run: {e!r}")
+            return None
+
+    # -- 1. discrete ----------------------------------------------------------------------------
+    def check_discrete(self):
+        sol, task = self.sol, self.dom.task
+        plan = sol.plan
+        if not isinstance(plan, list) or not all(isinstance(a, str) for a in plan):
+            self.add("structure", None, (), 0.0, "plan must be a list of operator names")
+            return None
+        pv = validate_plan(task, plan)
+        self.checked["plan_steps"] += len(plan)
+        if not pv.valid:
+            if pv.failed_step is not None and pv.failed_step < len(plan):
+                self.add("plan", pv.failed_step, (plan[pv.failed_step],), 1.0, pv.reason)
+            else:
+                self.add("goal", len(plan), (), 1.0, pv.reason)
+        replay = [self.dom.state_dict(s) for s in pv.states]
+        given = sol.states
+        if len(given) != len(plan) + 1:
+            self.add("states", None, (), abs(len(given) - len(plan) - 1),
+                     f"{len(given)} states for a plan of {len(plan)} steps (needs {len(plan) + 1})")
+        for k in range(min(len(given), len(replay))):
+            s = given[k]
+            if not isinstance(s, dict):
+                self.add("states", k, (), 1.0, "state is not a mapping")
+                continue
+            bad = sorted(var for var, val in replay[k].items() if s.get(var) != val)
+            self.checked["states"] += 1
+            if bad:
+                self.add("states", k, bad, len(bad), "state differs from the replayed plan: " + ", ".join(
+                    f"{var}={s.get(var)!r} (replay {replay[k][var]!r})" for var in bad))
+        # modes for the geometry: the solution's own states when well formed, else the replay
+        ok_given = len(given) == len(sol.keyframes) and all(
+            isinstance(s, dict) and all(s.get(f"parent_{x}") in self.dom.parent_values(x)
+                                        for x in self.w.objects) for s in given)
+        if ok_given:
+            return [dict(s) for s in given]
+        if len(replay) == len(sol.keyframes):
+            return replay
+        self.add("structure", None, (), abs(len(sol.keyframes) - len(replay)),
+                 f"{len(sol.keyframes)} keyframes but no usable state sequence of that length "
+                 f"({len(given)} states given, {len(replay)} replayed); geometric checks skipped")
+        return None
+
+    # -- parsing --------------------------------------------------------------------------------
+    def parse_keyframes(self) -> bool:
+        self.Q: list[dict[str, np.ndarray]] = []
+        self.P: list[dict[str, np.ndarray]] = []
+        good = True
+        for k, kf in enumerate(self.sol.keyframes):
+            qs, ps = {}, {}
+            for r, ent in self.w.robots.items():
+                q = (kf.get("robots") or {}).get(r) if isinstance(kf, dict) else None
+                if q is None or not _finite(q) or np.asarray(q, dtype=float).shape != (ent.nq,):
+                    self.add("structure", k, (r,), 0.0, f"keyframe {k}: configuration of {r} missing, "
+                             f"not finite or not of size {ent.nq}")
+                    good = False
+                    continue
+                qs[r] = np.asarray(q, dtype=float)
+            for x in self.w.objects:
+                p = (kf.get("objects") or {}).get(x) if isinstance(kf, dict) else None
+                if (p is None or not _finite(p) or np.asarray(p, dtype=float).shape != (7,)
+                        or np.linalg.norm(np.asarray(p, dtype=float)[3:]) < 1e-6):
+                    self.add("structure", k, (x,), 0.0, f"keyframe {k}: pose of {x} missing or not a "
+                             "finite [x, y, z, qw, qx, qy, qz]")
+                    good = False
+                    continue
+                ps[x] = pose7_to_matrix(p)
+            self.Q.append(qs)
+            self.P.append(ps)
+        if not self.sol.keyframes:
+            self.add("structure", None, (), 0.0, "no keyframes")
+            good = False
+        return good
+
+    # -- geometry setup -------------------------------------------------------------------------
+    def setup_geometry(self) -> None:
+        w = self.w
+        self.gripper = {r: e.gripper_frame for r, e in w.robots.items()}
+        self.hand = {}
+        self.wrist = {}
+        for r, e in w.robots.items():
+            m = e.model
+            links = {m.model.frames[go.parentFrame].name for go in m.collision_model.geometryObjects}
+            gj = m.model.frames[m.frame_id(e.gripper_frame)].parentJoint if e.gripper_frame else None
+            wrist = {ln for ln in links if m.model.existFrame(ln)
+                     and m.model.frames[m.model.getFrameId(ln)].parentJoint == gj}
+            self.hand[r] = set(e.hand_bodies)
+            self.wrist[r] = wrist | set(e.hand_bodies)
+        self.mount = {}
+        for r, e in w.robots.items():
+            self.mount[r] = set()
+            m = e.model
+            frames = [b for b in e.mount_bodies if m.model.existFrame(b)]
+            if not frames:
+                continue
+            o = m.fk(e.q_init).frame_matrix(frames[0])[:3, 3]
+            for s, surf in w.surfaces.items():
+                lo = inv(surf.pose) @ np.append(o, 1.0)
+                h = 0.5 * np.asarray(surf.shape.size)
+                if abs(lo[2] - h[2]) <= 0.02 and abs(lo[0]) <= h[0] + 1e-3 and abs(lo[1]) <= h[1] + 1e-3:
+                    self.mount[r].add(s)
+        self.meshes = {r: RobotMeshes(e.model) for r, e in w.robots.items()} if len(w.robots) > 1 else {}
+        self.static = [(s, surf.shape, surf.pose) for s, surf in w.surfaces.items()]
+        self.static += [(o, ob.shape, ob.pose) for o, ob in w.obstacles.items()]
+
+    def parent(self, k: int, x: str) -> str:
+        return self.S[k][f"parent_{x}"]
+
+    def support_of(self, x: str, p: str) -> str | None:
+        """The surface/block X rests on when its parent value is ``p`` (None when held)."""
+        if p == f"{x}_init":
+            return self.w.objects[x].init_support
+        if p in self.w.robots:
+            return None
+        return p
+
+    def shape_pose(self, x: str, T: np.ndarray) -> np.ndarray:
+        off = self.w.objects[x].shape_offset
+        return T if off is None else T @ off
+
+    def gripper_pose(self, r: str, q) -> np.ndarray:
+        return self.w.robots[r].model.fk(q).frame_matrix(self.gripper[r])
+
+    def carried_poses(self, k0: int, qs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """World poses of all objects with the robots at ``qs``, every object keeping its pose
+        relative to its parent of state ``k0`` (static parents: unchanged)."""
+        out: dict[str, np.ndarray] = {}
+        grip_k0 = {}
+
+        def pose(x, depth=0):
+            if x in out:
+                return out[x]
+            p = self.parent(k0, x)
+            Tk = self.P[k0][x]
+            if p in self.w.robots:
+                if p not in grip_k0:
+                    grip_k0[p] = self.gripper_pose(p, self.Q[k0][p])
+                T = self.gripper_pose(p, qs[p]) @ inv(grip_k0[p]) @ Tk
+            elif p in self.w.objects and depth < len(self.w.objects):
+                T = pose(p, depth + 1) @ inv(self.P[k0][p]) @ Tk
+            else:
+                T = Tk
+            out[x] = T
+            return T
+
+        for x in self.w.objects:
+            pose(x)
+        return out
+
+    # -- 2. objects -----------------------------------------------------------------------------
+    def check_objects(self) -> None:
+        tol, w = self.tol, self.w
+        for k in range(len(self.P)):
+            for x, obj in w.objects.items():
+                p = self.parent(k, x)
+                T = self.P[k][x]
+                if p == f"{x}_init":
+                    self.checked["init_poses"] += 1
+                    dp, dr = pose_error(T, obj.init_pose)
+                    if dp > tol.pose_pos or dr > tol.pose_rot:
+                        self.add("init_pose", k, (x,), max(dp - tol.pose_pos, dr - tol.pose_rot, 0),
+                                 f"{x} is at its initial location but {dp * 1e3:.1f} mm / "
+                                 f"{np.degrees(dr):.2f} deg away from its initial pose")
+                elif p in w.robots:
+                    self.checked["grasps"] += 1
+                    G = self.gripper_pose(p, self.Q[k][p])
+                    res, _ = check_grasp(obj.grasps, obj.shape, self.shape_pose(x, T), G,
+                                         opening=tol.grasp_opening, axis_angle=tol.grasp_axis_angle,
+                                         inside_margin=tol.grasp_inside_margin, center=tol.grasp_center,
+                                         touch=tol.touch)
+                    if not res.ok:
+                        self.add("grasp", k, (x, p), res.magnitude, f"{x} held by {p}: no valid grasp "
+                                 f"of {list(obj.grasps)}: {res.reason}")
+                else:
+                    self.checked["placements"] += 1
+                    if p in w.surfaces:
+                        size, Ts = w.surfaces[p].shape.size, w.surfaces[p].pose
+                    else:
+                        size, Ts = w.support_shape(p).size, self.shape_pose(p, self.P[k][p])
+                    res = check_placement(obj.shape, self.shape_pose(x, T), size, Ts,
+                                          angle=tol.placement_angle, height=tol.placement_height,
+                                          com=tol.placement_com)
+                    if not res.ok:
+                        self.add("placement", k, (x, p), res.magnitude,
+                                 f"{x} on {p}: not a stable placement: {res.reason}")
+            if k == 0:
+                continue
+            expect = self.carried_poses(k - 1, self.Q[k])
+            for x in w.objects:
+                self.checked["continuity"] += 1
+                dp, dr = pose_error(self.P[k][x], expect[x])
+                if dp > tol.pose_pos or dr > tol.pose_rot:
+                    p0, p1 = self.parent(k - 1, x), self.parent(k, x)
+                    how = (f"its parent stays {p0}" if p0 == p1 else f"its parent switches {p0} -> {p1}")
+                    self.add("pose_continuity", k, (x, p0), max(dp - tol.pose_pos, dr - tol.pose_rot, 0),
+                             f"{x}: {how}, but its world pose is {dp * 1e3:.1f} mm / "
+                             f"{np.degrees(dr):.2f} deg from the pose through {p0} at keyframe {k - 1}")
+
+    # -- 3. joint limits ------------------------------------------------------------------------
+    def _limits(self, r: str, q: np.ndarray, step: int, waypoint=None) -> None:
+        m = self.w.robots[r].model
+        self.checked["joint_limit_configs"] += 1
+        over = np.maximum(m.lower - q, q - m.upper)
+        for j in np.nonzero(over > self.tol.joint_limit)[0]:
+            where = "keyframe" if waypoint is None else f"waypoint {waypoint} of the phase to keyframe"
+            self.add("joint_limit", step, (r, m.joint_names[j]), over[j],
+                     f"{r}.{m.joint_names[j]} = {q[j]:.4f} outside [{m.lower[j]:.4f}, {m.upper[j]:.4f}] "
+                     f"at {where} {step}", waypoint)
+
+    def check_keyframe_limits(self) -> None:
+        for k, qs in enumerate(self.Q):
+            for r, q in qs.items():
+                self._limits(r, q, k)
+
+    # -- 4. collisions ---------------------------------------------------------------------------
+    def _exclusions(self, k_mode: int, switches: list[tuple[str, str | None, str | None]]):
+        """Excluded (robot, entity) → links and entity pairs for the mode of state ``k_mode``;
+        ``switches``: (object, previous parent, next parent) whose switch contacts are allowed."""
+        links: dict[tuple[str, str], set[str]] = {}
+        pairs: set[frozenset] = set()
+        for r in self.w.robots:
+            for s in self.mount[r]:
+                links.setdefault((r, s), set()).update(self.w.robots[r].mount_bodies)
+        for x in self.w.objects:
+            p = self.parent(k_mode, x)
+            if p in self.w.robots:
+                links.setdefault((p, x), set()).update(self.hand[p])
+            sup = self.support_of(x, p)
+            if sup is not None:
+                pairs.add(frozenset((x, sup)))
+        for x, *ps in switches:
+            for p in ps:
+                if p is None:
+                    continue
+                if p in self.w.robots:
+                    links.setdefault((p, x), set()).update(self.wrist[p])
+                else:
+                    sup = self.support_of(x, p)
+                    if sup is not None:
+                        pairs.add(frozenset((x, sup)))
+        return links, pairs
+
+    def _switched(self, k: int) -> list[tuple[str, str, str]]:
+        """Objects whose parent changes at keyframe k: (X, parent at k−1, parent at k)."""
+        if k <= 0 or k >= len(self.S):
+            return []
+        return [(x, self.parent(k - 1, x), self.parent(k, x)) for x in self.w.objects
+                if self.parent(k - 1, x) != self.parent(k, x)]
+
+    def _collide(self, qs, poses, links, pairs, record) -> None:
+        """Distances of one configuration; ``record(entities, distance, detail)`` per checked pair."""
+        w = self.w
+        objs = [(x, w.objects[x].shape, self.shape_pose(x, poses[x])) for x in w.objects]
+        others = objs + self.static
+        for r, q in qs.items():
+            md = w.robots[r].model.mesh_distances(q, [(s, T) for _, s, T in others])
+            for j, (name, _, _) in enumerate(others):
+                ex = links.get((r, name), set())
+                col = [i for i, ln in enumerate(md.links) if ln not in ex]
+                self.checked["collision_pairs"] += 1
+                if not col:
+                    continue
+                i = min(col, key=lambda i: md.d[i, j])
+                record((r, name), md.d[i, j], md.links[i])
+        rs = list(qs)
+        if len(rs) > 1:
+            tfs = {r: self.meshes[r].transforms(qs[r]) for r in rs}
+            for a in range(len(rs)):
+                for b in range(a + 1, len(rs)):
+                    ra, rb = rs[a], rs[b]
+                    d = self.meshes[ra].distances_to(tfs[ra], self.meshes[rb], tfs[rb])
+                    i, j = np.unravel_index(np.argmin(d), d.shape)
+                    self.checked["collision_pairs"] += 1
+                    record((ra, rb), d[i, j], f"{self.meshes[ra].links[i]}/{self.meshes[rb].links[j]}")
+        for a, (xa, sa, Ta) in enumerate(objs):
+            for (xb, sb, Tb) in others[a + 1:]:
+                if frozenset((xa, xb)) in pairs:
+                    continue
+                self.checked["collision_pairs"] += 1
+                record((xa, xb), shape_distance(sa, Ta, sb, Tb), "")
+
+    def check_keyframe_collisions(self) -> None:
+        pen = self.tol.penetration
+        dmin = math.inf
+        for k in range(len(self.Q)):
+            links, pairs = self._exclusions(k, self._switched(k))
+            found: dict = {}
+
+            def record(ents, d, detail, found=found):
+                nonlocal dmin
+                dmin = min(dmin, d)
+                if d < -pen and (ents not in found or d < found[ents][0]):
+                    found[ents] = (d, detail)
+
+            self.checked["keyframe_collision_configs"] += 1
+            self._collide(self.Q[k], self.P[k], links, pairs, record)
+            for ents, (d, detail) in found.items():
+                self.add("collision", k, ents, -d, f"{' vs '.join(ents)} penetrate by {-d * 1e3:.1f} mm"
+                         f" at keyframe {k}" + (f" ({detail})" if detail else ""))
+        self.metrics["min_distance_keyframes"] = float(dmin)
+
+    # -- 5. trajectories ----------------------------------------------------------------------------
+    def check_trajectories(self) -> None:
+        tr = self.sol.trajectories
+        K = len(self.Q)
+        if not tr:
+            self.metrics["trajectories"] = "none (keyframes only)"
+            return
+        if len(tr) != K - 1:
+            self.add("structure", None, (), abs(len(tr) - K + 1),
+                     f"{len(tr)} trajectory phases for {K} keyframes (needs {K - 1}); trajectories skipped")
+            return
+        tol = self.tol
+        max_step = 0.0
+        dmin = math.inf
+        for k in range(1, K):
+            phase = tr[k - 1]
+            W = {}
+            ok = isinstance(phase, dict)
+            for r, e in self.w.robots.items():
+                wp = phase.get(r) if ok else None
+                if wp is None or not _finite(wp) or np.asarray(wp, dtype=float).ndim != 2 \
+                        or np.asarray(wp, dtype=float).shape[1] != e.nq or len(wp) < 2:
+                    self.add("structure", k, (r,), 0.0, f"phase to keyframe {k}: waypoints of {r} "
+                             f"missing, not finite or not a (W>=2) x {e.nq} array")
+                    ok = False
+                    continue
+                W[r] = np.asarray(wp, dtype=float)
+            if not ok:
+                continue
+            if len({len(a) for a in W.values()}) != 1:
+                self.add("structure", k, tuple(W), 0.0, f"phase to keyframe {k}: robots have different "
+                         f"waypoint counts {[len(a) for a in W.values()]}")
+                continue
+            n = len(next(iter(W.values())))
+            self.checked["trajectory_phases"] += 1
+            for r, A in W.items():
+                for end, kk, idx in (("first", k - 1, 0), ("last", k, n - 1)):
+                    dq = float(np.max(np.abs(A[idx] - self.Q[kk][r])))
+                    self.checked["trajectory_boundaries"] += 1
+                    if dq > tol.boundary:
+                        self.add("trajectory_boundary", k, (r,), dq - tol.boundary,
+                                 f"{r}: {end} waypoint of the phase to keyframe {k} is {dq:.4g} rad "
+                                 f"(max over joints) from keyframe {kk}", float(idx))
+                for i in range(n):
+                    self._limits(r, A[i], k, i)
+                steps = np.max(np.abs(np.diff(A, axis=0)), axis=1)
+                i = int(np.argmax(steps))
+                max_step = max(max_step, float(steps[i]))
+                if tol.max_joint_step is not None and steps[i] > tol.max_joint_step:
+                    self.add("joint_step", k, (r,), steps[i] - tol.max_joint_step,
+                             f"{r}: joint step {steps[i]:.4g} rad between waypoints {i} and {i + 1}", float(i))
+            dmin = min(dmin, self._phase_collisions(k, W, n))
+        self.metrics["max_joint_step"] = max_step
+        self.metrics["min_distance_trajectories"] = float(dmin)
+
+    def _phase_collisions(self, k: int, W: dict[str, np.ndarray], n: int) -> float:
+        tol = self.tol
+        pen = tol.penetration
+        c = tol.contact_waypoints
+        sw_start = self._switched(k - 1)   # switches at the phase's first keyframe
+        sw_end = self._switched(k)         # ... and at its last
+        excl = {}
+        for first in (False, True):
+            for last in (False, True):
+                sw = [(x, p0, p1) for x, p0, p1 in sw_start if first]
+                # released/previous: the old parent; the new parent (the holder) keeps the fingers rule
+                sw = [(x, p0, None if p1 in self.w.robots else p1) for x, p0, p1 in sw]
+                sw += [(x, None, p1) for x, _, p1 in sw_end if last]
+                excl[first, last] = self._exclusions(k - 1, sw)
+        found: dict = {}
+        dmin = math.inf
+        S = tol.substeps
+        ts = [i + s / S for i in range(n - 1) for s in range(S)] + [float(n - 1)]
+        for t in ts:
+            i = min(int(math.floor(t)), n - 2)
+            a = t - i
+            qs = {r: (1 - a) * A[i] + a * A[i + 1] for r, A in W.items()}
+            poses = self.carried_poses(k - 1, qs)
+            links, pairs = excl[t <= c - 1, t >= n - c]
+
+            def record(ents, d, detail):
+                nonlocal dmin
+                dmin = min(dmin, d)
+                if d < -pen:
+                    f = found.setdefault(ents, [d, t, detail, t, t])
+                    if d < f[0]:
+                        f[0], f[1], f[2] = d, t, detail
+                    f[3], f[4] = min(f[3], t), max(f[4], t)
+
+            self.checked["trajectory_collision_configs"] += 1
+            self._collide(qs, poses, links, pairs, record)
+        for ents, (d, t, detail, t0, t1) in found.items():
+            self.add("collision", k, ents, -d,
+                     f"{' vs '.join(ents)} penetrate by up to {-d * 1e3:.1f} mm in the phase to keyframe "
+                     f"{k}, waypoints {t0:g}..{t1:g}" + (f" ({detail})" if detail else ""), t)
+        return dmin
