@@ -1,16 +1,15 @@
 #!/usr/bin/env bash
 # Sets up the project's virtual environment from pinned wheels.
-#   scripts/setup.sh VENV PYTHON [--peers] [--ray]
+#   scripts/setup.sh VENV PYTHON [--peers]
 # --peers installs the optional peer solvers of the benchmarks (robotic needs apt liblapack3).
 set -euo pipefail
 VENV=${1:-.venv}
 PY=${2:-python3.11}
 shift 2 || true
-want_peers=0; want_ray=0
+want_peers=0
 for a in "$@"; do
   case "$a" in
     --peers) want_peers=1 ;;
-    --ray) want_ray=1 ;;
     *) echo "setup.sh: unknown option $a" >&2; exit 2 ;;
   esac
 done
@@ -26,6 +25,12 @@ apt_install() {
   fi
 }
 
+# Chromium drives the browser-viewer tests (they skip, saying so, where it is missing);
+# FTAMP_NO_APT=1 skips every apt step (e.g. without root).
+if [ "${FTAMP_NO_APT:-0}" != "1" ]; then
+  apt_install chromium
+fi
+
 if [ ! -x "$VENV/bin/python" ]; then
   "$PY" -m venv "$VENV"
 fi
@@ -34,9 +39,6 @@ fi
 "$VENV/bin/python" -m pip install -q --no-deps -e .
 
 if [ $want_peers -eq 1 ]; then
-  apt_install liblapack3
+  [ "${FTAMP_NO_APT:-0}" != "1" ] && apt_install liblapack3
   "$VENV/bin/python" -m pip install -q -r requirements-peers.lock
-fi
-if [ $want_ray -eq 1 ]; then
-  "$VENV/bin/python" -m pip install -q "ray==2.61.0"
 fi

@@ -84,3 +84,15 @@ def test_pick_keyframe_solves_and_avoids_collision(robot):
     assert r.feasible, r
     tcp = robot.frame_pose(r.values["q1"], "panda_hand_tcp").translation
     assert tcp[2] == pytest.approx(0.6 + 0.09 - 0.02, abs=2e-3)
+
+
+def test_capsule_fast_path_matches_coal(robot):
+    """Self-collision factors use the vectorised capsule path; it agrees with coal."""
+    bodies = robot_bodies(robot, "q")
+    f = Collision(bodies, bodies, 0.0, pairs=robot.self_collision_pairs, cull=10.0)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        q = robot.random_configuration(rng)
+        r, _ = f.evaluate([q], False, EvalContext())
+        np.testing.assert_allclose(-r, f.distances({"q": q}), atol=1e-6)
+        assert check_factor_jacobian(f, [q], eps=1e-7).ok(1e-4)

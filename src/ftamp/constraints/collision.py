@@ -209,59 +209,96 @@ class Collision(Factor):
         return P, R, Jst
 
     def evaluate(self, xs, jac, ctx):
-        vals = dict(zip(self.keys, xs))
-        PA, RA, JA = self._side(self.bodies_a, self._group_a, vals, jac, ctx)
-        PB, RB, JB = self._side(self.bodies_b, self._group_b, vals, jac, ctx)
-        ra, rb = self._radii
-        I, Jj = self.pairs[:, 0], self.pairs[:, 1]
-        diff = PB[Jj] - PA[I]
+        return Collision.evaluate_many([self], [xs], jac, ctx)[0]
+
+    @staticmethod
+    def evaluate_many(factors, xs_list, jac, ctx):
+        """All collision factors of an evaluation point at once: one vectorised broad phase,
+        one vectorised capsule–capsule pass and coal for the remaining near pairs."""
+        sides = []
+        rows_pa, rows_pb, rows_ra, rows_rb, rows_m = [], [], [], [], []
+        for f, xs in zip(factors, xs_list):
+            vals = dict(zip(f.keys, xs))
+            A = f._side(f.bodies_a, f._group_a, vals, jac, ctx)
+            B = f._side(f.bodies_b, f._group_b, vals, jac, ctx)
+            sides.append((A, B))
+            I, J = f.pairs[:, 0], f.pairs[:, 1]
+            rows_pa.append(A[0][I])
+            rows_pb.append(B[0][J])
+            rows_ra.append(f._radii[0][I])
+            rows_rb.append(f._radii[1][J])
+            rows_m.append(np.full(len(I), f.margin + f.cull))
+        PA = np.concatenate(rows_pa)
+        PB = np.concatenate(rows_pb)
+        diff = PB - PA
         dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        lb = dist - ra[I] - rb[Jj]
-        r = self.margin - lb
-        near = np.flatnonzero(lb <= self.margin + self.cull)
-        m = len(self.pairs)
-        # gradient rows: −∂d/∂twist_a = (n, (w_a−c_a)×n), +∂d/∂twist_b = (n, (w_b−c_b)×n); for far
-        # rows the bound's gradient (u, 0)
+        lb = dist - np.concatenate(rows_ra) - np.concatenate(rows_rb)
+        near_all = lb <= np.concatenate(rows_m)
+        dsd = -lb  # negative signed-distance bound for far rows; replaced for near rows
         if jac:
-            ga = np.zeros((m, 6))
-            gb = np.zeros((m, 6))
             u = diff / np.maximum(dist, 1e-12)[:, None]
+            ga = np.zeros((len(dist), 6))
+            gb = np.zeros((len(dist), 6))
             ga[:, :3] = u
             gb[:, :3] = u
-        if near.size:
-            if self._capsules is not None:
-                (La, ra_c), (Lb, rb_c) = self._capsules
-                ii, jj = I[near], Jj[near]
-                d, wa, wb, n = capsule_pairs(PA[ii], RA[ii], La[ii], ra_c[ii], PB[jj], RB[jj],
-                                             Lb[jj], rb_c[jj])
-                r[near] = self.margin - d
-                if jac:
-                    ga[near, :3] = n
-                    gb[near, :3] = n
-                    ga[near, 3:] = np.cross(wa - PA[ii], n)
-                    gb[near, 3:] = np.cross(wb - PB[jj], n)
-            else:
-                geo_a, geo_b = self._geo_a, self._geo_b
-                for row in near:
-                    i, j = I[row], Jj[row]
-                    d, wa, wb, n = _signed_distance_rt(geo_a[i], RA[i], PA[i], geo_b[j], RB[j], PB[j])
-                    r[row] = self.margin - d
-                    if jac:
-                        ga[row, :3] = n
-                        gb[row, :3] = n
-                        ga[row, 3:] = _cross(wa - PA[i], n)
-                        gb[row, 3:] = _cross(wb - PB[j], n)
-        if not jac:
-            return r, None
-        Js = []
-        for key, x in zip(self.keys, xs):
-            out = np.zeros((m, x.size))
-            if key in JA:
-                out += np.einsum("mi,min->mn", ga, JA[key][I])
-            if key in JB:
-                out -= np.einsum("mi,min->mn", gb, JB[key][Jj])
-            Js.append(out)
-        return r, Js
+        # near rows: capsule–capsule in one batch, others through coal
+        cap_rows, cap_args = [], [[] for _ in range(8)]
+        off = 0
+        offsets = []
+        for f, (A, B) in zip(factors, sides):
+            m = len(f.pairs)
+            offsets.append(off)
+            near = np.flatnonzero(near_all[off:off + m])
+            if near.size:
+                I, J = f.pairs[near, 0], f.pairs[near, 1]
+                if f._capsules is not None:
+                    (La, ra_c), (Lb, rb_c) = f._capsules
+                    cap_rows.append(off + near)
+                    for lst, v in zip(cap_args, (A[0][I], A[1][I], La[I], ra_c[I], B[0][J], B[1][J],
+                                                 Lb[J], rb_c[J])):
+                        lst.append(v)
+                else:
+                    ga_geo, gb_geo = f._geo_a, f._geo_b
+                    for row, i, j in zip(off + near, I, J):
+                        d, wa, wb, n = _signed_distance_rt(ga_geo[i], A[1][i], A[0][i], gb_geo[j],
+                                                           B[1][j], B[0][j])
+                        dsd[row] = -d
+                        if jac:
+                            ga[row, :3] = n
+                            gb[row, :3] = n
+                            ga[row, 3:] = _cross(wa - A[0][i], n)
+                            gb[row, 3:] = _cross(wb - B[0][j], n)
+            off += m
+        if cap_rows:
+            rows = np.concatenate(cap_rows)
+            args = [np.concatenate(a) for a in cap_args]
+            d, wa, wb, n = capsule_pairs(*args)
+            dsd[rows] = -d
+            if jac:
+                ga[rows, :3] = n
+                gb[rows, :3] = n
+                ga[rows, 3:] = np.cross(wa - args[0], n)
+                gb[rows, 3:] = np.cross(wb - args[4], n)
+        out = []
+        for f, xs, (A, B), o in zip(factors, xs_list, sides, offsets):
+            m = len(f.pairs)
+            r = f.margin + dsd[o:o + m]
+            if not jac:
+                out.append((r, None))
+                continue
+            I, J = f.pairs[:, 0], f.pairs[:, 1]
+            JA, JB = A[2], B[2]
+            g_a, g_b = ga[o:o + m], gb[o:o + m]
+            Js = []
+            for key, x in zip(f.keys, xs):
+                blk = np.zeros((m, x.size))
+                if key in JA:
+                    blk += np.einsum("mi,min->mn", g_a, JA[key][I])
+                if key in JB:
+                    blk -= np.einsum("mi,min->mn", g_b, JB[key][J])
+                Js.append(blk)
+            out.append((r, Js))
+        return out
 
     def distances(self, values: dict) -> np.ndarray:
         """Exact signed distances of every pair (no culling), for reports and validation."""

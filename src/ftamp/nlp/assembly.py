@@ -118,6 +118,12 @@ class Assembly:
                 rot.append(self.offset[v.key] + a)
         self.rotvec_starts = np.array(rot, dtype=int)
         self.n_evaluations = 0
+        # factor classes that evaluate all their instances at once (``evaluate_many``)
+        groups: dict[type, list[int]] = {}
+        for i, f in enumerate(self.factors):
+            if hasattr(type(f), "evaluate_many"):
+                groups.setdefault(type(f), []).append(i)
+        self._batched = [(cls, idx) for cls, idx in groups.items() if len(idx) > 1]
 
     # -- vectors <-> values ---------------------------------------------------------------------
     def to_vector(self, values: Values) -> np.ndarray:
@@ -155,10 +161,16 @@ class Assembly:
         bi = 0
         blocks = self._blocks
         row0 = self.row0
+        pre: dict[int, tuple] = {}
+        for cls, idx in self._batched:
+            outs = cls.evaluate_many([self.factors[i] for i in idx],
+                                     [[x[s] for s in self._slices[i]] for i in idx], jac, ctx)
+            for i, o in zip(idx, outs):
+                pre[i] = o
         for fi, f in enumerate(self.factors):
             sl = self._slices[fi]
             colsub = self._cols[fi]
-            res, Js = f.evaluate([x[s] for s in sl], jac, ctx)
+            res, Js = pre[fi] if fi in pre else f.evaluate([x[s] for s in sl], jac, ctx)
             r0 = row0[fi]
             try:
                 r[r0:r0 + f.dim] = res

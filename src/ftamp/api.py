@@ -1,0 +1,254 @@
+"""The small Python API of ftamp: load a problem, solve it, look at the result.
+
+>>> import ftamp.api as ft
+>>> problem = ft.load("pick_place")                       # a built-in name or a file
+>>> sol = ft.solve(problem, seed=0, out="out/pick_place")  # doctest: +SKIP
+>>> sol.status, sol.plan                                   # doctest: +SKIP
+('solved', ['pick B Q B_init', 'place B Q red_table'])
+
+:func:`solve` with ``out`` writes ``solution.json``, ``summary.txt``, one PNG per keyframe
+(``keyframe_00.png``, ...) and ``viewer.html`` (:mod:`ftamp.viz.viewer`) into that folder,
+atomically: everything is written into a temporary folder next to it and renamed into place at
+the end, so an error leaves no half-written output behind.
+
+The library never prints; progress goes to the ``progress`` callback (dicts such as
+``{"event": "nlp", "elapsed": ..., "limit": ...}``) and to :mod:`logging`.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from ftamp.errors import InputError, UnknownNameError
+from ftamp.scene.problem import Problem
+from ftamp.solution import Solution, SolveStatus, file_sha256
+
+__all__ = ["DEFAULT_PROBLEM", "Solution", "SolveStatus", "default_solver", "load",
+           "load_solution", "render", "save_solution", "summary_text", "snapshots", "solve", "validate", "validator_available",
+           "write_outputs"]
+
+log = logging.getLogger(__name__)
+
+#: the problem ``ftamp demo`` solves
+DEFAULT_PROBLEM = "pick_place"
+
+
+def default_solver() -> str:
+    """``fnpp_trng`` (the thesis' main planner) when it is registered, else ``single_plan``."""
+    from ftamp.solvers import solver_names
+
+    names = solver_names()
+    return "fnpp_trng" if "fnpp_trng" in names else "single_plan"
+
+
+def load(problem: str | os.PathLike | Problem) -> Problem:
+    """A problem by built-in name (``ftamp list``) or from a YAML/JSON file.
+
+    Raises :class:`~ftamp.errors.ProblemFileError` (malformed file, naming file, field, value) or
+    :class:`~ftamp.errors.UnknownNameError` (neither a file nor a built-in name).
+    """
+    from ftamp.benchmarks import builtin_problems, problem_path
+    from ftamp.scene import load_problem
+
+    if isinstance(problem, Problem):
+        return problem
+    if not isinstance(problem, (str, os.PathLike)):
+        raise InputError("problem must be a name, a path or a Problem", field="problem",
+                         value=type(problem).__name__)
+    p = Path(problem)
+    if p.is_file():
+        return load_problem(p)
+    name = str(problem)
+    if name in builtin_problems():
+        return load_problem(problem_path(name))
+    if p.suffix.lower() in (".yaml", ".yml", ".json") or os.sep in name:
+        raise InputError("problem file not found", source=str(p))
+    raise UnknownNameError(f"neither a problem file nor a built-in problem (built-in: "
+                           f"{', '.join(builtin_problems())})", field="problem", value=name)
+
+
+def _domain(problem):
+    from ftamp.viz.viewer import as_domain
+
+    return as_domain(problem)
+
+
+def _check_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise InputError("output path exists and is not a folder", field="out", value=str(out))
+
+
+def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed: int = 0,
+          time_limit: float = 100.0, trajectory: bool = True,
+          progress: Callable[[dict], None] | None = None, out: str | os.PathLike | None = None,
+          **config: Any) -> Solution:
+    """Solve a problem and return its :class:`~ftamp.solution.Solution`.
+
+    ``solver``: a name of :func:`ftamp.solvers.solver_names` (default :func:`default_solver`);
+    ``trajectory=False`` stops at feasible keyframes (faster); further keyword arguments go to
+    :class:`~ftamp.solvers.SolverConfig` (``waypoints``, ``restarts``, ...). Not finding a plan is
+    a status of the result, not an exception; bad input (problem, solver name, config, ``out``
+    that is a file) raises :class:`~ftamp.errors.InputError` *before* anything is solved or
+    written. ``out``: write every output file into that folder (see the module docstring).
+    """
+    from ftamp.solvers import SolverConfig, get_solver
+
+    prob = load(problem)
+    name = solver or default_solver()
+    slv = get_solver(name)
+    if not (isinstance(time_limit, (int, float)) and time_limit > 0):
+        raise InputError("time limit must be a positive number of seconds", field="time_limit",
+                         value=time_limit)
+    try:
+        cfg = SolverConfig(time_limit=float(time_limit), seed=int(seed), trajectory=bool(trajectory),
+                           **config)
+    except TypeError as exc:
+        raise InputError(f"unknown solver setting: {exc}", field="config",
+                         value=sorted(config)) from None
+    out_path = Path(out) if out is not None else None
+    if out_path is not None:
+        _check_out(out_path)
+    domain = _domain(prob)
+    sol = slv.solve(domain, cfg, progress=progress, problem_name=prob.name)
+    if prob.source:
+        sol.problem_file = str(prob.source)
+        sol.problem_sha256 = file_sha256(prob.source)
+    if out_path is not None:
+        write_outputs(prob, sol, out_path, domain=domain)
+    return sol
+
+
+def snapshots(domain_or_problem, solution: Solution, *, trajectory: bool = False,
+              interpolate: int = 0) -> list:
+    """:class:`~ftamp.viz.snapshot.SceneSnapshot` of a solution: one per keyframe and, with
+    ``trajectory=True``, one per trajectory waypoint in between (or ``interpolate`` joint-space
+    interpolations when the solution has no trajectories). Held objects move with the gripper
+    (their pose relative to the gripper is taken from the solution's world poses and forward
+    kinematics at the keyframe where they are held). Labels name the plan step."""
+    from ftamp.viz.viewer import solution_frames
+
+    if isinstance(domain_or_problem, (str, os.PathLike)):
+        domain_or_problem = load(domain_or_problem)
+    return [f.snapshot for f in solution_frames(domain_or_problem, solution,
+                                                trajectory=trajectory, interpolate=interpolate)]
+
+
+def render(solution: Solution, problem, out_dir: str | os.PathLike, *, width: int = 640,
+           height: int = 480) -> list[Path]:
+    """One PNG per keyframe (``keyframe_00.png``, ...) into ``out_dir``; returns the paths.
+    Raises :class:`~ftamp.viz.render.OffscreenGLError` when no offscreen OpenGL works."""
+    from ftamp.viz.render import render_png
+
+    snaps = snapshots(load(problem) if isinstance(problem, (str, os.PathLike)) else problem,
+                      solution, trajectory=False)
+    out_dir = Path(out_dir)
+    return render_png(snaps, [out_dir / f"keyframe_{k:02d}.png" for k in range(len(snaps))],
+                      width=width, height=height)
+
+
+def save_solution(solution: Solution, path: str | os.PathLike) -> Path:
+    """Write ``solution`` as JSON (atomically)."""
+    return solution.save(path)
+
+
+def load_solution(path: str | os.PathLike) -> Solution:
+    """Read a solution file; raises :class:`~ftamp.errors.InputError` naming what is wrong."""
+    return Solution.load(path)
+
+
+# ---------------------------------------------------------------------------------------------
+# validation (the independent validator lives in ftamp.validate)
+
+def validator_available() -> bool:
+    """Whether :mod:`ftamp.validate` can be imported in this installation."""
+    try:
+        from ftamp.validate import validate_solution  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def validate(problem, solution: Solution):
+    """Run the independent validator; returns its report (``.ok``, ``.violations``).
+    Raises :class:`ImportError` when :mod:`ftamp.validate` is not available."""
+    from ftamp.validate import validate_solution
+
+    return validate_solution(_domain(load(problem) if not hasattr(problem, "world") else problem),
+                             solution)
+
+
+# ---------------------------------------------------------------------------------------------
+# output folder
+
+def summary_text(solution: Solution, *, validated: bool | None = None,
+                 pictures: str = "") -> str:
+    """A human-readable summary of a solution (what ``summary.txt`` holds)."""
+    s = solution
+    st = s.stats or {}
+    lines = [
+        f"problem:    {s.problem}" + (f"  ({s.problem_file})" if s.problem_file else ""),
+        f"solver:     {s.solver}   seed: {s.seed}",
+        f"status:     {s.status}" + (f"  ({s.message})" if s.message else ""),
+        f"time:       {s.time_s:.2f} s",
+        f"NLPs:       {st.get('nlp_calls', 0)} solved ({st.get('nlp_feasible', 0)} feasible), "
+        f"plans tried: {st.get('plans_tried', 0)}",
+        "validated:  " + ("not available" if validated is None else ("yes" if validated else "NO")),
+        f"plan ({len(s.plan)} actions):",
+    ]
+    lines += [f"  {i + 1:2d}. {a}" for i, a in enumerate(s.plan)] or ["  (none)"]
+    if s.keyframes:
+        lines.append(f"keyframes:  {len(s.keyframes)}; trajectories: {len(s.trajectories)} phases")
+    if pictures:
+        lines.append(f"pictures:   {pictures}")
+    return "\n".join(lines) + "\n"
+
+
+def write_outputs(problem, solution: Solution, out: str | os.PathLike, *, domain=None,
+                  validated: bool | None | str = "auto") -> Path:
+    """Write ``solution.json``, ``summary.txt``, keyframe PNGs and ``viewer.html`` into ``out``
+    atomically (temporary folder next to it, then rename; an existing folder is replaced).
+    Without an offscreen OpenGL backend the PNGs are left out (said in ``summary.txt``).
+    ``validated``: the validator's verdict for the summary; ``"auto"`` runs the validator when
+    it is available (None: not available)."""
+    from ftamp.viz.render import OffscreenGLError
+    from ftamp.viz.viewer import write_viewer
+
+    out = Path(out)
+    _check_out(out)
+    prob = load(problem)
+    domain = domain or _domain(prob)
+    if validated == "auto":
+        validated = bool(validate(domain, solution).ok) if validator_available() and \
+            solution.keyframes else None
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
+    try:
+        solution.save(tmp / "solution.json")
+        pictures = ""
+        if solution.keyframes:
+            try:
+                paths = render(solution, domain, tmp)
+                pictures = ", ".join(p.name for p in paths)
+            except OffscreenGLError as exc:
+                log.warning("keyframe pictures not rendered: %s", exc)
+                pictures = f"not rendered (no offscreen OpenGL: {exc})"
+        write_viewer(domain, solution, tmp / "viewer.html")
+        (tmp / "summary.txt").write_text(summary_text(solution, validated=validated,
+                                                      pictures=pictures))
+        old = None
+        if out.exists():
+            old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
+            os.replace(out, old / "x")
+        os.replace(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out

@@ -1,0 +1,103 @@
+# Lab_1 (thesis ch. 5, Table 'NLP evaluations and CPU time': N0 = 2, N = 3): hand over to reach the far pad.
+#
+# Scene (shared by the Lab problems): rai's pandasTable.g lab — Pandas Q (left) and W (right) at
+# (-0.4, -0.3) and (0.4, -0.3) on the 2.3 x 1.24 m table (top at z = 0.6), turned 90 deg about z
+# (arms face +y). Lab blocks 0.06 x 0.15 x 0.09 m, turned 90 deg as in the thesis author's
+# lab_setting_bench.g (long side along x). Goal pads ("spots") 0.08 x 0.08 m: a block's centre must
+# lie over the pad, and two blocks (each containing a disc of radius 0.03, 0.01 m margin) cannot
+# both stand on it, so a block on a pad makes it geometrically occupied; the discrete model
+# (surfaces have no clear_ variable) does not know that.
+# Reach (Panda TCP, top-down, checked with damped least-squares IK): about 0.8 m horizontally at
+# table height, ~0.65 m at 0.5 m above the base; position-only about 0.93 m. "Reachable" below
+# means <= 0.75 m from the base, "out of reach" >= 1.05 m.
+#   goal_mid   (0, 0.05):     0.53 m from Q and from W
+#   goal_left  (-0.9, -0.15): 0.52 m from Q, 1.31 m from W
+#   goal_right (0.9, -0.15):  1.31 m from Q, 0.52 m from W
+#
+# Blocks (standard lab layout, from lab_setting_bench.g, third row pulled in to stay reachable):
+# block1 (0.8, 0.1), block2 (0.8, 0.3), block3 (0.65, 0.4) on the right — W only (Q: >= 1.26 m);
+# block4 (-0.8, 0.1), block5 (-0.8, 0.3), block6 (-0.65, 0.4) on the left — Q only.
+#
+# Goal: block1 on goal_left. N0 = 2: <pick block1 W, place block1 W goal_left>, infeasible since
+# goal_left is 1.31 m from W. Q cannot reach block1 (1.27 m), so block1 must pass from W to Q:
+# a handover (1 extra action) or a place in the middle and a re-pick (2 extra). Shortest feasible:
+# N = 3: <pick block1 W, handover block1 W Q, place block1 Q goal_left>.
+# Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
+format: ftamp-problem/1
+name: lab_1
+description: >-
+  Two Pandas; block1 (right, only W reaches it) must go onto the left pad (only Q reaches it):
+  needs a handover.
+
+robots:
+  - name: Q
+    kind: panda
+    base: {xyz: [-0.4, -0.3, 0.6], yaw_deg: 90}
+  - name: W
+    kind: panda
+    base: {xyz: [0.4, -0.3, 0.6], yaw_deg: 90}
+
+surfaces:
+  - name: table
+    size: [2.3, 1.24, 0.1]
+    pose: {xyz: [0.0, 0.0, 0.55]}
+    color: [0.8, 0.8, 0.8]
+  - name: goal_mid
+    size: [0.08, 0.08, 0.02]
+    pose: {xyz: [0.0, 0.05, 0.61]}
+    color: [0.1, 0.9, 0.1]
+  - name: goal_left
+    size: [0.08, 0.08, 0.02]
+    pose: {xyz: [-0.9, -0.15, 0.61]}
+    color: [0.1, 0.1, 0.9]
+  - name: goal_right
+    size: [0.08, 0.08, 0.02]
+    pose: {xyz: [0.9, -0.15, 0.61]}
+    color: [0.9, 0.1, 0.1]
+
+objects:
+  - name: block1
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [0.8, 0.1], yaw_deg: 90}
+    color: [0.6, 0.6, 0.8]
+  - name: block2
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [0.8, 0.3], yaw_deg: 90}
+    color: [0.8, 0.6, 0.8]
+  - name: block3
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [0.65, 0.4], yaw_deg: 90}
+    color: [0.8, 0.6, 0.6]
+  - name: block4
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [-0.8, 0.1], yaw_deg: 90}
+    color: [0.6, 0.8, 0.6]
+  - name: block5
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [-0.8, 0.3], yaw_deg: 90}
+    color: [0.6, 0.8, 0.8]
+  - name: block6
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [-0.65, 0.4], yaw_deg: 90}
+    color: [0.8, 0.8, 0.8]
+
+goal:
+  parents: {block1: goal_left}
+  robots: {Q: free, W: free}
+
+actions:
+  pick: {}
+  place: {}
+  handover: {}

@@ -1,0 +1,107 @@
+# Lab_4 (thesis ch. 5, Table 'NLP evaluations and CPU time': N0 = 4, N = 9): occupied goal pads and a handover.
+#
+# Scene (shared by the Lab problems): rai's pandasTable.g lab — Pandas Q (left) and W (right) at
+# (-0.4, -0.3) and (0.4, -0.3) on the 2.3 x 1.24 m table (top at z = 0.6), turned 90 deg about z
+# (arms face +y). Lab blocks 0.06 x 0.15 x 0.09 m, turned 90 deg as in the thesis author's
+# lab_setting_bench.g (long side along x). Goal pads ("spots") 0.08 x 0.08 m: a block's centre must
+# lie over the pad, and two blocks (each containing a disc of radius 0.03, 0.01 m margin) cannot
+# both stand on it, so a block on a pad makes it geometrically occupied; the discrete model
+# (surfaces have no clear_ variable) does not know that.
+# Reach (Panda TCP, top-down, checked with damped least-squares IK): about 0.8 m horizontally at
+# table height, ~0.65 m at 0.5 m above the base; position-only about 0.93 m. "Reachable" below
+# means <= 0.75 m from the base, "out of reach" >= 1.05 m.
+#   goal_mid   (0, 0.05):     0.53 m from Q and from W
+#   goal_left  (-0.9, -0.15): 0.52 m from Q, 1.31 m from W
+#   goal_right (0.9, -0.15):  1.31 m from Q, 0.52 m from W
+#
+# Blocks: as the standard layout (block1 (0.8, 0.1), block2 (0.8, 0.3) right; block4 (-0.8, 0.1),
+# block5 (-0.8, 0.3) left) except block6, which stands on goal_left, and block3, which stands on
+# goal_mid: they occupy the goal pads (the 0.08 m pads hold one block).
+#
+# Goal: block1 on goal_left, block5 on goal_mid, both grippers free at the end. N0 = 4 (the
+# discrete model lets two blocks share a pad). Shortest feasible, N = 9 (each item below is a lower bound; the plan shown attains the sum):
+#   block1: W picks it (Q cannot reach it), only Q reaches goal_left -> handover: 3 actions;
+#   block6 must leave goal_left first: pick + place (or hand over, then the other arm must place
+#   it: longer): 2; block3 must leave goal_mid: 2; block5: pick + place by Q: 2. Total 9, e.g.
+#   <pick block6 Q, place block6 Q table, pick block3 W, place block3 W table, pick block1 W,
+#    handover block1 W Q, place block1 Q goal_left, pick block5 Q, place block5 Q goal_mid>.
+# The 'free' goal stops a plan from saving a place by keeping an obstacle in a gripper.
+# Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
+format: ftamp-problem/1
+name: lab_4
+description: >-
+  Two Pandas; block1 (right) onto the left pad and block5 onto the middle pad; both pads are
+  occupied by other blocks that must be moved away first, and block1 needs a handover.
+
+robots:
+  - name: Q
+    kind: panda
+    base: {xyz: [-0.4, -0.3, 0.6], yaw_deg: 90}
+  - name: W
+    kind: panda
+    base: {xyz: [0.4, -0.3, 0.6], yaw_deg: 90}
+
+surfaces:
+  - name: table
+    size: [2.3, 1.24, 0.1]
+    pose: {xyz: [0.0, 0.0, 0.55]}
+    color: [0.8, 0.8, 0.8]
+  - name: goal_mid
+    size: [0.08, 0.08, 0.02]
+    pose: {xyz: [0.0, 0.05, 0.61]}
+    color: [0.1, 0.9, 0.1]
+  - name: goal_left
+    size: [0.08, 0.08, 0.02]
+    pose: {xyz: [-0.9, -0.15, 0.61]}
+    color: [0.1, 0.1, 0.9]
+  - name: goal_right
+    size: [0.08, 0.08, 0.02]
+    pose: {xyz: [0.9, -0.15, 0.61]}
+    color: [0.9, 0.1, 0.1]
+
+objects:
+  - name: block1
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [0.8, 0.1], yaw_deg: 90}
+    color: [0.6, 0.6, 0.8]
+  - name: block2
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [0.8, 0.3], yaw_deg: 90}
+    color: [0.8, 0.6, 0.8]
+  - name: block3
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: goal_mid
+    init_pose: {at: [0.0, 0.0], yaw_deg: 90}
+    color: [0.8, 0.6, 0.6]
+  - name: block4
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [-0.8, 0.1], yaw_deg: 90}
+    color: [0.6, 0.8, 0.6]
+  - name: block5
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: table
+    init_pose: {at: [-0.8, 0.3], yaw_deg: 90}
+    color: [0.6, 0.8, 0.8]
+  - name: block6
+    kind: block
+    size: [0.06, 0.15, 0.09]
+    init_parent: goal_left
+    init_pose: {at: [0.0, 0.0], yaw_deg: 90}
+    color: [0.8, 0.8, 0.8]
+
+goal:
+  parents: {block1: goal_left, block5: goal_mid}
+  robots: {Q: free, W: free}
+
+actions:
+  pick: {}
+  place: {}
+  handover: {}

@@ -1,0 +1,479 @@
+"""The ``ftamp`` command line.
+
+Subcommands::
+
+    ftamp solve PROBLEM [--solver S] [--seed N] [--time-limit T] [--out DIR] [--no-trajectory]
+                        [--json] [--quiet | --verbose]
+    ftamp list                                   built-in problems and solvers
+    ftamp show SOLUTION [--problem P] [--out FILE]      write the browser viewer (HTML)
+    ftamp validate SOLUTION [--problem P]        run the independent validator
+    ftamp graph PROBLEM --plan "a;b;c" [--out FILE] [--trajectories] [--hide TYPE ...]
+    ftamp demo [--out DIR]                       solve pick_place, write everything
+
+PROBLEM is a built-in problem name (``ftamp list``) or a YAML/JSON problem file.
+
+Exit codes:
+
+    0    solved (validate: the solution is valid)
+    1    no plan within the limits (time, search space)
+    2    bad input: malformed problem or solution file, unknown name, bad option
+         (the message goes to stderr, nothing is written to --out)
+    3    the solution failed validation, the validator is not available (validate), or an
+         internal error
+    130  interrupted (Ctrl-C)
+
+Progress goes to stderr: one updating status line on a terminal, plain log lines otherwise;
+``--quiet`` silences it. ``--json`` prints exactly one JSON object on stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+
+from ftamp.errors import InputError
+
+__all__ = ["main", "EXIT_SOLVED", "EXIT_NO_PLAN", "EXIT_BAD_INPUT", "EXIT_FAILED",
+           "EXIT_INTERRUPTED"]
+
+EXIT_SOLVED = 0
+EXIT_NO_PLAN = 1
+EXIT_BAD_INPUT = 2
+EXIT_FAILED = 3
+EXIT_INTERRUPTED = 130
+
+_EPILOG = """exit codes:
+  0    solved (validate: the solution is valid)
+  1    no plan within the limits
+  2    bad input (malformed file, unknown name, bad option); nothing is written to --out
+  3    validation failed, validator unavailable (validate) or internal error
+  130  interrupted
+"""
+
+
+class _ArgParser(argparse.ArgumentParser):
+    """argparse that exits with code 2 *through* :func:`main` (never ``sys.exit`` elsewhere)."""
+
+    def error(self, message):  # noqa: D401 - argparse API
+        raise _UsageError(f"{self.prog}: error: {message}")
+
+
+class _UsageError(Exception):
+    pass
+
+
+# ---------------------------------------------------------------------------------------------
+# progress
+
+class _Progress:
+    """Progress callback: an updating status line on a TTY, log lines otherwise."""
+
+    def __init__(self, stream, *, quiet: bool, verbose: bool, limit: float) -> None:
+        self.stream = stream
+        self.quiet = quiet
+        self.verbose = verbose
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.limit = limit
+        self.t0 = time.perf_counter()
+        self.nlps = 0
+        self.plans: set[tuple] = set()
+        self.n_plans = 0
+        self.last_event = ""
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._width = 0
+
+    def __enter__(self):
+        if self.tty and not self.quiet:
+            self._thread = threading.Thread(target=self._tick, daemon=True)
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(2.0)
+        if self.tty and not self.quiet and self._width:
+            self.stream.write("\r" + " " * self._width + "\r")
+            self.stream.flush()
+        return False
+
+    def _tick(self) -> None:
+        while not self._stop.wait(0.5):
+            self._draw()
+
+    def _line(self) -> str:
+        el = time.perf_counter() - self.t0
+        return (f"[{el:6.1f}/{self.limit:.0f} s] NLPs solved: {self.nlps}  plans tried: "
+                f"{max(self.n_plans, len(self.plans))}" + (f"  ({self.last_event})" if self.last_event else ""))
+
+    def _draw(self) -> None:
+        with self._lock:
+            line = self._line()
+            pad = max(0, self._width - len(line))
+            self.stream.write("\r" + line + " " * pad)
+            self.stream.flush()
+            self._width = len(line)
+
+    def __call__(self, ev: dict) -> None:
+        kind = str(ev.get("event", ""))
+        # solvers that keep counters send them ("nlp_count", "plans"); otherwise count events
+        if isinstance(ev.get("nlp_count"), int):
+            self.nlps = ev["nlp_count"]
+        elif kind == "nlp":
+            self.nlps += 1
+        if ev.get("plan") is not None:
+            self.plans.add(tuple(ev["plan"]))
+        if isinstance(ev.get("plans"), int):
+            self.n_plans = max(self.n_plans, ev["plans"])
+        feas = ev.get("feasible")
+        self.last_event = kind + ("" if feas is None else (" feasible" if feas else " infeasible"))
+        if self.quiet:
+            return
+        if self.tty:
+            self._draw()
+        else:
+            el = ev.get("elapsed", time.perf_counter() - self.t0)
+            extra = ""
+            if self.verbose:
+                extra = " " + json.dumps({k: v for k, v in ev.items() if k not in ("event",)},
+                                         default=str)
+            elif "plan" in ev:
+                extra = f" plan={';'.join(ev['plan'])}"
+            counts = f" nlps={self.nlps} plans={max(self.n_plans, len(self.plans))}"
+            self.stream.write(f"ftamp: {float(el):7.2f}s {self.last_event}{counts}{extra}\n")
+            self.stream.flush()
+
+
+# ---------------------------------------------------------------------------------------------
+# subcommands
+
+def _parser() -> argparse.ArgumentParser:
+    p = _ArgParser(prog="ftamp", description="Factored Task and Motion Planning (PNTC).",
+                   epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", metavar="COMMAND", parser_class=_ArgParser)
+    sub.required = True
+
+    def common_solve(sp):
+        sp.add_argument("--solver", default=None, help="solver name (default: fnpp_trng if "
+                        "available, else single_plan; see `ftamp list`)")
+        sp.add_argument("--seed", type=int, default=0)
+        sp.add_argument("--time-limit", type=float, default=100.0, metavar="SECONDS")
+        sp.add_argument("--no-trajectory", action="store_true",
+                        help="stop at feasible keyframes (no trajectory optimisation)")
+        sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+        g = sp.add_mutually_exclusive_group()
+        g.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+        g.add_argument("-v", "--verbose", action="store_true", help="detailed progress and logs")
+
+    s = sub.add_parser("solve", help="solve a problem", epilog=_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    s.add_argument("problem", help="built-in problem name or problem file (YAML/JSON)")
+    s.add_argument("--out", type=Path, default=None, metavar="DIR",
+                   help="write solution.json, summary.txt, keyframe PNGs and viewer.html here")
+    common_solve(s)
+
+    sub.add_parser("list", help="list built-in problems and solvers")
+
+    sh = sub.add_parser("show", help="write the browser viewer of a solution")
+    sh.add_argument("solution", type=Path)
+    sh.add_argument("--problem", default=None,
+                    help="problem (default: the solution's problem file or built-in name)")
+    sh.add_argument("--out", type=Path, default=None, metavar="FILE",
+                    help="HTML file (default: viewer.html next to the solution)")
+
+    v = sub.add_parser("validate", help="validate a solution file", epilog=_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    v.add_argument("solution", type=Path)
+    v.add_argument("--problem", default=None)
+    v.add_argument("--json", action="store_true")
+
+    g = sub.add_parser("graph", help="draw the factored NLP of a task plan")
+    g.add_argument("problem")
+    g.add_argument("--plan", required=True, help='actions separated by ";", e.g. '
+                   '"pick B Q B_init;place B Q red_table"')
+    g.add_argument("--out", type=Path, default=Path("factor_graph.png"), metavar="FILE",
+                   help="PNG/SVG/PDF (default: factor_graph.png)")
+    g.add_argument("--trajectories", action="store_true", help="include trajectory variables")
+    g.add_argument("--waypoints", type=int, default=5,
+                   help="waypoints per phase with --trajectories (default 5)")
+    g.add_argument("--hide", action="append", default=[], metavar="TYPE",
+                   help="factor type to leave out (e.g. Collision); repeatable")
+
+    b = sub.add_parser("bench", help="run problems × solvers × seeds (resumable) and print the "
+                       "table beside the thesis' numbers")
+    b.add_argument("--problems", default="lab_1,lab_2,lab_3,lab_4,lab_5",
+                   help="comma-separated built-in names or files (default: lab_1..lab_5)")
+    b.add_argument("--solvers", default="fnpp_trng", help="comma-separated solver names")
+    b.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1 (default 10)")
+    b.add_argument("--time-limit", type=float, default=100.0, metavar="SECONDS")
+    b.add_argument("--store", type=Path, default=Path("out/bench/results.jsonl"),
+                   help="JSON-lines result store; an interrupted run resumes from it")
+    b.add_argument("--workers", type=int, default=2, help="local processes (default 2)")
+    b.add_argument("--ray", default=None, metavar="auto|ADDRESS|local",
+                   help="run on a Ray cluster instead of the local pool")
+    b.add_argument("--no-trajectory", action="store_true")
+    b.add_argument("--table", type=Path, default=None, metavar="FILE",
+                   help="also write the markdown table here")
+    b.add_argument("-q", "--quiet", action="store_true")
+
+    d = sub.add_parser("demo", help="solve the default problem with the default solver and "
+                       "write everything", epilog=_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    d.add_argument("--out", type=Path, default=Path("out/demo"), metavar="DIR")
+    d.add_argument("--json", action="store_true")
+    gq = d.add_mutually_exclusive_group()
+    gq.add_argument("-q", "--quiet", action="store_true")
+    gq.add_argument("-v", "--verbose", action="store_true")
+    return p
+
+
+def _err(msg: str) -> None:
+    sys.stderr.write(f"ftamp: error: {msg}\n")
+    sys.stderr.flush()
+
+
+def _validated(problem, sol):
+    """(validated: bool | None, report | None)"""
+    from ftamp import api
+
+    if not sol.keyframes or not api.validator_available():
+        return None, None
+    rep = api.validate(problem, sol)
+    return bool(rep.ok), rep
+
+
+def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, as_json, quiet,
+               verbose) -> int:
+    from ftamp import api
+
+    prob = api.load(problem_arg)
+    name = solver or api.default_solver()
+    from ftamp.solvers import get_solver
+
+    get_solver(name)  # unknown name: exit 2 before anything else
+    if out is not None and out.exists() and not out.is_dir():
+        raise InputError("output path exists and is not a folder", field="--out", value=str(out))
+    with _Progress(sys.stderr, quiet=quiet, verbose=verbose, limit=time_limit) as prog:
+        sol = api.solve(prob, solver=name, seed=seed, time_limit=time_limit,
+                        trajectory=trajectory, progress=prog)
+    validated, rep = _validated(prob, sol)
+    if out is not None:
+        api.write_outputs(prob, sol, out, validated=validated)
+    st = sol.stats or {}
+    if sol.solved:
+        code = EXIT_SOLVED if validated is not False else EXIT_FAILED
+    elif sol.status == "error":
+        code = EXIT_FAILED
+    else:
+        code = EXIT_NO_PLAN
+    if as_json:
+        obj = {
+            "status": sol.status, "plan": list(sol.plan), "plan_length": sol.plan_length,
+            "time_s": round(float(sol.time_s), 4), "nlp_count": int(st.get("nlp_calls", 0)),
+            "plans_tried": int(st.get("plans_tried", 0)), "validated": validated,
+            "violations": None if rep is None else [str(v) for v in rep.violations][:20],
+            "seed": seed, "solver": name, "problem": prob.name,
+            "problem_file": sol.problem_file, "message": sol.message,
+            "out": None if out is None else str(out), "exit_code": code,
+        }
+        sys.stdout.write(json.dumps(obj) + "\n")
+    elif not quiet:
+        sys.stdout.write(api.summary_text(sol, validated=validated))
+        if rep is not None and not rep.ok:
+            for v in list(rep.violations)[:20]:
+                sys.stdout.write(f"  violation: {v}\n")
+        if out is not None:
+            sys.stdout.write(f"wrote {out}/ (solution.json, summary.txt, keyframe PNGs, "
+                             f"viewer.html)\n")
+    return code
+
+
+def _cmd_list(args) -> int:
+    from ftamp.benchmarks import builtin_problems
+    from ftamp.scene import load_problem
+    from ftamp.benchmarks import problem_path
+    from ftamp.solvers import solver_names
+    from ftamp import api
+
+    out = sys.stdout
+    out.write("problems:\n")
+    for n in builtin_problems():
+        try:
+            desc = (load_problem(problem_path(n)).description or "").strip().splitlines()
+            desc = desc[0] if desc else ""
+        except InputError as exc:  # a broken built-in file is reported, not fatal
+            desc = f"(cannot be loaded: {exc})"
+        out.write(f"  {n:<20s} {desc}\n")
+    out.write("solvers:\n")
+    default = api.default_solver()
+    for n, d in sorted(solver_names().items()):
+        out.write(f"  {n:<20s} {d}{'  [default]' if n == default else ''}\n")
+    return 0
+
+
+def _problem_for(sol, problem_arg):
+    from ftamp import api
+
+    if problem_arg is not None:
+        return api.load(problem_arg)
+    if sol.problem_file and Path(sol.problem_file).is_file():
+        return api.load(sol.problem_file)
+    return api.load(sol.problem)
+
+
+def _cmd_show(args) -> int:
+    from ftamp import api
+    from ftamp.viz.viewer import write_viewer
+
+    sol = api.load_solution(args.solution)
+    prob = _problem_for(sol, args.problem)
+    out = args.out or (args.solution.parent / "viewer.html")
+    if out.suffix.lower() not in (".html", ".htm"):
+        raise InputError("viewer file must end in .html", field="--out", value=str(out))
+    p = write_viewer(prob, sol, out)
+    sys.stdout.write(f"{p}\n")
+    return 0
+
+
+def _cmd_validate(args) -> int:
+    from ftamp import api
+
+    sol = api.load_solution(args.solution)
+    prob = _problem_for(sol, args.problem)
+    if not api.validator_available():
+        _err("the validator (ftamp.validate) is not available in this installation")
+        return EXIT_FAILED
+    rep = api.validate(prob, sol)
+    if args.json:
+        sys.stdout.write(json.dumps({"ok": bool(rep.ok),
+                                     "violations": [str(v) for v in rep.violations]}) + "\n")
+    else:
+        sys.stdout.write(("valid" if rep.ok else "INVALID") + f": {args.solution}\n")
+        for v in rep.violations:
+            sys.stdout.write(f"  {v}\n")
+    return EXIT_SOLVED if rep.ok else EXIT_FAILED
+
+
+def _cmd_graph(args) -> int:
+    from ftamp import api
+    from ftamp.pntc.builder import BuildOptions, build_graph
+    from ftamp.viz.graph_draw import draw_factor_graph
+    from ftamp.viz.viewer import as_domain
+
+    plan = [a.strip() for a in args.plan.split(";") if a.strip()]
+    if not plan:
+        raise InputError("empty plan", field="--plan", value=args.plan)
+    if args.waypoints < 2:
+        raise InputError("at least 2 waypoints", field="--waypoints", value=args.waypoints)
+    if args.out.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise InputError("picture must end in .png, .svg or .pdf", field="--out",
+                         value=str(args.out))
+    domain = as_domain(api.load(args.problem))
+    opts = BuildOptions(trajectories=args.trajectories, waypoints=args.waypoints)
+    g = build_graph(domain, plan, opts)
+    res = draw_factor_graph(g, args.out, hide=tuple(args.hide),
+                            title=f"{args.problem}: {' ; '.join(plan)}")
+    sys.stdout.write(f"{res.path}\n")
+    return 0
+
+
+# ---------------------------------------------------------------------------------------------
+
+def _cmd_bench(args) -> int:
+    from ftamp.benchmarks import problem_path
+    from ftamp.benchmarks.harness import format_table, run_benchmark, summarize
+    from ftamp.solvers import solver_names
+
+    problems = [p for p in args.problems.split(",") if p]
+    solvers = [s for s in args.solvers.split(",") if s]
+    known = solver_names()
+    for s in solvers:
+        if s not in known:
+            raise InputError(f"unknown solver (known: {', '.join(sorted(known))})",
+                             field="--solvers", value=s)
+    for p in problems:
+        if not Path(p).suffix:
+            problem_path(p)  # raises UnknownNameError naming the problem
+        elif not Path(p).is_file():
+            raise InputError("problem file not found", field="--problems", value=p)
+    total = len(problems) * len(solvers) * args.seeds
+
+    def progress(done, n, rec):
+        if not args.quiet:
+            res = rec.get("result") or {}
+            sys.stderr.write(f"ftamp bench: {done}/{n} {rec['key']}: {rec['status']}"
+                             f" {res.get('status', '')} {res.get('time_s', 0):.1f}s\n")
+            sys.stderr.flush()
+
+    recs = run_benchmark(problems, solvers, list(range(args.seeds)), args.time_limit, args.store,
+                         workers=args.workers, ray=args.ray, progress=progress,
+                         trajectory=not args.no_trajectory)
+    table = format_table(summarize(recs), solvers)
+    sys.stdout.write(table + "\n")
+    if args.table is not None:
+        args.table.parent.mkdir(parents=True, exist_ok=True)
+        args.table.write_text(table + "\n")
+    ok = sum(1 for r in recs if (r.get("result") or {}).get("solved"))
+    return EXIT_SOLVED if ok == total else EXIT_NO_PLAN
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit code (see the module docstring)."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as exc:
+        _err(str(exc).split("error: ", 1)[-1])
+        return EXIT_BAD_INPUT
+    except SystemExit as exc:  # --help
+        return int(exc.code or 0)
+    verbose = getattr(args, "verbose", False)
+    logging.basicConfig(level=logging.INFO if verbose else logging.WARNING, stream=sys.stderr,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        if args.cmd == "solve":
+            return _run_solve(args.problem, solver=args.solver, seed=args.seed,
+                              time_limit=args.time_limit, trajectory=not args.no_trajectory,
+                              out=args.out, as_json=args.json, quiet=args.quiet,
+                              verbose=args.verbose)
+        if args.cmd == "demo":
+            from ftamp import api
+
+            return _run_solve(api.DEFAULT_PROBLEM, solver=None, seed=0, time_limit=100.0,
+                              trajectory=True, out=args.out, as_json=args.json,
+                              quiet=args.quiet, verbose=args.verbose)
+        if args.cmd == "list":
+            return _cmd_list(args)
+        if args.cmd == "show":
+            return _cmd_show(args)
+        if args.cmd == "validate":
+            return _cmd_validate(args)
+        if args.cmd == "graph":
+            return _cmd_graph(args)
+        if args.cmd == "bench":
+            return _cmd_bench(args)
+        raise AssertionError(args.cmd)
+    except InputError as exc:
+        _err(str(exc))
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        _err("interrupted")
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        return EXIT_FAILED
+    except Exception:  # an internal error: say so, with the traceback for the bug report
+        _err("internal error (please report it with the traceback below)")
+        traceback.print_exc(file=sys.stderr)
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

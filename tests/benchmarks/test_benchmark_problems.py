@@ -1,0 +1,95 @@
+"""The chapter-5 benchmark problem files and the scalability generators: they load, and the
+discrete plan length N0 (optimal, Fast Downward astar(hmax)) is the documented one."""
+
+from __future__ import annotations
+
+import pytest
+
+from ftamp.benchmarks import PROBLEM_DIR, builtin_problems
+from ftamp.benchmarks.generators import (
+    CLUTTER_SIZES, TOWER_SIZES, cluttered_table_problem, scalability_names, scalability_problem,
+    tower_problem, write_family,
+)
+from ftamp.errors import InputError
+from ftamp.pntc.from_problem import domain_from_problem
+from ftamp.scene import load_problem
+from ftamp.symbolic import run_fast_downward
+from ftamp.symbolic.downward import FastDownwardConfig, PlannerStatus
+
+#: N0 per file: thesis Table (Lab 2, 2, 4, 4, 12; Field 2, 2, 4, 6, 6); the real-world-like
+#: problems: see each file's header (hanoi_tower: 10 until `capacity` enters the SAS+ model)
+N0 = {"lab_1": 2, "lab_2": 2, "lab_3": 4, "lab_4": 4, "lab_5": 12,
+      "field_1": 2, "field_2": 2, "field_3": 4, "field_4": 6, "field_5": 6,
+      "tower_6": 12, "remove2_stack4": 8, "hanoi_tower": 10, "remove_transfer": 8}
+OPTIMAL = FastDownwardConfig(search="astar-hmax")
+
+
+def _n0(problem, config=OPTIMAL) -> int:
+    r = run_fast_downward(domain_from_problem(problem).task, config)
+    assert r.status is PlannerStatus.SOLVED
+    return len(r.plan)
+
+
+def test_all_files_are_builtin():
+    assert set(N0) <= set(builtin_problems())
+
+
+@pytest.mark.parametrize("name", sorted(N0))
+def test_problem_loads_and_n0_matches(name):
+    p = load_problem(PROBLEM_DIR / f"{name}.yaml")
+    assert p.name == name
+    assert p.description
+    assert _n0(p) == N0[name]
+
+
+@pytest.mark.parametrize("name", ["lab_2", "lab_3", "lab_4", "lab_5"])
+def test_lab_problems_keep_six_blocks(name):
+    assert len(load_problem(PROBLEM_DIR / f"{name}.yaml").objects) == 6
+
+
+@pytest.mark.parametrize("name", [f"field_{k}" for k in range(1, 6)])
+def test_field_problems_have_a_fixed_and_a_mobile_panda(name):
+    p = load_problem(PROBLEM_DIR / f"{name}.yaml")
+    assert sorted(r.kind for r in p.robots) == ["mobile_panda", "panda"]
+    assert "move" in [a.name for a in p.actions]
+
+
+@pytest.mark.parametrize("n", [4, 10, 32])
+def test_tower_family_size_and_n0(n):
+    p = tower_problem(n)
+    assert len(p.objects) == n
+    assert len(p.goal.parents_dict()) == n // 2
+    # every goal block must be picked and placed: n is a lower bound, so lama reaching it is optimal
+    assert _n0(p, FastDownwardConfig(search="lama-first")) == n
+
+
+@pytest.mark.parametrize("k", [0, 1, 6])
+def test_cluttered_family_size_and_n0(k):
+    p = cluttered_table_problem(k)
+    assert len(p.objects) == 6 + k
+    assert sum(o.init_parent.startswith("spot") for o in p.objects) == k
+    assert _n0(p, FastDownwardConfig(search="lama-first")) == 12
+
+
+@pytest.mark.parametrize("bad", [0, 3, 34, -2, 2.0, True])
+def test_tower_rejects_bad_sizes(bad):
+    with pytest.raises(InputError):
+        tower_problem(bad)
+
+
+@pytest.mark.parametrize("bad", [-1, 7, 1.0])
+def test_cluttered_rejects_bad_sizes(bad):
+    with pytest.raises(InputError):
+        cluttered_table_problem(bad)
+
+
+def test_family_names_and_files(tmp_path):
+    names = scalability_names()
+    assert names == [f"tower_{n}" for n in TOWER_SIZES] + [f"cluttered_{n}" for n in CLUTTER_SIZES]
+    paths = write_family(tmp_path)
+    assert [p.stem for p in paths] == names
+    for p in paths:
+        back = load_problem(p)
+        assert back == scalability_problem(p.stem)
+    with pytest.raises(InputError):
+        scalability_problem("tower_x")

@@ -1,0 +1,196 @@
+"""The ``ftamp`` command line: subcommands, outputs, exit codes."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ftamp import api
+from ftamp.benchmarks import problem_path
+from ftamp.cli import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_SOLVED, main
+
+PLAN = "pick B Q B_init;place B Q red_table"
+
+
+def _run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory):
+    """``ftamp solve pick_place --out DIR --json`` run once for several tests."""
+    out = tmp_path_factory.mktemp("cli") / "run"
+    import contextlib
+    import io
+
+    so, se = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(so), contextlib.redirect_stderr(se):
+        code = main(["solve", "pick_place", "--out", str(out), "--json", "--seed", "0"])
+    return code, so.getvalue(), se.getvalue(), out
+
+
+def test_list_names_problems_and_solvers(capsys):
+    code, out, _ = _run(capsys, "list")
+    assert code == 0
+    assert "pick_place" in out and "single_plan" in out
+    lines = [ln for ln in out.splitlines() if ln.strip().startswith("pick_place")]
+    assert len(lines) == 1 and len(lines[0].split()) > 2        # with a description
+
+
+def test_solve_json_and_output_folder(solved):
+    code, out, err, folder = solved
+    assert code == EXIT_SOLVED, err
+    objs = [ln for ln in out.splitlines() if ln.strip()]
+    assert len(objs) == 1
+    obj = json.loads(objs[0])
+    for k in ("status", "plan", "plan_length", "time_s", "nlp_count", "validated", "seed",
+              "solver", "problem"):
+        assert k in obj
+    assert obj["status"] == "solved" and obj["problem"] == "pick_place" and obj["seed"] == 0
+    assert obj["plan_length"] == len(obj["plan"]) > 0 and obj["nlp_count"] >= 1
+    assert obj["solver"] == api.default_solver()
+    assert obj["validated"] in (True, None)
+    assert obj["validated"] is (True if api.validator_available() else None)
+    names = {p.name for p in folder.iterdir()}
+    assert {"solution.json", "summary.txt", "viewer.html"} <= names
+    pngs = sorted(n for n in names if n.endswith(".png"))
+    sol = api.load_solution(folder / "solution.json")
+    assert sol.plan == obj["plan"] and len(sol.keyframes) == len(obj["plan"]) + 1
+    summary = (folder / "summary.txt").read_text()
+    assert "solved" in summary and obj["plan"][0] in summary
+    if "not rendered" not in summary:
+        assert len(pngs) == len(sol.keyframes)
+    assert not [p for p in folder.parent.iterdir() if p.name.startswith(".")]   # no temp left
+
+
+def test_show_writes_viewer_and_prints_path(solved, capsys, tmp_path):
+    folder = solved[3]
+    target = tmp_path / "v.html"
+    code, out, _ = _run(capsys, "show", str(folder / "solution.json"), "--out", str(target))
+    assert code == 0 and out.strip() == str(target) and target.is_file()
+    assert "MeshCat.Viewer" in target.read_text()
+
+
+def test_validate(solved, capsys, tmp_path):
+    folder = solved[3]
+    code, out, err = _run(capsys, "validate", str(folder / "solution.json"))
+    if not api.validator_available():
+        assert code == EXIT_FAILED and "not available" in err
+        pytest.skip("ftamp.validate is not available")
+    assert code == 0, out + err
+    # a tampered solution: the robot no longer reaches the block at the pick keyframe
+    d = json.loads((folder / "solution.json").read_text())
+    d["keyframes"][1]["robots"]["Q"] = d["keyframes"][0]["robots"]["Q"]
+    d["trajectories"] = []
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(d))
+    code, out, _ = _run(capsys, "validate", str(bad), "--problem", "pick_place")
+    assert code == EXIT_FAILED and "INVALID" in out
+
+
+def _malformed(tmp_path: Path) -> Path:
+    text = problem_path("pick_place").read_text()
+    assert "size: [0.06, 0.15, 0.09]" in text
+    p = tmp_path / "broken.yaml"
+    p.write_text(text.replace("size: [0.06, 0.15, 0.09]", "size: [0.06, -0.15, banana]"))
+    return p
+
+
+def test_malformed_problem_exits_2_and_writes_nothing(capsys, tmp_path):
+    bad = _malformed(tmp_path)
+    out = tmp_path / "never"
+    code, so, err = _run(capsys, "solve", str(bad), "--out", str(out), "--json")
+    assert code == EXIT_BAD_INPUT
+    assert so == ""
+    assert "broken.yaml" in err and "size" in err
+    assert "Traceback" not in err
+    assert not out.exists()
+
+
+def test_unknown_solver_and_problem_exit_2(capsys, tmp_path):
+    out = tmp_path / "never"
+    code, _, err = _run(capsys, "solve", "pick_place", "--solver", "no_such_solver", "--out",
+                        str(out))
+    assert code == EXIT_BAD_INPUT and "no_such_solver" in err and not out.exists()
+    code, _, err = _run(capsys, "solve", "no_such_problem")
+    assert code == EXIT_BAD_INPUT and "no_such_problem" in err
+    code, _, err = _run(capsys, "solve", "pick_place", "--seed", "x")
+    assert code == EXIT_BAD_INPUT and "Traceback" not in err
+    code, _, err = _run(capsys, "graph", "pick_place", "--plan", "fly B Q")
+    assert code == EXIT_BAD_INPUT and "fly B Q" in err
+
+
+def test_no_trajectory_does_less_work(capsys):
+    code, out, _ = _run(capsys, "solve", "pick_place", "--solver", "single_plan",
+                        "--no-trajectory", "--json", "--quiet")
+    assert code == 0
+    fast = json.loads(out)
+    code, out, _ = _run(capsys, "solve", "pick_place", "--solver", "single_plan", "--json",
+                        "--quiet")
+    full = json.loads(out)
+    assert fast["status"] == full["status"] == "solved"
+    assert fast["nlp_count"] < full["nlp_count"]     # the trajectory NLP is skipped
+
+
+def test_quiet_prints_nothing_and_plain_log_lines_otherwise(capsys):
+    code, out, err = _run(capsys, "solve", "pick_place", "--solver", "single_plan",
+                          "--no-trajectory", "--quiet")
+    assert code == 0 and out == "" and err == ""
+    code, out, err = _run(capsys, "solve", "pick_place", "--solver", "single_plan",
+                          "--no-trajectory")
+    assert code == 0 and "status:     solved" in out
+    assert "\r" not in err and err.count("\n") >= 1 and err.startswith("ftamp:")
+
+
+def test_graph_writes_a_picture(capsys, tmp_path):
+    target = tmp_path / "g.png"
+    code, out, _ = _run(capsys, "graph", "pick_place", "--plan", PLAN, "--out", str(target))
+    assert code == 0 and out.strip() == str(target)
+    assert target.is_file() and target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    svg = tmp_path / "t.svg"
+    code, _, _ = _run(capsys, "graph", "pick_place", "--plan", PLAN, "--trajectories",
+                      "--hide", "Collision", "--out", str(svg))
+    assert code == 0 and "<svg" in svg.read_text()
+
+
+def test_console_script_help_documents_exit_codes():
+    exe = Path(sys.executable).with_name("ftamp")
+    cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ftamp.cli"]
+    p = subprocess.run(cmd + ["--help"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0
+    for c in ("0 ", "1 ", "2 ", "3 ", "130"):
+        assert c in p.stdout
+    assert "exit codes" in p.stdout
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2
+
+
+def test_api_outputs_are_atomic(tmp_path, monkeypatch):
+    import ftamp.viz.viewer as viewer
+
+    prob = api.load("pick_place")
+    sol = api.solve(prob, solver="single_plan", trajectory=False)
+    assert sol.solved and sol.problem_file and sol.problem_sha256
+    snaps = api.snapshots(prob, sol)
+    assert len(snaps) == len(sol.keyframes) and "pick" in snaps[1].label
+
+    def boom(*a, **k):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(viewer, "write_viewer", boom)
+    out = tmp_path / "o"
+    with pytest.raises(RuntimeError):
+        api.write_outputs(prob, sol, out)
+    assert list(tmp_path.iterdir()) == []            # neither the folder nor a temp folder
+    monkeypatch.undo()
+    out.mkdir()
+    (out / "old.txt").write_text("x")
+    api.write_outputs(prob, sol, out, validated=None)  # an existing folder is replaced whole
+    assert (out / "solution.json").is_file() and not (out / "old.txt").exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["o"]
