@@ -17,10 +17,10 @@ from ftamp.symbolic import run_fast_downward
 from ftamp.symbolic.downward import FastDownwardConfig, PlannerStatus
 
 #: N0 per file: thesis Table (Lab 2, 2, 4, 4, 12; Field 2, 2, 4, 6, 6); the real-world-like
-#: problems: see each file's header (hanoi_tower: 10 until `capacity` enters the SAS+ model)
+#: problems: see each file's header (hanoi_tower: capacity-1 pegs are encoded as clear_S)
 N0 = {"lab_1": 2, "lab_2": 2, "lab_3": 4, "lab_4": 4, "lab_5": 12,
       "field_1": 2, "field_2": 2, "field_3": 4, "field_4": 6, "field_5": 6,
-      "tower_6": 12, "remove2_stack4": 8, "hanoi_tower": 10, "remove_transfer": 8}
+      "tower_6": 12, "remove2_stack4": 8, "hanoi_tower": 12, "remove_transfer": 8}
 OPTIMAL = FastDownwardConfig(search="astar-hmax")
 
 

@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from ftamp.constraints import (Body, Boundary, Collision, Const, Kin, PlaceOn, PoseVar, RobotFrame,
+from ftamp.constraints import (Body, Boundary, Collision, Const, Kin, PartialEqual, PlaceOn, PoseVar, RobotFrame,
                                Smoothness, TopGrasp, TouchGrasp, TwoFingerGrasp, ZeroVelocity)
 from ftamp.geometry.shapes import Box
 from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
@@ -111,7 +111,7 @@ class PNTCGraph:
 
 
 def _last_step(o: FactorOrigin) -> int:
-    return o.step + (1 if o.rule in ("equal", "kin") else 0)
+    return o.step + (1 if o.rule in ("equal", "kin", "base_fixed") else 0)
 
 
 # ------------------------------------------------------------------------------------------
@@ -389,6 +389,14 @@ class _Builder:
 
     def pair_rules(self, k: int) -> None:
         s, s2 = self.states[k], self.states[k + 1]
+        # a parked mobile base stays where it is
+        for r in self.d.options.moving_bases:
+            key = f"base_{r}"
+            if s.get(key) == "parked" and s2.get(key) == "parked":
+                n = self.w.robots[r].model.nq
+                self.add(PartialEqual(self.qvar(r, k), self.qvar(r, k + 1), n, [0, 1, 2], tag="base",
+                                      name=f"BaseFixed({r}_{k},{r}_{k+1})"),
+                         "base_fixed", k, {k: {key: "parked"}, k + 1: {key: "parked"}})
         for x in self.w.objects:
             p, p2 = s.get(f"parent_{x}"), s2.get(f"parent_{x}")
             if p is None or p2 is None:

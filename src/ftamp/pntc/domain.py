@@ -7,7 +7,12 @@ blocksworld, ``clear_Y ∈ {yes, no}`` for every block that others can be stacke
 robot only picks the top of a stack and two objects are never placed on one block).
 
 Operators: ``pick X R P`` (from surface/object/initial location P), ``place X R S`` (on a
-surface or block S), ``handover X R1 R2``. Operator names read like the thesis' plans.
+surface or block S), ``handover X R1 R2``, and for a mobile robot ``start_move R`` /
+``end_move R`` (``base_R ∈ {parked, moving}``; it picks, places and hands over only when parked).
+Operator names read like the thesis' plans.
+
+``clear_Y`` is ternary (yes / no / held) so that nothing is placed on a block another robot is
+holding unless ``place_on_held``; surfaces with capacity 1 (Hanoi pegs) get a ``clear_S`` too.
 """
 
 from __future__ import annotations
@@ -37,6 +42,12 @@ class DomainOptions:
     allows: Callable[[str, str, str], bool] | None = None
     #: surfaces/blocks objects may be placed on (None: all)
     place_targets: tuple[str, ...] | None = None
+    #: allow placing an object on a block that a robot is holding
+    place_on_held: bool = False
+    #: surfaces that hold at most one object directly (capacity 1)
+    single_surfaces: tuple[str, ...] = ()
+    #: mobile robots whose base moves only between start_move and end_move
+    moving_bases: tuple[str, ...] = ()
 
 
 @dataclass(eq=False)
@@ -72,12 +83,24 @@ class Domain:
             b.add_variable(f"parent_{x}", self.parent_values(x))
         for r in self.robots:
             b.add_variable(f"robot_{r}", ["free", "full"])
+        held_vals = [] if self.options.place_on_held else ["held"]
         for y in self.supports:
-            b.add_variable(f"clear_{y}", ["yes", "no"])
+            b.add_variable(f"clear_{y}", ["yes", "no"] + held_vals)
+        singles = list(self.options.single_surfaces)
+        for sname in singles:
+            if sname not in w.surfaces:
+                raise UnknownNameError("unknown surface", field="single_surfaces", value=sname)
+            b.add_variable(f"clear_{sname}", ["yes", "no"])
+        bases = list(self.options.moving_bases)
+        for r in bases:
+            if r not in w.robots:
+                raise UnknownNameError("unknown robot", field="moving_bases", value=r)
+            b.add_variable(f"base_{r}", ["parked", "moving"])
         init = {f"parent_{x}": f"{x}_init" for x in self.objects}
         init.update({f"robot_{r}": "free" for r in self.robots})
         covered = {w.objects[x].init_support for x in self.objects}
-        init.update({f"clear_{y}": ("no" if y in covered else "yes") for y in self.supports})
+        init.update({f"clear_{y}": ("no" if y in covered else "yes") for y in self.supports + singles})
+        init.update({f"base_{r}": "parked" for r in bases})
         b.set_init(init)
         goal = {}
         for k, v in self.goal.items():
@@ -91,17 +114,23 @@ class Domain:
         pick_robots = self.options.pick_robots or {}
         allows = self.options.allows or (lambda a, r, x: True)
         targets = self.options.place_targets
+        limited = set(self.supports) | set(singles)
+
+        def parked(*rs):
+            return {f"base_{r}": "parked" for r in rs if r in bases}
         for x in self.objects:
             robots_x = pick_robots.get(x, tuple(self.robots))
             clear_x = {f"clear_{x}": "yes"} if x in self.supports else {}
             if "pick" in acts:
                 for r in (r for r in robots_x if allows("pick", r, x)):
                     for p in [f"{x}_init"] + self.surfaces + [y for y in self.supports if y != x]:
-                        pre = {f"parent_{x}": p, f"robot_{r}": "free", **clear_x}
+                        pre = {f"parent_{x}": p, f"robot_{r}": "free", **clear_x, **parked(r)}
                         eff = {f"parent_{x}": r, f"robot_{r}": "full"}
-                        if p in self.supports:
+                        if clear_x and not self.options.place_on_held:
+                            eff[f"clear_{x}"] = "held"
+                        if p in limited:
                             eff[f"clear_{p}"] = "yes"
-                        if p == f"{x}_init" and w.objects[x].init_support in self.supports:
+                        if p == f"{x}_init" and w.objects[x].init_support in limited:
                             eff[f"clear_{w.objects[x].init_support}"] = "yes"
                         b.add_operator(f"pick {x} {r} {p}", pre=pre, eff=eff)
             if "place" in acts:
@@ -109,9 +138,11 @@ class Domain:
                     for s in self.surfaces + [y for y in self.supports if y != x]:
                         if targets is not None and s not in targets:
                             continue
-                        pre = {f"parent_{x}": r}
+                        pre = {f"parent_{x}": r, **parked(r)}
                         eff = {f"parent_{x}": s, f"robot_{r}": "free"}
-                        if s in self.supports:
+                        if clear_x and not self.options.place_on_held:
+                            eff[f"clear_{x}"] = "yes"
+                        if s in limited:
                             pre[f"clear_{s}"] = "yes"
                             eff[f"clear_{s}"] = "no"
                         b.add_operator(f"place {x} {r} {s}", pre=pre, eff=eff)
@@ -120,9 +151,13 @@ class Domain:
                     for r2 in robots_x:
                         if r1 != r2 and allows("handover", r1, x) and allows("handover", r2, x):
                             b.add_operator(f"handover {x} {r1} {r2}",
-                                           pre={f"parent_{x}": r1, f"robot_{r2}": "free"},
+                                           pre={f"parent_{x}": r1, f"robot_{r2}": "free",
+                                                **parked(r1, r2)},
                                            eff={f"parent_{x}": r2, f"robot_{r1}": "free",
                                                 f"robot_{r2}": "full"})
+        for r in bases:
+            b.add_operator(f"start_move {r}", pre={f"base_{r}": "parked"}, eff={f"base_{r}": "moving"})
+            b.add_operator(f"end_move {r}", pre={f"base_{r}": "moving"}, eff={f"base_{r}": "parked"})
         return b.build()
 
     # -- states ---------------------------------------------------------------------------------

@@ -28,8 +28,8 @@ def _robot(spec, source) -> RobotEntity:
         if spec.base_limits is not None:
             (x0, x1), (y0, y1) = spec.base_limits
             kw = {"x_limits": (x0, x1), "y_limits": (y0, y1)}
-        # the base pose is the start of the planar joints: put the model at the world origin
-        model = mobile_panda(spec.name, None, **kw)
+        # the planar joints start at the world origin, at the base's height
+        model = mobile_panda(spec.name, pin.SE3(np.eye(3), np.array([0.0, 0.0, base[2, 3]])), **kw)
         yaw = float(np.arctan2(base[1, 0], base[0, 0]))
         arm = np.asarray(spec.q_home, dtype=float) if spec.q_home is not None else model.home[3:]
         q = np.concatenate([[base[0, 3], base[1, 3], yaw], arm])
@@ -78,8 +78,20 @@ def domain_from_problem(problem, world: World | None = None) -> Domain:
         return a is not None and a.allows(robot, obj)
 
     place = acts.get("place")
+    singles, caps = [], dict(place.capacity or ()) if place is not None else {}
+    for name, n in caps.items():
+        if n != 1:
+            raise ProblemFileError("only capacity 1 is supported", source=problem.source,
+                                   field=f"actions.place.capacity.{name}", value=n)
+        if name in world.surfaces:
+            singles.append(name)
+    move = acts.get("move")
+    bases = ()
+    if move is not None:
+        bases = tuple(r for r, e in world.robots.items() if e.mobile and move.allows(r))
     opts = DomainOptions(actions=tuple(acts), allows=allows,
-                         place_targets=None if place is None else place.targets)
+                         place_targets=None if place is None else place.targets,
+                         single_surfaces=tuple(singles), moving_bases=bases)
     goal = dict(problem.goal.parents_dict())
     goal.update({f"robot_{r}": v for r, v in problem.goal.robots_dict().items()})
     return Domain(world, goal, opts)

@@ -22,8 +22,8 @@
 # small can move: small -> peg_b, medium -> small, large -> peg_c, medium -> peg_a,
 # small -> large, medium -> small. 6 moves (breadth-first search over the 3-disk states: no
 # shorter plan) = N = 12 pick/place actions.
-# N0 = 10 with today's discrete model, which does not encode `capacity` yet: it lets a peg hold
-# several disks (5 moves). Once capacity is in the SAS+ model, N0 = 12.
+# N0 = 12: the SAS+ model encodes capacity 1 as a clear_<peg> variable (measured with
+# Fast Downward astar-hmax).
 # Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
 format: ftamp-problem/1
 name: hanoi_tower
