@@ -110,7 +110,7 @@ def evaluate_chain(chain: Chain, values: dict[str, np.ndarray], jac: bool, ctx: 
             Ri = pin.exp3(x[3:6])
             if jac:
                 Je = np.zeros((6, 6))
-                Je[:3, :3] = np.eye(3)
+                Je[0, 0] = Je[1, 1] = Je[2, 2] = 1.0
                 Je[3:, 3:] = Ri @ pin.Jexp3(x[3:6])
             else:
                 Je = None

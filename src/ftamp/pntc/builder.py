@@ -117,7 +117,8 @@ def _last_step(o: FactorOrigin) -> int:
 # ------------------------------------------------------------------------------------------
 class _Builder:
     def __init__(self, domain: Domain, states: Sequence[State], options: BuildOptions,
-                 anchored: bool):
+                 anchored: bool, reference=None):
+        self.reference = reference
         self.d = domain
         self.w = domain.world
         self.states = list(states)
@@ -126,6 +127,7 @@ class _Builder:
         self.nlp = FactoredNLP(name="pntc")
         self.origins: dict[int, FactorOrigin] = {}
         self._vars: dict[str, Variable] = {}
+        self._bodies: dict = {}
 
     # -- variables ------------------------------------------------------------------------------
     def qvar(self, r: str, k: int) -> str:
@@ -218,18 +220,28 @@ class _Builder:
         for b in ent.model.collision_bodies:
             if b.name in skip:
                 continue
-            out.append(Body((RobotFrame(ent.model, key, f"collision/{b.name}"),),
-                            b.shape, f"{r}/{b.name}"))
+            ck = ("robot", r, key, b.name)
+            body = self._bodies.get(ck)
+            if body is None:  # shared by every factor: the evaluation caches work per body
+                body = Body((RobotFrame(ent.model, key, f"collision/{b.name}"),), b.shape, f"{r}/{b.name}")
+                self._bodies[ck] = body
+            out.append(body)
         return out
 
     def object_body(self, x: str, k: int, facts: Facts, waypoint=None, tau_k=None):
         ch = self.chain(x, k, facts, waypoint, tau_k)
         if ch is None:
             return None
-        off = self.w.objects[x].shape_offset
-        if off is not None:
-            ch = ch + (Const(off[:3, :3], off[:3, 3], f"{x}/shape"),)
-        return [Body(ch, self.w.objects[x].shape, x)]
+        sig = ("object", x) + tuple((type(e).__name__, getattr(e, "key", None) or getattr(e, "name", ""),
+                                    getattr(e, "frame", "")) for e in ch)
+        body = self._bodies.get(sig)
+        if body is None:
+            off = self.w.objects[x].shape_offset
+            if off is not None:
+                ch = ch + (Const(off[:3, :3], off[:3, 3], f"{x}/shape"),)
+            body = Body(ch, self.w.objects[x].shape, x)
+            self._bodies[sig] = body
+        return [body]
 
     # -- rules ----------------------------------------------------------------------------------
     def single_state_rules(self, k: int) -> None:
@@ -286,13 +298,18 @@ class _Builder:
             static = self._static_bodies()
             if static:
                 bodies = self.robot_bodies(r, k, skip=ent.mount_bodies, waypoint=waypoint, tau_k=tau_k)
-                self.add(Collision(bodies, static, m, entities=(r, "static"),
-                                   name=f"Collision({r},static@{tag})"), rule, k, {})
+                pairs = self._reachable_pairs(r, bodies, static, m)  # None: no bound, all pairs
+                if pairs is None or pairs:
+                    self.add(Collision(bodies, static, m, pairs=pairs, entities=(r, "static"),
+                                       name=f"Collision({r},static@{tag})"), rule, k, {})
         for i, r in enumerate(robots):
             for r2 in robots[i + 1:]:
-                self.add(Collision(self.robot_bodies(r, k, waypoint=waypoint, tau_k=tau_k),
-                                   self.robot_bodies(r2, k, waypoint=waypoint, tau_k=tau_k), m,
-                                   entities=(r, r2), name=f"Collision({r},{r2}@{tag})"), rule, k, {})
+                ba = self.robot_bodies(r, k, waypoint=waypoint, tau_k=tau_k)
+                bb = self.robot_bodies(r2, k, waypoint=waypoint, tau_k=tau_k)
+                pairs = self._robot_robot_pairs(r, r2, ba, bb, m)
+                if pairs is None or pairs:
+                    self.add(Collision(ba, bb, m, pairs=pairs, entities=(r, r2),
+                                       name=f"Collision({r},{r2}@{tag})"), rule, k, {})
         contacts = {}
         for x in objects:
             facts: Facts = {}
@@ -303,12 +320,15 @@ class _Builder:
             if c is None:
                 continue
             contacts[x] = (c, facts)
+            moving = waypoint is None or self.states[k].get(f"parent_{x}") in w.robots
             for r in robots:
+                if waypoint is not None and not moving and self._out_of_reach(r, x, k):
+                    continue
                 skip = w.robots[r].hand_bodies if r in c else ()
                 self.add(Collision(self.robot_bodies(r, k, skip=skip, waypoint=waypoint, tau_k=tau_k), ob,
                                    m, entities=(r, x), name=f"Collision({r},{x}@{tag})"),
                          rule, k, _copy(facts))
-            static = self._static_bodies(exclude=c)
+            static = self._static_bodies(exclude=c) if moving else None
             if static:
                 self.add(Collision(ob, static, m, entities=(x, "static"),
                                    name=f"Collision({x},static@{tag})"), rule, k, _copy(facts))
@@ -318,6 +338,8 @@ class _Builder:
                     continue
                 (cx, fx), (cy, fy) = contacts[x], contacts[y]
                 px, py = self.states[k][f"parent_{x}"], self.states[k][f"parent_{y}"]
+                if waypoint is not None and px not in w.robots and py not in w.robots:
+                    continue  # neither moves during this phase: checked at the keyframes
                 resting = px == y or py == x
                 if not resting and (y in cx or x in cy):
                     continue  # touching at this switch (one was just taken off the other)
@@ -332,6 +354,69 @@ class _Builder:
                 # an object resting on another may touch it but not penetrate it: margin 0
                 self.add(Collision(bx, by, 0.0 if resting else m, entities=(x, y),
                                    name=f"Collision({x},{y}@{tag})"), rule, k, facts)
+
+    def _body_reach(self, r: str, bodies) -> np.ndarray | None:
+        """Reach bound per given body of robot r (None for mobile robots: no fixed base)."""
+        ent = self.w.robots[r]
+        if ent.mobile:
+            return None
+        full = body_reach_bounds(ent.model)
+        idx = {b.name: i for i, b in enumerate(ent.model.collision_bodies)}
+        return np.array([full[idx[b.name.split("/", 1)[1]]] for b in bodies])
+
+    def _reachable_pairs(self, r: str, bodies, static, margin: float):
+        """Robot-body × static-body pairs that can come within the margin (others are
+        provably apart in every configuration)."""
+        reach = self._body_reach(r, bodies)
+        if reach is None:
+            return None
+        base = _base_origin(self.w.robots[r].model)
+        pairs = []
+        for j, sb in enumerate(static):
+            e = self.w.entity(sb.name)
+            d = _point_box_distance(base, e.pose, e.shape.size) if hasattr(e.shape, "size") else 0.0
+            for i in range(len(bodies)):
+                if d <= reach[i] + margin:
+                    pairs.append((i, j))
+        return pairs
+
+    def _robot_robot_pairs(self, r: str, r2: str, ba, bb, margin: float):
+        ra, rb = self._body_reach(r, ba), self._body_reach(r2, bb)
+        if ra is None or rb is None:
+            return None
+        d = float(np.linalg.norm(_base_origin(self.w.robots[r].model) - _base_origin(self.w.robots[r2].model)))
+        return [(i, j) for i in range(len(ba)) for j in range(len(bb)) if ra[i] + rb[j] + margin >= d]
+
+    def _out_of_reach(self, r: str, x: str, k: int) -> bool:
+        """During a phase, object x rests (its pose is keyframe k's); with reference values
+        (the solved keyframes) skip robot r's waypoint collisions with it when no body of r can
+        come near: |object − base| > reach bound of r + object radius + margin + 5 cm."""
+        ref = self.reference
+        if ref is None or self.w.robots[r].mobile:
+            return False
+        pos = self._world_position(x, k)
+        if pos is None:
+            return False
+        ent = self.w.robots[r]
+        from ftamp.geometry.shapes import bounding_radius
+
+        base = ent.model.base_pose.translation if hasattr(ent.model.base_pose, "translation") \
+            else np.asarray(ent.model.base_pose)[:3, 3]
+        return float(np.linalg.norm(pos - base)) > reach_bound(ent.model) + bounding_radius(
+            self.w.objects[x].shape) + self.w.margin + 0.05
+
+    def _world_position(self, x: str, k: int):
+        from ftamp.constraints.chain import evaluate_chain
+        from ftamp.nlp.factor import EvalContext
+
+        ch = self.chain(x, k, {})
+        if ch is None:
+            return None
+        try:
+            vals = {e.key: np.asarray(self.reference[e.key]) for e in ch if hasattr(e, "key")}
+        except KeyError:
+            return None
+        return evaluate_chain(ch, vals, False, EvalContext()).p
 
     def _contacts(self, x: str, k: int, waypoint: int | None, facts: Facts) -> set | None:
         """Entities object x may touch here: its parent (its support, or the robot holding it)
@@ -453,8 +538,65 @@ def _copy(f: Facts) -> Facts:
     return {k: (dict(v) if isinstance(v, dict) else v) for k, v in f.items()}
 
 
-def _build(domain: Domain, states: Sequence[State], options: BuildOptions, anchored: bool) -> PNTCGraph:
-    b = _Builder(domain, states, options, anchored)
+def body_reach_bounds(model) -> np.ndarray:
+    """For each collision body of a fixed-base robot, an upper bound of the distance from the
+    base origin to any point of the body, valid for every configuration: the offsets of the
+    joints on its chain (triangle inequality) plus its frame offset and bounding radius."""
+    cached = getattr(model, "_body_reach", None)
+    if cached is not None:
+        return cached
+    from ftamp.geometry.shapes import bounding_radius
+
+    pm = model.model
+    base = _base_origin(model)
+    out = []
+    for b, fid in zip(model.collision_bodies, model._body_frame_ids):
+        fr = pm.frames[fid]
+        j = fr.parentJoint
+        if j == 0:  # a body on the fixed base: its placement already contains the base pose
+            out.append(float(np.linalg.norm(fr.placement.translation - base)) + bounding_radius(b.shape))
+            continue
+        total = float(np.linalg.norm(fr.placement.translation)) + bounding_radius(b.shape)
+        while j > 0:
+            t = pm.jointPlacements[j].translation
+            total += float(np.linalg.norm(t - base)) if pm.parents[j] == 0 else float(np.linalg.norm(t))
+            j = pm.parents[j]
+        out.append(total)
+    model._body_reach = np.array(out)
+    return model._body_reach
+
+
+def _base_origin(model) -> np.ndarray:
+    bp = model.base_pose
+    return np.asarray(bp.translation if hasattr(bp, "translation") else np.asarray(bp)[:3, 3], float)
+
+
+def _point_box_distance(p: np.ndarray, T: np.ndarray, size) -> float:
+    local = T[:3, :3].T @ (p - T[:3, 3])
+    q = np.abs(local) - np.asarray(size, float) / 2
+    return float(np.linalg.norm(np.maximum(q, 0.0)))
+
+
+def reach_bound(model) -> float:
+    """An upper bound of how far any collision body of a fixed-base robot reaches from its base:
+    the sum of the joint placements' offsets along the tree plus the largest body extent."""
+    cached = getattr(model, "_reach_bound", None)
+    if cached is not None:
+        return cached
+    from ftamp.geometry.shapes import bounding_radius
+
+    pm = model.model
+    total = sum(float(np.linalg.norm(pm.jointPlacements[j].translation)) for j in range(1, pm.njoints))
+    ext = 0.0
+    for b, fid in zip(model.collision_bodies, model._body_frame_ids):
+        ext = max(ext, float(np.linalg.norm(pm.frames[fid].placement.translation)) + bounding_radius(b.shape))
+    model._reach_bound = total + ext
+    return model._reach_bound
+
+
+def _build(domain: Domain, states: Sequence[State], options: BuildOptions, anchored: bool,
+           reference=None) -> PNTCGraph:
+    b = _Builder(domain, states, options, anchored, reference)
     K = len(states) - 1
     for k in range(K + 1):
         b.single_state_rules(k)
@@ -466,12 +608,16 @@ def _build(domain: Domain, states: Sequence[State], options: BuildOptions, ancho
     return PNTCGraph(b.nlp, b.origins, list(states), options, domain)
 
 
-def build_graph(domain: Domain, plan_or_states, options: BuildOptions | None = None) -> PNTCGraph:
-    """G(<s_0..s_K>) for a plan (operator names) or a state sequence (dicts)."""
+def build_graph(domain: Domain, plan_or_states, options: BuildOptions | None = None,
+                reference=None) -> PNTCGraph:
+    """G(<s_0..s_K>) for a plan (operator names) or a state sequence (dicts).
+
+    ``reference``: solved keyframe values; with trajectories, waypoint collisions between a
+    fixed-base robot and an object resting out of the robot's reach are not built."""
     options = options or BuildOptions()
     seq = list(plan_or_states)
     states = seq if (seq and isinstance(seq[0], dict)) else domain.state_sequence(seq)
-    return _build(domain, states, options, anchored=True)
+    return _build(domain, states, options, anchored=True, reference=reference)
 
 
 def build_partial_graph(domain: Domain, partial_states: Sequence[State],

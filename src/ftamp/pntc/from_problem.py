@@ -72,6 +72,10 @@ def world_from_problem(problem) -> World:
 def domain_from_problem(problem, world: World | None = None) -> Domain:
     world = world or world_from_problem(problem)
     acts = {a.name: a for a in problem.actions}
+    if "push" in acts:
+        raise ProblemFileError("the push action (tool use with sticks) is not supported by this "
+                               "version's domain", source=problem.source, field="actions.push",
+                               value="push", has_value=True)
 
     def allows(action: str, robot: str, obj: str) -> bool:
         a = acts.get(action)

@@ -37,7 +37,8 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
         g = build_graph(domain, states)
         return solution_from_values(g, keyframe_values, problem=problem, solver=solver,
                                     seed=cfg.seed, plan=plan, stats=stats.to_dict())
-    g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=cfg.waypoints))
+    g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=cfg.waypoints),
+                    reference=keyframe_values)
     init = interpolate_trajectories(g, keyframe_values)
     al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
     r = al.solve(g.nlp, init=init, seed=cfg.seed)
