@@ -18,7 +18,7 @@ demo: setup
 	$(BIN)/ftamp demo --out $(OUT)
 
 test: setup
-	$(BIN)/python -m pytest
+	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest
 
 peers: setup
 	bash scripts/setup.sh $(VENV) $(PY) --peers

@@ -28,16 +28,23 @@ Progress goes to stderr: one updating status line on a terminal, plain log lines
 
 from __future__ import annotations
 
-import argparse
-import json
-import logging
-import sys
-import threading
-import time
-import traceback
-from pathlib import Path
+import os
 
-from ftamp.errors import InputError
+# The solvers do many small dense products: OpenBLAS worker threads only contend with each
+# other there (measured: infeasible keyframe NLPs 4.5x faster with one thread on 2 cores).
+# Set before numpy is imported; a value the user set is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import logging  # noqa: E402
+import sys  # noqa: E402
+import threading  # noqa: E402
+import time  # noqa: E402
+import traceback  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from ftamp.errors import InputError  # noqa: E402
 
 __all__ = ["main", "EXIT_SOLVED", "EXIT_NO_PLAN", "EXIT_BAD_INPUT", "EXIT_FAILED",
            "EXIT_INTERRUPTED"]

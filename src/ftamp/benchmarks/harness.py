@@ -75,10 +75,11 @@ def run_benchmark(problems, solvers, seeds, time_limit: float, store: str | Path
     from ftamp.runner import LocalPool, RayExecutor, ResultStore, run_jobs
 
     jobs = make_jobs(problems, solvers, seeds, time_limit, trajectory)
+    env = {"OPENBLAS_NUM_THREADS": "1"}  # one BLAS thread per run (see ftamp.cli)
     if ray:
-        ex = RayExecutor(None if ray == "local" else ray)
+        ex = RayExecutor(None if ray == "local" else ray, env=env)
     else:
-        ex = LocalPool(workers=workers)
+        ex = LocalPool(workers=workers, env=env)
     store = Path(store)
     store.parent.mkdir(parents=True, exist_ok=True)
     with ResultStore(store) as st:

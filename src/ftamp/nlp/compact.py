@@ -53,9 +53,10 @@ class BoundFactor(Factor):
     def label(self) -> tuple:
         return self.inner.label()
 
-    def evaluate(self, xs, jac, ctx):
-        args = [self._const[i] if p < 0 else xs[p] for i, p in enumerate(self._plan)]
-        r, Js = self.inner.evaluate(args, jac, ctx)
+    def _args(self, xs):
+        return [self._const[i] if p < 0 else xs[p] for i, p in enumerate(self._plan)]
+
+    def _map(self, xs, r, Js, jac):
         if not jac:
             return r, None
         out = [np.zeros((self.dim, xs[j].size)) for j in range(self._nfree)]
@@ -63,6 +64,43 @@ class BoundFactor(Factor):
             if p >= 0:
                 out[p] = out[p] + Js[i]
         return r, out
+
+    def evaluate(self, xs, jac, ctx):
+        r, Js = self.inner.evaluate(self._args(xs), jac, ctx)
+        return self._map(xs, r, Js, jac)
+
+    @staticmethod
+    def evaluate_many(factors, xs_list, jac, ctx):
+        """Batched evaluation, regrouped by the wrapped factors' types (keeps e.g. the
+        vectorised collision evaluation working on the compacted graph)."""
+        out = [None] * len(factors)
+        groups: dict[type, list[int]] = {}
+        for i, f in enumerate(factors):
+            groups.setdefault(type(f.inner), []).append(i)
+        for cls, idx in groups.items():
+            args = [factors[i]._args(xs_list[i]) for i in idx]
+            if hasattr(cls, "evaluate_many") and len(idx) > 1:
+                res = cls.evaluate_many([factors[i].inner for i in idx], args, jac, ctx)
+            else:
+                res = [factors[i].inner.evaluate(a, jac, ctx) for i, a in zip(idx, args)]
+            for i, (r, Js) in zip(idx, res):
+                out[i] = factors[i]._map(xs_list[i], r, Js, jac)
+        return out
+
+    def jacobian_columns(self):
+        jc = self.inner.jacobian_columns()
+        if jc is None:
+            return None
+        cols: list = [set() for _ in range(self._nfree)]
+        dense = [False] * self._nfree
+        for i, p in enumerate(self._plan):
+            if p < 0:
+                continue
+            if jc[i] is None:
+                dense[p] = True
+            else:
+                cols[p].update(jc[i])
+        return tuple(None if dense[j] else sorted(cols[j]) for j in range(self._nfree))
 
 
 @dataclass

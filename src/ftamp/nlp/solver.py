@@ -28,7 +28,8 @@ import scipy.sparse.linalg as spla
 
 from ftamp.errors import InvalidValueError
 from ftamp.nlp.assembly import Assembly
-from ftamp.nlp.factor import Factor, Kind, QuadraticCost
+from ftamp.nlp.compact import compact
+from ftamp.nlp.factor import Equal, Factor, Kind, QuadraticCost, Ref
 from ftamp.nlp.graph import FactoredNLP
 from ftamp.nlp.values import Values
 
@@ -59,6 +60,9 @@ class ALConfig:
     infeasible_rho: float = 1e3
     infeasible_patience: int = 3
     infeasible_stall: float = 0.6
+    #: a violation below this never counts as a stall (slow final convergence is not
+    #: infeasibility); genuinely infeasible keyframe NLPs stall at centimetres
+    stall_floor: float = 2e-3
     damping0: float = 1e-3
     inner_rtol: float = 1e-6   #: stop an inner solve when a step gains less than this × L_A
     regularization: float = 1e-6
@@ -67,6 +71,15 @@ class ALConfig:
     ref_weight: float = 1.0
     dense_threshold: int = 600
     wrap_rotvecs: bool = True
+    #: with cost factors: after the constraints are within tolerance, run one more outer
+    #: iteration to polish the cost (off: stop at the first feasible point — what planners need)
+    polish_cost: bool = False
+    #: solve connected components separately (F(G) = ∧_j F(G_j)): independent convergence,
+    #: damping and restarts per component
+    split_components: bool = True
+    #: solve the compacted NLP (Ref-fixed variables substituted, Equal-tied ones merged) and
+    #: expand the solution; violations are still reported on the original factors
+    compact: bool = True
 
 
 @dataclass
@@ -133,9 +146,98 @@ class AugmentedLagrangian:
     # -- public -------------------------------------------------------------------------------
     def solve(self, nlp: FactoredNLP, init: Mapping | None = None, seed: int = 0,
               x_ref: Mapping | None = None) -> NLPResult:
+        if init is not None:
+            for k in nlp.keys:
+                if k in init and not np.all(np.isfinite(np.asarray(init[k], dtype=float))):
+                    raise InvalidValueError("initial value is not finite", source="init", field=k,
+                                            value=np.asarray(init[k], dtype=float).tolist())
+        if self.config.compact and any(isinstance(f, (Ref, Equal)) for f in nlp.factors):
+            return self._solve_compacted(nlp, init, seed, x_ref)
+        return self._solve_split(nlp, init, seed, x_ref)
+
+    def _solve_compacted(self, nlp, init, seed, x_ref) -> NLPResult:
+        t0 = time.perf_counter()
+        c = compact(nlp)
+        rep_init = None if init is None else {c.rep.get(k, k): v for k, v in init.items()
+                                              if k not in c.fixed}
+        rep_ref = None if x_ref is None else {c.rep.get(k, k): v for k, v in x_ref.items()
+                                              if k not in c.fixed}
+        if len(c.nlp.variables) and len(c.nlp):
+            inner = self._solve_split(c.nlp, rep_init, seed, rep_ref)
+            vals = inner.values
+        else:
+            inner = None
+            vals = sample_values(c.nlp, np.random.default_rng([int(seed), 0]), rep_init)
+        full = c.expand(vals)
+        asm = Assembly(nlp)
+        ev = asm.evaluate(asm.to_vector(full), jac=False)
+        viol = asm.factor_violations(ev.r) if np.all(np.isfinite(ev.r)) else np.full(len(nlp.factors), np.inf)
+        mv = float(viol.max()) if viol.size else 0.0
+        if inner is None:
+            status = NLPStatus.FEASIBLE if mv <= self.config.tol else NLPStatus.INFEASIBLE
+            message = "fixed by Ref/Equal alone"
+            iters = outer = evals = 0
+            attempts = 1
+        else:
+            status, message = inner.status, inner.message
+            iters, outer, evals, attempts = inner.iterations, inner.outer_iterations, inner.evaluations, inner.attempts
+        if c.constant_violation > self.config.tol:
+            status, message = NLPStatus.INFEASIBLE, (
+                f"contradictory fixed values (violation {c.constant_violation:.3g})")
+        elif status is NLPStatus.FEASIBLE and mv > 10 * self.config.tol:  # pragma: no cover - guard
+            status, message = NLPStatus.INFEASIBLE, "violation of the expanded solution"
+        co = asm.cost_rows
+        cost = float(ev.r[co] @ ev.r[co]) if co.size and np.all(np.isfinite(ev.r)) else 0.0
+        return NLPResult(status, full, viol, mv, cost, iters, outer, evals,
+                         time.perf_counter() - t0, attempts, message, nlp.factors)
+
+    def _solve_split(self, nlp: FactoredNLP, init, seed: int, x_ref) -> NLPResult:
+        if self.config.split_components and len(nlp) > 1:
+            comps = nlp.components(constraints_only=False)
+            if len(comps) > 1:
+                return self._solve_components(nlp, comps, init, seed, x_ref)
+        return self._solve_connected(nlp, init, seed, x_ref, time.perf_counter() + self.config.time_limit)
+
+    def _solve_components(self, nlp, comps, init, seed, x_ref) -> NLPResult:
+        t0 = time.perf_counter()
+        deadline = t0 + self.config.time_limit
+        index = {id(f): i for i, f in enumerate(nlp.factors)}
+        values = Values()
+        viol = np.zeros(len(nlp.factors))
+        status, message = NLPStatus.FEASIBLE, "constraints within tolerance"
+        iters = outer = evals = attempts = 0
+        cost = 0.0
+        rank = {NLPStatus.FEASIBLE: 0, NLPStatus.ITERATION_LIMIT: 1, NLPStatus.INFEASIBLE: 2,
+                NLPStatus.TIME_LIMIT: 3, NLPStatus.NUMERICAL_FAILURE: 4}
+        for ci, comp in enumerate(comps):
+            sub_init = None if init is None else {k: init[k] for k in comp.keys if k in init}
+            sub_ref = None if x_ref is None else {k: x_ref[k] for k in comp.keys if k in x_ref}
+            if time.perf_counter() > deadline:
+                r = None
+            else:
+                r = self._solve_connected(comp, sub_init or None, seed * 1009 + ci, sub_ref, deadline)
+            if r is None:  # out of time before this component: sample values, flag the limit
+                vals = sample_values(comp, np.random.default_rng([int(seed), ci]), sub_init)
+                values.update(vals)
+                status, message = NLPStatus.TIME_LIMIT, "time limit"
+                continue
+            values.update(r.values)
+            for f, v in zip(comp.factors, r.violations):
+                viol[index[id(f)]] = v
+            iters += r.iterations
+            outer = max(outer, r.outer_iterations)
+            evals += r.evaluations
+            attempts = max(attempts, r.attempts)
+            cost += r.cost
+            if rank[r.status] > rank[status]:
+                status, message = r.status, r.message
+        return NLPResult(status, values, viol, float(viol.max()) if viol.size else 0.0, cost,
+                         iters, outer, evals, time.perf_counter() - t0, attempts,
+                         f"{len(comps)} components: {message}", nlp.factors)
+
+    def _solve_connected(self, nlp: FactoredNLP, init, seed: int, x_ref, deadline: float) -> NLPResult:
         cfg = self.config
         t0 = time.perf_counter()
-        deadline = t0 + cfg.time_limit
         work = nlp
         if x_ref is not None:
             extra = [QuadraticCost(k, x_ref[k], cfg.ref_weight, name=f"Proj({k})")
@@ -205,12 +307,12 @@ class AugmentedLagrangian:
                     self.callback({"outer": outer, "violation": viol, "rho": rho,
                                    "inner": state["inner"]})
                 if viol <= cfg.tol:
-                    if co.size == 0 or (viol_hist and viol_hist[-1] <= cfg.tol):
+                    if co.size == 0 or not cfg.polish_cost or (viol_hist and viol_hist[-1] <= cfg.tol):
                         status, message = NLPStatus.FEASIBLE, "constraints within tolerance"
                         break
                 lam = lam + rho * h
                 mu = np.maximum(0.0, mu + rho * g)
-                if viol_hist and viol > cfg.infeasible_stall * viol_hist[-1] and viol > cfg.tol:
+                if viol_hist and viol > cfg.infeasible_stall * viol_hist[-1] and viol > cfg.stall_floor:
                     stalls += 1
                 else:
                     stalls = 0

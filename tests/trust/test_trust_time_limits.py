@@ -1,0 +1,56 @@
+"""Every solver given a tiny time limit on a hard problem (lab_5) stops: it returns within
+``LIMIT + MARGIN`` seconds with status ``timeout``, the counters of the work done so far, and no
+child process left behind.
+
+MARGIN is deliberately generous (a loaded 2-core CI machine; the planner subprocess always gets
+at least 1 s): this is a behaviour test of "stops", not a speed test.
+"""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from ftamp.solution import SolveStatus
+from ftamp.solvers import SolverConfig, get_solver, solver_names
+from trust_helpers import domain, live_children, wait_gone
+
+LIMIT = 1.0
+MARGIN = 5.0
+SOLVERS = ["single_plan", "fnpp_t", "fnpp_trng", "mbts", "mbts_1", "mbts_2", "one_way"]
+
+
+def test_every_registered_solver_is_covered():
+    assert set(solver_names()) <= set(SOLVERS) | {"fnpp_tr", "fnpp_trn", "mbts_0"}
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_tiny_time_limit_stops_with_timeout_and_stats(solver):
+    dom = domain("lab_5")
+    before = set(live_children())
+    events = []
+    t0 = time.perf_counter()
+    sol = get_solver(solver).solve(dom, SolverConfig(time_limit=LIMIT, seed=0, trajectory=False),
+                                   progress=events.append, problem_name="lab_5")
+    wall = time.perf_counter() - t0
+    assert wall < LIMIT + MARGIN, f"{solver} ran {wall:.1f} s on a {LIMIT} s limit"
+    assert sol.status == SolveStatus.TIMEOUT, (sol.status, sol.message)
+    assert not sol.solved and not sol.keyframes and not sol.trajectories
+    assert sol.message
+    assert 0 < sol.time_s <= wall + 1e-6
+    st = sol.stats
+    for key in ("planner_calls", "nlp_calls", "nlp_feasible", "nlp_infeasible", "plans_tried",
+                "nlp_time", "planner_time"):
+        assert isinstance(st.get(key), (int, float)) and st[key] >= 0, key
+    assert st["nlp_feasible"] + st["nlp_infeasible"] == st["nlp_calls"]
+    assert sum(st["nlp_by_size"].values()) == st["nlp_calls"]
+    if solver.startswith(("fnpp", "single", "one_way")):
+        assert st["planner_calls"] >= 1                # they start with a task planner call
+    else:
+        assert st["planner_calls"] == 0                # MBTS expands states itself
+    # the counters reported so far agree with the progress events the solver sent
+    counted = [e["nlp_count"] for e in events if isinstance(e.get("nlp_count"), int)]
+    if counted:
+        assert max(counted) <= st["nlp_calls"]
+    assert not wait_gone(lambda: [p for p in live_children() if p not in before])
