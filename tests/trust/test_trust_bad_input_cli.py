@@ -102,10 +102,6 @@ def test_unparsable_urdf_exit_2_one_line(capfd, tmp_path):
     _check_bad_input(capfd, tmp_path, p, ["urdf"], named=tmp_path / "models" / "garbage.urdf")
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: a valid URDF without actuated joints is accepted by "
-                   "the loader and the robot model; the solve then dies in pntc/builder.py qvar() "
-                   "with NLPStructureError \"variable 'Q_0': dim must be a positive int, got 0\": "
-                   "exit 3 'internal error' with a traceback instead of exit 2 naming robots[0].urdf")
 def test_urdf_without_joints_exit_2(capfd, tmp_path):
     (tmp_path / "models").mkdir()
     (tmp_path / "models" / "tiny.urdf").write_text(
@@ -128,11 +124,6 @@ def test_bad_numeric_options_exit_2(capfd, tmp_path, option, value):
     assert len(se.splitlines()) == 1 and value in se
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: a negative seed is accepted by the CLI/api.solve but "
-                   "crashes in nlp/solver.py AugmentedLagrangian.solve "
-                   "(np.random.default_rng([int(seed), attempt]): 'expected non-negative "
-                   "integer'): exit 3 'internal error' with a traceback; it should be exit 2 "
-                   "naming --seed (or be accepted)")
 def test_negative_seed_is_bad_input_or_works(capfd, tmp_path):
     out = tmp_path / "o"
     code = main(["solve", "pick_place", "--json", "--no-trajectory", "--quiet", "--seed", "-1",

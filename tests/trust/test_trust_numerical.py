@@ -108,12 +108,6 @@ def test_nan_inside_a_solver_run_is_a_result(nan_placement, solver):
     assert sol.message
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: NUMERICAL_FAILURE is treated as 'infeasible': "
-                   "solvers/conflicts.py Oracle.feasible (ok = res.feasible) and "
-                   "single_plan.py/mbts.py count it as an infeasible NLP, fnpp learns a permanent "
-                   "conflict from it and all of them finish with status no_plan ('every task plan "
-                   "is geometrically infeasible'), a false claim of unsolvability; expected status "
-                   "error (or a message naming the numerical failure)")
 @pytest.mark.parametrize("solver", SOLVERS)
 def test_nan_inside_a_solver_run_is_not_reported_as_unsolvable(nan_placement, solver):
     sol = get_solver(solver).solve(domain("pick_place"),

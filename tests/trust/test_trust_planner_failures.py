@@ -77,11 +77,6 @@ def test_fast_downward_failure_is_survived(tmp_path, monkeypatch, solver, kind):
     _assert_clean(before, marker)
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: a planner crash is reported as status 'timeout' "
-                   "('task planner: crash'): single_plan.py SinglePlanSolver.solve and fnpp.py "
-                   "FactoredNLPPlanner.solve map every non-solved, non-unsolvable planner status "
-                   "to SolveStatus.TIMEOUT, although the time limit was not reached (CLI exit 1 "
-                   "'no plan within the limits' instead of 3); expected SolveStatus.ERROR")
 @pytest.mark.parametrize("solver", ["single_plan", "fnpp_trng"])
 def test_fast_downward_crash_is_an_error_not_a_timeout(tmp_path, monkeypatch, solver):
     script = _script(tmp_path, "segv", _marker())
@@ -106,10 +101,6 @@ def test_forbiditerative_failure_is_survived(tmp_path, monkeypatch, kind):
         assert sol.status == SolveStatus.TIMEOUT
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: one_way.py OneWayTopK.solve: when forbiditerative "
-                   "crashes (PlannerStatus.CRASH, no plans), 'len(res.plans) < k' is read as "
-                   "'plan space exhausted' and the solver returns no_plan ('all 0 task plans are "
-                   "infeasible'), a false claim of unsolvability; expected error (or timeout)")
 def test_forbiditerative_crash_is_not_reported_as_unsolvable(tmp_path, monkeypatch):
     script = _script(tmp_path, "segv", _marker())
     monkeypatch.setattr(sys, "executable", str(script))

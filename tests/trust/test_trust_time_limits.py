@@ -48,7 +48,7 @@ def test_tiny_time_limit_stops_with_timeout_and_stats(solver):
     if solver.startswith(("fnpp", "single", "one_way")):
         assert st["planner_calls"] >= 1                # they start with a task planner call
     else:
-        assert st["planner_calls"] == 0                # MBTS expands states itself
+        assert st["planner_calls"] == 1                # MBTS: one reachability check
     # the counters reported so far agree with the progress events the solver sent
     counted = [e["nlp_count"] for e in events if isinstance(e.get("nlp_count"), int)]
     if counted:

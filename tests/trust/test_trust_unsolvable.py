@@ -52,10 +52,6 @@ def test_mbts_unreachable_goal_is_an_honest_timeout(cycle_domain):
     assert not sol.plan and sol.stats["plans_tried"] == 0
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: mbts cannot tell an unreachable goal from a hard "
-                   "one: BFS over action sequences (mbts.py, solve loop) has no duplicate "
-                   "detection nor symbolic check, so it runs into the time limit (status "
-                   "timeout) instead of reporting no_plan")
 def test_mbts_unreachable_goal_is_no_plan_quickly(cycle_domain):
     t0 = time.perf_counter()
     sol = get_solver("mbts").solve(cycle_domain, SolverConfig(time_limit=3.0, trajectory=False),
@@ -68,7 +64,7 @@ def test_mbts_small_depth_bound_exhausts_tree_as_no_plan(cycle_domain):
     sol = get_solver("mbts").solve(cycle_domain, SolverConfig(time_limit=LIMIT, trajectory=False,
                                                               options={"max_depth": 3}),
                                    problem_name="cycle")
-    assert sol.status == SolveStatus.NO_PLAN and "3" in sol.message
+    assert sol.status == SolveStatus.NO_PLAN and ("3" in sol.message or "unreachable" in sol.message)
     assert sol.time_s < QUICK
 
 

@@ -13,8 +13,8 @@ from trust_helpers import domain, run
 # (fnpp_t on two_robot_stack takes ~30 s: left out, fnpp_trng covers the fnpp code path there)
 CASES = ([(s, "pick_place") for s in ("single_plan", "fnpp_t", "fnpp_trng", "mbts", "one_way")]
          + [(s, "two_robot_stack") for s in ("single_plan", "fnpp_trng", "mbts", "one_way")])
-#: the name a solver writes into its solutions (mbts is registered as an alias of mbts_0)
-WRITES = {"mbts": "mbts_0"}
+#: the name a solver writes into its solutions where it differs from the registered one
+WRITES: dict[str, str] = {}  # every solver writes its own registered name
 
 
 @pytest.mark.parametrize("solver,problem", CASES)

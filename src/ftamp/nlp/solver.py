@@ -146,6 +146,8 @@ class AugmentedLagrangian:
     # -- public -------------------------------------------------------------------------------
     def solve(self, nlp: FactoredNLP, init: Mapping | None = None, seed: int = 0,
               x_ref: Mapping | None = None) -> NLPResult:
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise InvalidValueError("the seed must be a non-negative integer", field="seed", value=seed)
         if init is not None:
             for k in nlp.keys:
                 if k in init and not np.all(np.isfinite(np.asarray(init[k], dtype=float))):

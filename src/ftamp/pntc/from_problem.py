@@ -39,6 +39,9 @@ def _robot(spec, source) -> RobotEntity:
                                      gripper_frame=spec.gripper_frame)
         q = np.asarray(spec.q_home if spec.q_home is not None else model.home, dtype=float)
         mobile = False
+    if model.nq == 0:
+        raise ProblemFileError("the robot has no movable joint", source=source,
+                               field=f"robots.{spec.name}.urdf", value=spec.urdf)
     if q.size != model.nq:
         raise ProblemFileError(f"q_init needs {model.nq} values", source=source,
                                field=f"robots.{spec.name}.q_init", value=q.tolist())

@@ -15,7 +15,24 @@ from typing import Any
 
 from ftamp.nlp.solver import ALConfig
 
-__all__ = ["SolverConfig", "Progress", "Stats", "Deadline"]
+__all__ = ["SolverConfig", "Progress", "Stats", "Deadline", "NumericalTrouble", "planner_failure"]
+
+
+class NumericalTrouble(Exception):
+    """Raised inside a solver when an NLP reports NaN/inf: a modelling bug, never evidence of
+    geometric infeasibility. Solvers turn it into a Solution with status ``error``."""
+
+
+def planner_failure(status) -> tuple[str, str]:
+    """(SolveStatus, message) for a task-planner result that is not a plan."""
+    from ftamp.solution import SolveStatus
+    from ftamp.symbolic import PlannerStatus
+
+    if status is PlannerStatus.UNSOLVABLE:
+        return SolveStatus.NO_PLAN, "no plan within limits: the task planner proved the goal unreachable"
+    if status is PlannerStatus.TIMEOUT:
+        return SolveStatus.TIMEOUT, "task planner: out of time"
+    return SolveStatus.ERROR, f"task planner: {status.value}"
 
 Progress = Callable[[dict], None]
 
@@ -30,6 +47,16 @@ class SolverConfig:
     planner_search: str = "lama-first"
     nlp: ALConfig = field(default_factory=lambda: ALConfig(time_limit=30.0))
     options: dict[str, Any] = field(default_factory=dict)   #: solver-specific switches
+
+    def __post_init__(self) -> None:
+        from ftamp.errors import InputError
+
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError("the seed must be a non-negative integer", field="seed", value=self.seed)
+        if not (isinstance(self.time_limit, (int, float)) and self.time_limit > 0
+                and self.time_limit == self.time_limit):
+            raise InputError("the time limit must be a positive number of seconds",
+                             field="time_limit", value=self.time_limit)
 
 
 class Deadline:

@@ -21,7 +21,8 @@ from ftamp.nlp import FactoredNLP, NLPResult
 from ftamp.nlp.solver import ALConfig, AugmentedLagrangian
 from ftamp.pntc.builder import PNTCGraph, _last_step
 from ftamp.pntc.relax import RELAXATION_ORDER, Relaxation, relax
-from ftamp.solvers.base import Deadline, Stats
+from ftamp.nlp import NLPStatus
+from ftamp.solvers.base import Deadline, NumericalTrouble, Stats
 from ftamp.solvers.graph_db import GraphDatabase
 
 __all__ = ["Oracle", "Conflict", "ExtractionConfig", "extract_conflict", "time_search",
@@ -70,6 +71,8 @@ class Oracle:
                           time_limit=max(0.05, min(self.cfg.time_limit, self.deadline.remaining)))
             res = AugmentedLagrangian(cfg).solve(nlp, seed=self.seed)
             self.stats.count_nlp(res, len(nlp.variables))
+            if res.status is NLPStatus.NUMERICAL_FAILURE:
+                raise NumericalTrouble(res.message)
             self._results[key] = res
             self._cache[key] = (res.feasible, res)
         return res
@@ -96,6 +99,8 @@ class Oracle:
                       time_limit=max(0.05, min(self.cfg.time_limit, self.deadline.remaining)))
         res = AugmentedLagrangian(cfg).solve(nlp, init=warm, seed=self.seed)
         self.stats.count_nlp(res, len(nlp.variables))
+        if res.status is NLPStatus.NUMERICAL_FAILURE:
+            raise NumericalTrouble(res.message)
         self.last = res
         ok = res.feasible
         self._cache[key] = (ok, res)

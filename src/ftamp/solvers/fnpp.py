@@ -22,7 +22,7 @@ from dataclasses import replace
 from ftamp.pntc.builder import build_graph, trace_back
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure
 from ftamp.solvers.conflicts import ExtractionConfig, Oracle, extract_conflict
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.registry import register
@@ -54,6 +54,14 @@ class FactoredNLPPlanner:
         cfg = config or SolverConfig()
         dl = Deadline(cfg.time_limit)
         stats = Stats()
+        try:
+            return self._solve(domain, cfg, dl, stats, progress, problem_name)
+        except NumericalTrouble as e:
+            return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
+                            stats=stats.to_dict(), time_s=dl.elapsed,
+                            message=f"numerical failure in an NLP (a modelling error): {e}")
+
+    def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
         db = GraphDatabase() if self.extraction.graph_database else None
         oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl, db)
         task = domain.task
@@ -78,7 +86,7 @@ class FactoredNLPPlanner:
                 return done(SolveStatus.NO_PLAN, "no plan within limits: every task plan is "
                             "geometrically infeasible (or the goal is unreachable)")
             if res.status is not PlannerStatus.SOLVED:
-                return done(SolveStatus.TIMEOUT, f"task planner: {res.status.value}")
+                return done(*planner_failure(res.status))
             plan = list(res.plan)
             stats.plans_tried += 1
             report("plan", plan=plan)

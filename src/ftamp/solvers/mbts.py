@@ -18,10 +18,11 @@ from dataclasses import dataclass, field
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp, pose_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure
 from ftamp.solvers.conflicts import Oracle
 from ftamp.solvers.registry import register
-from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory
+from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory, plan_once
+from ftamp.symbolic import PlannerStatus
 
 __all__ = ["MultiBoundTreeSearch"]
 
@@ -44,9 +45,9 @@ class _Node:
 
 
 class MultiBoundTreeSearch:
-    def __init__(self, variant: int = 0, max_depth: int | None = None):
+    def __init__(self, variant: int = 0, max_depth: int | None = None, name: str | None = None):
         self.variant = variant
-        self.name = f"mbts_{variant}"
+        self.name = name or f"mbts_{variant}"
         self.max_depth = max_depth
         self.description = {0: "Multi-Bound Tree Search, bounds on complete plans only",
                             1: "Multi-Bound Tree Search, Pose bound before expanding a node",
@@ -57,6 +58,21 @@ class MultiBoundTreeSearch:
         cfg = config or SolverConfig()
         dl = Deadline(cfg.time_limit)
         stats = Stats()
+        try:
+            return self._solve(domain, cfg, dl, stats, progress, problem_name)
+        except NumericalTrouble as e:
+            return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
+                            stats=stats.to_dict(), time_s=dl.elapsed,
+                            message=f"numerical failure in an NLP (a modelling error): {e}")
+
+    def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
+        # the tree search cannot tell an unreachable goal from a deep one: ask the task
+        # planner once (milliseconds) before growing the tree
+        res = plan_once(domain.task, cfg, dl, stats)
+        if res.status is not PlannerStatus.SOLVED:
+            status, msg = planner_failure(res.status)
+            return Solution(problem_name, self.name, cfg.seed, status, stats=stats.to_dict(),
+                            time_s=dl.elapsed, message=msg)
         oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl)
         task = domain.task
         max_depth = self.max_depth or int(cfg.options.get("max_depth", 40))
@@ -161,4 +177,4 @@ def _prune_prefix(node: _Node, k: int) -> None:
 for _v in (0, 1, 2):
     register(f"mbts_{_v}", MultiBoundTreeSearch(_v).description, lambda _v=_v: MultiBoundTreeSearch(_v))
 register("mbts", "Multi-Bound Tree Search (= mbts_0, the strongest variant in the thesis)",
-         lambda: MultiBoundTreeSearch(0))
+         lambda: MultiBoundTreeSearch(0, name="mbts"))

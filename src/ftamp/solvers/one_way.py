@@ -8,7 +8,7 @@ from __future__ import annotations
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats
 from ftamp.solvers.conflicts import Oracle
 from ftamp.solvers.registry import register
 from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory
@@ -23,11 +23,19 @@ class OneWayTopK:
 
     def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
               problem_name: str = "") -> Solution:
-        import time
-
         cfg = config or SolverConfig()
         dl = Deadline(cfg.time_limit)
         stats = Stats()
+        try:
+            return self._solve(domain, cfg, dl, stats, progress, problem_name)
+        except NumericalTrouble as e:
+            return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
+                            stats=stats.to_dict(), time_s=dl.elapsed,
+                            message=f"numerical failure in an NLP (a modelling error): {e}")
+
+    def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
+        import time
+
         oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl)
         k = int(cfg.options.get("k", 20))
         planner = cfg.options.get("topk_planner", "forbiditerative")
@@ -44,6 +52,11 @@ class OneWayTopK:
             stats.planner_time += time.perf_counter() - t
             rejected += len(res.rejected)
             new = [tuple(p) for p in res.plans if tuple(p) not in tried]
+            if not new and res.status not in (PlannerStatus.SOLVED, PlannerStatus.UNSOLVABLE,
+                                              PlannerStatus.TIMEOUT):
+                return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
+                                stats=dict(stats.to_dict(), rejected_plans=rejected),
+                                time_s=dl.elapsed, message=f"top-k planner: {res.status.value}")
             if not new:
                 if res.status is PlannerStatus.TIMEOUT or dl.expired:
                     break

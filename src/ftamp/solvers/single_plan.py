@@ -13,7 +13,8 @@ from ftamp.nlp.solver import AugmentedLagrangian
 from ftamp.pntc.builder import BuildOptions, build_graph
 from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
 from ftamp.solution import Solution, SolveStatus, solution_from_values
-from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.nlp import NLPStatus
+from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure
 from ftamp.symbolic import FastDownwardConfig, PlannerStatus, run_fast_downward
 
 __all__ = ["SinglePlanSolver", "finish_with_trajectory", "plan_once"]
@@ -43,6 +44,8 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
     al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
     r = al.solve(g.nlp, init=init, seed=cfg.seed)
     stats.count_nlp(r, len(g.nlp.variables))
+    if r.status is NLPStatus.NUMERICAL_FAILURE:
+        raise NumericalTrouble(r.message)
     if not r.feasible:
         return None
     return solution_from_values(g, r.values, problem=problem, solver=solver, seed=cfg.seed,
@@ -65,16 +68,26 @@ class SinglePlanSolver:
         cfg = config or SolverConfig()
         dl = Deadline(cfg.time_limit)
         stats = Stats()
+        try:
+            return self._solve(domain, cfg, dl, stats, progress, problem_name)
+        except NumericalTrouble as e:
+            return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
+                            stats=stats.to_dict(), time_s=dl.elapsed,
+                            message=f"numerical failure in an NLP (a modelling error): {e}")
+
+    def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
         res = plan_once(domain.task, cfg, dl, stats)
         if res.status is not PlannerStatus.SOLVED:
-            status = SolveStatus.NO_PLAN if res.status is PlannerStatus.UNSOLVABLE else SolveStatus.TIMEOUT
+            status, msg = planner_failure(res.status)
             return Solution(problem_name, self.name, cfg.seed, status, stats=stats.to_dict(),
-                            time_s=dl.elapsed, message=f"task planner: {res.status.value}")
+                            time_s=dl.elapsed, message=msg)
         plan = list(res.plan)
         stats.plans_tried += 1
         g = build_graph(domain, plan)
         kf = AugmentedLagrangian(_nlp_cfg(cfg, dl)).solve(keyframes_nlp(g), seed=cfg.seed)
         stats.count_nlp(kf, len(g.nlp.variables))
+        if kf.status is NLPStatus.NUMERICAL_FAILURE:
+            raise NumericalTrouble(kf.message)
         if progress:
             progress({"event": "nlp", "plan": plan, "feasible": kf.feasible, "elapsed": dl.elapsed,
                       "limit": cfg.time_limit})
@@ -85,7 +98,9 @@ class SinglePlanSolver:
                 sol.time_s = dl.elapsed
                 sol.stats = stats.to_dict()
                 return sol
+        timeout = dl.expired
         return Solution(problem_name, self.name, cfg.seed,
-                        SolveStatus.TIMEOUT if dl.expired else SolveStatus.NO_PLAN, plan=plan,
+                        SolveStatus.TIMEOUT if timeout else SolveStatus.NO_PLAN, plan=plan,
                         stats=stats.to_dict(), time_s=dl.elapsed,
-                        message="the first task plan is geometrically infeasible")
+                        message="no plan within the time limit" if timeout else
+                        "the first task plan is geometrically infeasible (this solver tries one plan)")
