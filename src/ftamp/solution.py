@@ -153,27 +153,15 @@ def solution_from_values(graph, values, *, problem: str, solver: str, seed: int,
     """Build a :class:`Solution` from a solved PNTC graph: robot configurations and the world
     poses of the objects at every keyframe (relative poses composed along each step's
     kinematic tree), and robot waypoints when ``trajectory_values`` are given."""
-    from ftamp.constraints.chain import evaluate_chain
-    from ftamp.nlp.factor import EvalContext
+    from ftamp.pntc.builder import object_world_poses
 
     dom = graph.domain
     w = dom.world
     kfs = []
-    for k, s in enumerate(graph.states):
+    for k in range(len(graph.states)):
         robots = {r: np.asarray(values[f"{r}_{k}"]).tolist() for r in w.robots}
-        objects = {}
-        # build the world pose of each object by its chain (same rules as the builder)
-        from ftamp.pntc.builder import _Builder  # local: keeps solution.py light to import
-
-        b = _Builder(dom, graph.states, graph.options, anchored=False)
-        vals = {kk: np.asarray(v) for kk, v in values.items()}
-        for x in w.objects:
-            ch = b.chain(x, k, {})
-            ce = evaluate_chain(ch, vals, False, EvalContext())
-            T = np.eye(4)
-            T[:3, :3], T[:3, 3] = ce.R, ce.p
-            objects[x] = matrix_to_pose7(T)
-        kfs.append({"robots": robots, "objects": objects})
+        poses = object_world_poses(dom, graph.states, values, k)
+        kfs.append({"robots": robots, "objects": {x: matrix_to_pose7(T) for x, T in poses.items()}})
     trajs = []
     if trajectory_values is not None:
         W = graph.options.waypoints

@@ -45,7 +45,7 @@ from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
 from ftamp.pntc.domain import Domain, State
 
 __all__ = ["BuildOptions", "FactorOrigin", "PNTCGraph", "build_graph", "build_partial_graph",
-           "trace_back"]
+           "trace_back", "object_world_poses", "reach_bound", "body_reach_bounds"]
 
 Facts = dict  # step -> {var: value}
 
@@ -628,6 +628,23 @@ def build_partial_graph(domain: Domain, partial_states: Sequence[State],
     used = {k for f in g.nlp.factors for k in f.keys}
     g.nlp = g.nlp.induced(used)
     return g
+
+
+def object_world_poses(domain: Domain, states: Sequence[State], values, k: int) -> dict[str, np.ndarray]:
+    """World 4×4 of every object at keyframe k: its relative pose composed along that step's
+    kinematic tree (the same chains the factors use)."""
+    from ftamp.constraints.chain import evaluate_chain
+    from ftamp.nlp.factor import EvalContext
+
+    b = _Builder(domain, states, BuildOptions(), anchored=False)
+    vals = {kk: np.asarray(v) for kk, v in values.items()}
+    out = {}
+    for x in domain.world.objects:
+        ce = evaluate_chain(b.chain(x, k, {}), vals, False, EvalContext())
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = ce.R, ce.p
+        out[x] = T
+    return out
 
 
 def trace_back(graph: PNTCGraph, factors: Iterable[Factor]) -> tuple[int, list[State], bool]:

@@ -61,6 +61,11 @@ class Oracle:
         self._results: dict = {}
         self.last: NLPResult | None = None
 
+    def forget(self) -> None:
+        """Drop the answers cached in this run (the database keeps its certified entries)."""
+        self._cache.clear()
+        self._results.clear()
+
     def result(self, nlp: FactoredNLP) -> NLPResult | None:
         """The solver's result on ``nlp`` (its convergence point), solving it if the answer so
         far came from the database or no solve happened yet."""

@@ -123,7 +123,7 @@ class FactoredNLPPlanner:
                     sub = graph.nlp.subgraph(conflict.factors)
                     retry = Oracle(oracle.cfg, 1, cfg.seed + 1000 * seen_soft[key], stats, dl)
                     if retry.feasible(sub):
-                        oracle._cache.clear()
+                        oracle.forget()
                         report("soft_conflict_released", window=conflict.window)
                         continue
             stats.conflicts += 1
