@@ -229,6 +229,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--no-trajectory", action="store_true")
     b.add_argument("--table", type=Path, default=None, metavar="FILE",
                    help="also write the markdown table here")
+    b.add_argument("--plots", type=Path, default=None, metavar="DIR",
+                   help="also write time.png, nlps.png and success.png here")
     b.add_argument("-q", "--quiet", action="store_true")
 
     d = sub.add_parser("demo", help="solve the default problem with the default solver and "
@@ -428,6 +430,12 @@ def _cmd_bench(args) -> int:
     if args.table is not None:
         args.table.parent.mkdir(parents=True, exist_ok=True)
         args.table.write_text(table + "\n")
+    if args.plots is not None:
+        from ftamp.viz.bench_plots import plot_benchmark
+
+        for path in plot_benchmark(summarize(recs), args.plots, solvers):
+            if not args.quiet:
+                sys.stderr.write(f"ftamp bench: wrote {path}\n")
     ok = sum(1 for r in recs if (r.get("result") or {}).get("solved"))
     return EXIT_SOLVED if ok == total else EXIT_NO_PLAN
 

@@ -183,11 +183,27 @@ def test_variants_solve_pick_place(domains, variant):
     assert (sol.stats["pose_nlp_calls"] > 0) == (VARIANTS[variant].extraction != "lazy")
 
 
-@pytest.mark.parametrize("variant", list(VARIANTS))
+@pytest.mark.parametrize("variant", ["diverse_n1_eager", "diverse_n4_eager", "diverse_n4_meta"])
 def test_variants_solve_two_robot_stack(domains, variant):
     sol = get_solver(variant).solve(domains["two_robot_stack"], FAST, problem_name="two_robot_stack")
     _check_solution(sol, domains["two_robot_stack"])
     assert sol.conflicts  # the first plans are infeasible: something was learned
+    assert min(c["length"] for c in sol.conflicts) == 1  # <pick B W B_init>: W cannot reach B
+
+
+def test_lazy_pose_conflicts_are_tested_plans_or_pose_refuted_prefixes(domains):
+    """Lazy-pose on two_robot_stack: no Pose-NLP refutes anything there, so every conflict is
+    a whole tested plan; the planner then keeps returning W-first plans with one more handover
+    (``pick B W B_init, handover B W Q, handover B Q W, …``) and the run does not finish within
+    minutes — the weakness of lazy extraction the thesis reports. Checked over a short run."""
+    d = domains["two_robot_stack"]
+    sol = get_solver("diverse_n4_lazy_pose").solve(
+        d, SolverConfig(trajectory=False, restarts=1, time_limit=6.0), problem_name="trs")
+    assert sol.status in ("timeout", "solved")
+    assert sol.conflicts
+    for c in sol.conflicts:
+        assert c["prefix"] == c["plan"] or c["kind"] == "pose"
+        assert validate_plan(d.task, c["plan"]).valid
 
 
 def test_same_seed_same_run(domains):

@@ -104,7 +104,6 @@ class Assembly:
         self._indices = pattern.indices.copy()
         self._indptr = pattern.indptr.copy()
         self._perm = (pattern.data - 1).astype(np.int64)
-        self._csr = sp.csr_matrix((np.zeros(pos), self._indices, self._indptr), shape=(m, self.n))
         #: row index of every CSR entry (to scale rows without building a diagonal matrix)
         self.csr_rows = np.repeat(np.arange(m), np.diff(self._indptr))
         #: dense Jacobians for small problems: numpy/BLAS beats scipy.sparse's per-call overhead
@@ -147,8 +146,9 @@ class Assembly:
 
     # -- evaluation -----------------------------------------------------------------------------
     def evaluate(self, x: np.ndarray, jac: bool = True) -> Evaluation:
-        """Residuals and (if ``jac``) the Jacobian: a dense array when ``self.dense``, else CSR
-        (the same CSR object is refilled on every call: copy it if you keep it)."""
+        """Residuals and (if ``jac``) the Jacobian: a dense array when ``self.dense``, else a new
+        CSR matrix on the precomputed pattern (the solver keeps the accepted point's Jacobian
+        while it evaluates trial points)."""
         self.n_evaluations += 1
         ctx = EvalContext(jac)
         r = np.empty(self.m)
@@ -210,8 +210,8 @@ class Assembly:
                         if not np.all(np.isfinite(data[a:b])):
                             bad = fi
                             break
-                Jm = self._csr
-                Jm.data[:] = data[self._perm]
+                Jm = sp.csr_matrix((data[self._perm], self._indices, self._indptr),
+                                   shape=(self.m, self.n), copy=False)
         return Evaluation(r, Jm, bad)
 
     def _first_bad_rows(self, rowmask: np.ndarray) -> int:

@@ -57,14 +57,18 @@ class Oracle:
         self.stats = stats
         self.deadline = deadline
         self.db = db
+        # keyed by the ids of the factors; each entry also holds the factors themselves, so that
+        # no id can be reused by another object while the entry lives
         self._cache: dict = {}
         self._results: dict = {}
+        self._alive: dict = {}
         self.last: NLPResult | None = None
 
     def forget(self) -> None:
         """Drop the answers cached in this run (the database keeps its certified entries)."""
         self._cache.clear()
         self._results.clear()
+        self._alive.clear()
 
     def result(self, nlp: FactoredNLP) -> NLPResult | None:
         """The solver's result on ``nlp`` (its convergence point), solving it if the answer so
@@ -80,6 +84,7 @@ class Oracle:
                 raise NumericalTrouble(res.message)
             self._results[key] = res
             self._cache[key] = (res.feasible, res)
+            self._alive[key] = nlp.factors
         return res
 
     def feasible(self, nlp: FactoredNLP) -> bool:
@@ -96,9 +101,11 @@ class Oracle:
             known, warm = self.db.lookup(nlp)
             if known is False:
                 self._cache[key] = (False, None)
+                self._alive[key] = nlp.factors
                 return False
             if known is True:  # a subgraph of a solved graph: feasible, certified by its solution
                 self._cache[key] = (True, None)
+                self._alive[key] = nlp.factors
                 return True
         cfg = replace(self.cfg, restarts=self.restarts,
                       time_limit=max(0.05, min(self.cfg.time_limit, self.deadline.remaining)))
@@ -110,6 +117,7 @@ class Oracle:
         ok = res.feasible
         self._cache[key] = (ok, res)
         self._results[key] = res
+        self._alive[key] = nlp.factors
         if self.db is not None and res.status.value in ("feasible", "infeasible"):
             self.db.add(nlp, ok, res.values if ok else None)
         return ok

@@ -355,7 +355,6 @@ class DiversePlanner:
         return done(SolveStatus.TIMEOUT, "no plan within the time limit")
 
 
-
 def find_conflict(plan: Seq, checker: PrefixChecker, dc: DiverseConfig) -> int:
     """FIND-CONFLICT: the length of the infeasible prefix of ``plan`` to add, once
     ``checker`` has found π infeasible (π|_u is cached infeasible)."""

@@ -7,6 +7,7 @@ from ftamp.errors import UnknownNameError
 __all__ = ["get_solver", "solver_names", "register"]
 
 _FACTORIES: dict[str, tuple[str, object]] = {}
+_LOADED = False
 
 
 def register(name: str, description: str, factory) -> None:
@@ -14,12 +15,14 @@ def register(name: str, description: str, factory) -> None:
 
 
 def _load_builtin() -> None:
-    if _FACTORIES:
+    global _LOADED
+    if _LOADED:
         return
+    _LOADED = True
     from ftamp.solvers.single_plan import SinglePlanSolver
 
     register("single_plan", SinglePlanSolver.description, SinglePlanSolver)
-    from ftamp.solvers import fnpp, mbts, one_way  # noqa: F401  (they register themselves)
+    from ftamp.solvers import diverse, fnpp, mbts, one_way  # noqa: F401  (they register themselves)
 
 
 def solver_names() -> dict[str, str]:
