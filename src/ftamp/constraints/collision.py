@@ -24,6 +24,7 @@ import coal
 
 from ftamp.geometry.distance import signed_distance
 from ftamp.constraints._capsules import capsule_pairs
+from ftamp.constraints.collision_batch import batch_for
 from ftamp.geometry.shapes import Capsule, bounding_radius
 from ftamp.nlp.factor import EvalContext, Factor, Kind
 
@@ -136,7 +137,7 @@ class Collision(Factor):
 
     ftype = "Collision"
     __slots__ = ("bodies_a", "bodies_b", "pairs", "margin", "cull", "entities", "_radii", "_col", "_geo_a", "_geo_b", "_capsules",
-                 "_group_a", "_group_b")
+                 "_group_a", "_group_b", "_batch")
 
     def __init__(self, bodies_a: Sequence[Body], bodies_b: Sequence[Body], margin: float = 0.0,
                  pairs: Sequence[tuple[int, int]] | None = None, cull: float = 0.05,
@@ -166,6 +167,7 @@ class Collision(Factor):
         self._capsules = None if not caps else tuple(
             (np.array([b.shape.length for b in bs]), np.array([b.shape.radius for b in bs]))
             for bs in (self.bodies_a, self.bodies_b))
+        self._batch = None  #: compiled single-factor batch (collision_batch), built on first use
         if len(self.pairs) == 0:
             raise ValueError("Collision factor without body pairs")
 
@@ -213,8 +215,27 @@ class Collision(Factor):
 
     @staticmethod
     def evaluate_many(factors, xs_list, jac, ctx):
-        """All collision factors of an evaluation point at once: one vectorised broad phase,
-        one vectorised capsule–capsule pass and coal for the remaining near pairs."""
+        """All collision factors of an evaluation point at once, through a compiled
+        :class:`~ftamp.constraints.collision_batch.CollisionBatch` (static index arrays built
+        on the first call for this set of factors): the bodies of every robot configuration
+        and chain evaluated once, one vectorised broad phase, one capsule–capsule pass, coal
+        for the remaining near pairs, the Jacobian rows as one einsum per side.
+
+        The residuals and Jacobian blocks returned are views into per-call arrays."""
+        if not factors:
+            return []
+        batch, vals = batch_for(factors, xs_list)
+        return batch.evaluate(vals, jac, ctx)
+
+    def _evaluate_reference(self, xs, jac, ctx):
+        """The per-factor evaluation (reference for tests and benchmarks)."""
+        return Collision._evaluate_many_reference([self], [xs], jac, ctx)[0]
+
+    @staticmethod
+    def _evaluate_many_reference(factors, xs_list, jac, ctx):
+        """Per-factor reference of :meth:`evaluate_many`: per factor side arrays, one
+        vectorised broad phase, one vectorised capsule–capsule pass and coal for the remaining
+        near pairs, per-factor Jacobian einsums."""
         sides = []
         rows_pa, rows_pb, rows_ra, rows_rb, rows_m = [], [], [], [], []
         for f, xs in zip(factors, xs_list):

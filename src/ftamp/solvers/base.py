@@ -44,7 +44,7 @@ class SolverConfig:
     trajectory: bool = True          #: optimise trajectories once the keyframes are feasible
     waypoints: int = 20
     restarts: int = 3                #: random restarts per NLP before it counts as infeasible
-    planner_search: str = "lama-first"
+    planner_search: str = "wastar-ff"   #: weighted A* on FF: shorter plans than LAMA-first
     nlp: ALConfig = field(default_factory=lambda: ALConfig(time_limit=30.0))
     options: dict[str, Any] = field(default_factory=dict)   #: solver-specific switches
 

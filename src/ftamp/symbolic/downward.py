@@ -44,6 +44,11 @@ SEARCH_CONFIGS: dict[str, str] = {
     "lazy-gbfs-ff": "let(h, ff(), lazy_greedy([h], preferred=[h]))",
     "astar-blind": "astar(blind())",
     "astar-hmax": "astar(hmax())",
+    #: optimal where no conditional effects (lmcut does not support them)
+    "astar-lmcut": "astar(lmcut())",
+    #: weighted A* on FF (supports conditional effects): shorter plans than greedy search on
+    #: reformulated tasks, at a few times its cost
+    "wastar-ff": "let(h, ff(), eager_wastar([h], preferred=[h], w=3))",
 }
 
 

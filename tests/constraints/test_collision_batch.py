@@ -1,0 +1,161 @@
+"""The compiled collision batch gives the same residuals and Jacobians as the per-factor
+reference evaluation, alone, batched, through BoundFactor (compacted graphs) and the Assembly."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ftamp.benchmarks import problem_path
+from ftamp.constraints.collision import Collision
+from ftamp.constraints.collision_batch import CollisionBatch, batch_for
+from ftamp.nlp.assembly import Assembly
+from ftamp.nlp.compact import BoundFactor, compact
+from ftamp.nlp.factor import EvalContext
+from ftamp.nlp.solver import sample_values
+from ftamp.pntc.builder import BuildOptions, build_graph
+from ftamp.pntc.from_problem import domain_from_problem
+from ftamp.scene import load_problem
+
+TOL = 1e-9
+PLAN = ["pick B Q B_init", "handover B Q W", "place B W A"]
+
+
+@pytest.fixture(scope="module")
+def domain():
+    return domain_from_problem(load_problem(problem_path("two_robot_stack")))
+
+
+@pytest.fixture(scope="module")
+def keyframe_graph(domain):
+    return build_graph(domain, PLAN)
+
+
+@pytest.fixture(scope="module")
+def traj_graph(domain):
+    return build_graph(domain, PLAN, BuildOptions(trajectories=True))
+
+
+def _collisions(nlp, vals):
+    fs, xs = [], []
+    for f in nlp.factors:
+        args = [vals[k] for k in f.keys]
+        if isinstance(f, BoundFactor):
+            args, f = f._args(args), f.inner
+        if isinstance(f, Collision):
+            fs.append(f)
+            xs.append(args)
+    return fs, xs
+
+
+def _assert_same(new, ref):
+    assert len(new) == len(ref)
+    for (rn, Jn), (rr, Jr) in zip(new, ref):
+        assert rn.shape == rr.shape
+        np.testing.assert_allclose(rn, rr, rtol=0, atol=TOL)
+        if Jr is None:
+            assert Jn is None
+            continue
+        assert len(Jn) == len(Jr)
+        for a, b in zip(Jn, Jr):
+            assert a.shape == b.shape
+            np.testing.assert_allclose(a, b, rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize("graph", ["keyframe_graph", "traj_graph"])
+@pytest.mark.parametrize("jac", [False, True])
+def test_batch_equals_reference(request, graph, jac):
+    nlp = request.getfixturevalue(graph).nlp
+    for seed in range(3):
+        vals = sample_values(nlp, np.random.default_rng(seed))
+        fs, xs = _collisions(nlp, vals)
+        assert len(fs) > 10
+        new = Collision.evaluate_many(fs, xs, jac, EvalContext(jac))
+        ref = Collision._evaluate_many_reference(fs, xs, jac, EvalContext(jac))
+        _assert_same(new, ref)
+        # some rows are near (coal / capsule pass), some culled: both paths are exercised
+        lb = np.concatenate([f.margin - o[0] for f, o in zip(fs, new)])
+        limit = np.concatenate([np.full(f.dim, f.margin + f.cull) for f in fs])
+        assert np.any(lb <= limit) and np.any(lb > limit)
+
+
+def test_batch_reused_and_sizes_checked(keyframe_graph):
+    nlp = keyframe_graph.nlp
+    vals = sample_values(nlp, np.random.default_rng(4))
+    fs, xs = _collisions(nlp, vals)
+    b1, v1 = batch_for(fs, xs)
+    b2, _ = batch_for(fs, xs)
+    assert b1 is b2 and isinstance(b1, CollisionBatch)
+    assert b1.n_rows == sum(f.dim for f in fs)
+    assert set(v1) == {k for f in fs for k in f.keys}
+    # a subset is a different set of factors: its own batch, the same numbers
+    sub = fs[::3]
+    b3, _ = batch_for(sub, xs[::3])
+    assert b3 is not b1 and b3.n_rows == sum(f.dim for f in sub)
+    _assert_same(Collision.evaluate_many(sub, xs[::3], True, EvalContext(True)),
+                 Collision._evaluate_many_reference(sub, xs[::3], True, EvalContext(True)))
+
+
+def test_single_factor_evaluate_and_distances(traj_graph):
+    nlp = traj_graph.nlp
+    vals = sample_values(nlp, np.random.default_rng(1))
+    fs, xs = _collisions(nlp, vals)
+    for f, x in list(zip(fs, xs))[::25]:
+        for jac in (False, True):
+            new = f.evaluate(x, jac, EvalContext(jac))
+            ref = f._evaluate_reference(x, jac, EvalContext(jac))
+            _assert_same([new], [ref])
+        # with no culling, rows are exact signed distances: margin - r
+        d = f.distances(dict(zip(f.keys, x)))
+        r, _ = f.evaluate(x, False, EvalContext(False))
+        near = f.margin - r < f.cull  # rows evaluated exactly (not culled)
+        np.testing.assert_allclose((f.margin - r)[near], d[near], atol=1e-6)
+
+
+def _assembly_matches(nlp, seed):
+    asm = Assembly(nlp)
+    x = asm.to_vector(sample_values(nlp, np.random.default_rng(seed)))
+    ev = asm.evaluate(x, True)
+    J_new = ev.J.copy() if asm.dense else ev.J.toarray()
+    r_new = ev.r.copy()
+    saved = Collision.__dict__["evaluate_many"]
+    try:
+        Collision.evaluate_many = Collision.__dict__["_evaluate_many_reference"]
+        ev = asm.evaluate(x, True)
+        J_ref = ev.J.copy() if asm.dense else ev.J.toarray()
+        r_ref = ev.r.copy()
+    finally:
+        Collision.evaluate_many = saved
+    np.testing.assert_allclose(r_new, r_ref, rtol=0, atol=TOL)
+    np.testing.assert_allclose(J_new, J_ref, rtol=0, atol=TOL)
+
+
+@pytest.mark.parametrize("graph", ["keyframe_graph", "traj_graph"])
+def test_assembly_plain_and_compacted(request, graph):
+    nlp = request.getfixturevalue(graph).nlp
+    _assembly_matches(nlp, 0)
+    c = compact(nlp).nlp
+    assert any(isinstance(f, BoundFactor) and isinstance(f.inner, Collision) for f in c.factors)
+    _assembly_matches(c, 1)
+
+
+def test_jacobian_matches_finite_differences(keyframe_graph):
+    """The compiled Jacobian is the derivative of the compiled residual (rows away from
+    switches between the culled bound and the exact distance)."""
+    nlp = keyframe_graph.nlp
+    vals = sample_values(nlp, np.random.default_rng(2))
+    fs, xs = _collisions(nlp, vals)
+    f, x = max(zip(fs, xs), key=lambda fx: fx[0].dim)
+    r0, Js = f.evaluate(x, True, EvalContext(True))
+    h = 1e-6
+    for j, xj in enumerate(x):
+        for c in range(min(xj.size, 6)):
+            xp = [v.copy() for v in x]
+            xm = [v.copy() for v in x]
+            xp[j][c] += h
+            xm[j][c] -= h
+            rp, _ = f.evaluate(xp, False, EvalContext(False))
+            rm, _ = f.evaluate(xm, False, EvalContext(False))
+            fd = (rp - rm) / (2 * h)
+            ok = np.abs(fd - Js[j][:, c]) < 1e-4
+            assert np.mean(ok) > 0.95
