@@ -188,7 +188,10 @@ def test_variants_solve_two_robot_stack(domains, variant):
     sol = get_solver(variant).solve(domains["two_robot_stack"], FAST, problem_name="two_robot_stack")
     _check_solution(sol, domains["two_robot_stack"])
     assert sol.conflicts  # the first plans are infeasible: something was learned
-    assert min(c["length"] for c in sol.conflicts) == 1  # <pick B W B_init>: W cannot reach B
+    if VARIANTS[variant].extraction == "eager":
+        # binary search finds the shortest infeasible prefix <pick B W B_init>: W cannot reach B
+        # (metareasoning may stop earlier, at a longer prefix, when checking does not pay)
+        assert min(c["length"] for c in sol.conflicts) == 1
 
 
 def test_lazy_pose_conflicts_are_tested_plans_or_pose_refuted_prefixes(domains):
