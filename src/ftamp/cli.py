@@ -227,6 +227,8 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--ray", default=None, metavar="auto|ADDRESS|local",
                    help="run on a Ray cluster instead of the local pool")
     b.add_argument("--no-trajectory", action="store_true")
+    b.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                   help="solver option (e.g. soft_conflicts=2); repeatable; numbers are parsed")
     b.add_argument("--table", type=Path, default=None, metavar="FILE",
                    help="also write the markdown table here")
     b.add_argument("--plots", type=Path, default=None, metavar="DIR",
@@ -422,9 +424,20 @@ def _cmd_bench(args) -> int:
                              f" {res.get('status', '')} {res.get('time_s', 0):.1f}s\n")
             sys.stderr.flush()
 
+    options = {}
+    for item in args.option:
+        key, sep, val = item.partition("=")
+        if not sep or not key:
+            raise InputError("expected KEY=VALUE", field="--option", value=item)
+        try:
+            options[key] = json.loads(val)
+        except ValueError:
+            options[key] = val
     recs = run_benchmark(problems, solvers, list(range(args.seeds)), args.time_limit, args.store,
                          workers=args.workers, ray=args.ray, progress=progress,
-                         trajectory=not args.no_trajectory)
+                         trajectory=not args.no_trajectory, options=options)
+    tag = "".join(f"+{k}={v}" for k, v in sorted(options.items()))
+    solvers = [s + tag for s in solvers]
     table = format_table(summarize(recs), solvers)
     sys.stdout.write(table + "\n")
     if args.table is not None:

@@ -18,7 +18,7 @@ __all__ = ["run_one", "make_jobs", "run_benchmark", "summarize", "format_table"]
 
 
 def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory: bool = True,
-            validate: bool = True) -> dict:
+            validate: bool = True, options: dict | None = None) -> dict:
     """Solve one problem (built-in name or path) — the job function of the harness."""
     import time
 
@@ -32,7 +32,8 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
     dom = domain_from_problem(prob)
     t = time.perf_counter()
     sol = get_solver(solver).solve(dom, SolverConfig(time_limit=time_limit, seed=seed,
-                                                     trajectory=trajectory), problem_name=prob.name)
+                                                     trajectory=trajectory, options=dict(options or {})),
+                                   problem_name=prob.name)
     wall = time.perf_counter() - t
     validated = None
     violations = []
@@ -55,26 +56,34 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
             "extraction_time": st.get("extraction_time", 0.0)}
 
 
-def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = True):
+def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = True,
+              options: dict | None = None):
+    """Jobs keyed ``problem/solver[+options]/seed=S`` (options change the key, so runs with
+    other options never mix in one store)."""
     from ftamp.runner import Job
 
+    opt = dict(options or {})
+    tag = "".join(f"+{k}={v}" for k, v in sorted(opt.items()))
     jobs = []
     for p in problems:
         for s in solvers:
             for seed in seeds:
-                jobs.append(Job(f"{p}/{s}/seed={seed}", "ftamp.benchmarks.harness:run_one",
-                                {"problem": p, "solver": s, "seed": seed, "time_limit": time_limit,
-                                 "trajectory": trajectory},
+                kw = {"problem": p, "solver": s, "seed": seed, "time_limit": time_limit,
+                      "trajectory": trajectory}
+                if opt:
+                    kw["options"] = opt
+                jobs.append(Job(f"{p}/{s}{tag}/seed={seed}", "ftamp.benchmarks.harness:run_one", kw,
                                 timeout_s=time_limit * 1.5 + 60))
     return jobs
 
 
 def run_benchmark(problems, solvers, seeds, time_limit: float, store: str | Path, *,
-                  workers: int = 2, ray: str | None = None, progress=None, trajectory: bool = True):
+                  workers: int = 2, ray: str | None = None, progress=None, trajectory: bool = True,
+                  options: dict | None = None):
     """Run (resuming from ``store``) and return the records of these jobs."""
     from ftamp.runner import LocalPool, RayExecutor, ResultStore, run_jobs
 
-    jobs = make_jobs(problems, solvers, seeds, time_limit, trajectory)
+    jobs = make_jobs(problems, solvers, seeds, time_limit, trajectory, options)
     env = {"OPENBLAS_NUM_THREADS": "1"}  # one BLAS thread per run (see ftamp.cli)
     if ray:
         ex = RayExecutor(None if ray == "local" else ray, env=env)
@@ -94,6 +103,9 @@ def summarize(records) -> dict:
     for r in records:
         res = r.get("result") or {}
         p, s = r["kwargs"]["problem"], r["kwargs"]["solver"]
+        opt = r["kwargs"].get("options")
+        if opt:
+            s = s + "".join(f"+{k}={v}" for k, v in sorted(opt.items()))
         groups[(p, s)].append(res if r.get("status") == "ok" else {"solved": False})
     out = {}
     for key, rs in groups.items():
