@@ -19,6 +19,11 @@ rule                   partial state(s)                            factor
                        objects)
 ``grasp``              parent_X = R (a robot)                      Grasp(x_k)
 ``pose``               parent_X = S (a surface or a block)         Pose(x_k): stable on S
+``push_contact``       parent_X = S (a stick pushing X)            PushContact(x_k): X touches S
+``push_support``       parent_X = S at k, …, the resting parent P   WorldPlaceOn(chain_S(k) ⊕ x_k
+                       at the push's start j < k                    on P's top face)
+``push_direction``     parent_X = P at j, S at j+1..k, T at k+1     PushDirection: X moved along
+                                                                   the contact normal (no pull)
 ``collision``          the parents along both entities' chains     Collision(A_k, B_k)
 ``self_collision``     — (every step)                              SelfCollision(q_k)
 trajectories           — / parents at k (phase k+1)                Boundary, Smoothness,
@@ -40,6 +45,8 @@ import pinocchio as pin
 
 from ftamp.constraints import (Body, Boundary, Collision, Const, Kin, PartialEqual, PlaceOn, PoseVar, RobotFrame,
                                Smoothness, TopGrasp, TouchGrasp, TwoFingerGrasp, ZeroVelocity)
+from ftamp.constraints.push import PushContact, PushDirection, WorldPlaceOn, tool_axis
+from ftamp.geometry.shapes import Capsule
 from ftamp.geometry.shapes import Box
 from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
 from ftamp.pntc.domain import Domain, State
@@ -158,6 +165,10 @@ class _Builder:
             return np.concatenate([T[:3, 3], pin.log3(T[:3, :3])]), np.full(6, 0.05)
         if parent in self.w.robots:
             return np.array([0, 0, 0.0, np.pi, 0, 0]), np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3])
+        if self.d.is_push(x, parent):  # next to the stick's axis
+            o, a, h, rs = tool_axis(self.w.objects[parent].shape, self.w.objects[parent].shape_offset)
+            return (np.concatenate([o + np.array([0.0, 0.0, 0.0]), np.zeros(3)]),
+                    np.array([h, rs + size[1], rs + size[2], 0.3, 0.3, 0.3]))
         sup = self.w.support_shape(parent)
         h = sup.size[2] / 2 + size[2] / 2
         half = np.asarray(sup.size) / 2
@@ -243,6 +254,65 @@ class _Builder:
             self._bodies[sig] = body
         return [body]
 
+    def osize(self, x: str) -> np.ndarray:
+        """Extents of object x in its own frame (a capsule stick lies along its local x)."""
+        obj = self.w.objects[x]
+        if isinstance(obj.shape, Capsule) and obj.shape_offset is not None:
+            L, r = obj.shape.length, obj.shape.radius
+            return np.abs(obj.shape_offset[:3, :3]) @ np.array([2 * r, 2 * r, L + 2 * r])
+        return obj.size
+
+    def push_start(self, x: str, k: int, facts: Facts):
+        """For X pushed by a stick at step k: (first keyframe of the push, the surface X slides
+        on), found by walking back to the resting parent before the push; records the facts
+        (parent_X at every step walked); None when undetermined."""
+        key = f"parent_{x}"
+        tool = self.states[k].get(key)
+        j = k
+        while j >= 0 and self.states[j].get(key) == tool:
+            j -= 1
+        if j < 0:
+            return None
+        p = self.states[j].get(key)
+        sup = None if p is None else self.d.push_start_support(x, p)
+        if sup is None:
+            return None
+        for i in range(j + 1, k + 1):
+            facts.setdefault(i, {})[key] = tool
+        facts.setdefault(j, {})[key] = p
+        return j + 1, sup
+
+    def push_rules(self, x: str, k: int, tool: str) -> None:
+        """Π while parent_X = tool: contact with the stick, and on the surface it slides on."""
+        obj, st = self.w.objects[x], self.w.objects[tool]
+        self.add(PushContact(self.xvar(x, k), st.shape, st.shape_offset, obj.shape, entity=x, tool=tool,
+                             name=f"PushContact({x}_{k},{tool})"), "push_contact", k, {k: {f"parent_{x}": tool}})
+        facts: Facts = {}
+        ps = self.push_start(x, k, facts)
+        ch = self.chain(x, k, facts)
+        if ps is None or ch is None:
+            return
+        sup = self.w.surfaces[ps[1]]
+        self.add(WorldPlaceOn(ch, self.osize(x)[2] / 2, sup.pose, sup.shape.size,
+                              upright=obj.kind != "ball", entity=x, support=ps[1],
+                              name=f"WorldPose({x}_{k} on {ps[1]})"), "push_support", k, facts)
+
+    def push_direction_rule(self, x: str, k: int, tool: str) -> None:
+        """At push_end (parent_X = tool at k, a surface at k+1): the stick pushed, never pulled."""
+        facts: Facts = {k + 1: {f"parent_{x}": self.states[k + 1][f"parent_{x}"]}}
+        ps = self.push_start(x, k, facts)
+        if ps is None:
+            return
+        ks = ps[0]
+        tchain = self.chain(tool, ks, facts)
+        end = self.chain(x, k + 1, facts)
+        if tchain is None or end is None:
+            return
+        st = self.w.objects[tool]
+        self.add(PushDirection(tchain, self.xvar(x, ks), end, tool_axis(st.shape, st.shape_offset),
+                               entity=x, tool=tool, name=f"PushDirection({x}_{ks}->{x}_{k + 1},{tool})"),
+                 "push_direction", k + 1, facts)
+
     # -- rules ----------------------------------------------------------------------------------
     def single_state_rules(self, k: int) -> None:
         s = self.states[k]
@@ -261,24 +331,27 @@ class _Builder:
                              name=f"Ref({x}_{k})"), "ref_init", k, facts)
             elif p in w.robots:
                 self.add(self._grasp(x, k), "grasp", k, facts)
+            elif self.d.is_push(x, p):
+                self.push_rules(x, k, p)
             else:
                 sup = w.support_shape(p)
-                self.add(PlaceOn(self.xvar(x, k), obj.size, sup.size, entity=x, support=p,
+                self.add(PlaceOn(self.xvar(x, k), self.osize(x), sup.size, entity=x, support=p,
                                  name=f"Pose({x}_{k} on {p})"), "pose", k, facts)
         self.collision_rules(k)
 
     def _grasp(self, x: str, k: int) -> Factor:
         obj = self.w.objects[x]
         key = self.xvar(x, k)
+        size = self.osize(x)
         # the most general allowed model: two-finger grasps include top grasps
         g = next((m for m in ("two_finger", "top", "touch") if m in obj.grasps), "top")
         name = f"Grasp({key})"
         if g == "top":
-            return TopGrasp(key, obj.size, axis="x" if obj.size[0] >= obj.size[1] else "y",
+            return TopGrasp(key, size, axis="x" if size[0] >= size[1] else "y",
                             entity=x, name=name)
         if g == "two_finger":
-            return TwoFingerGrasp(key, obj.size, axis=int(np.argmin(obj.size)), entity=x, name=name)
-        return TouchGrasp(key, obj.size, entity=x, name=name)
+            return TwoFingerGrasp(key, size, axis=int(np.argmin(size)), entity=x, name=name)
+        return TouchGrasp(key, size, entity=x, name=name)
 
     def collision_rules(self, k: int, waypoint: int | None = None, tau_k: int | None = None) -> None:
         """Collision factors among robots, objects and the static world at step k (or at a
@@ -320,7 +393,8 @@ class _Builder:
             if c is None:
                 continue
             contacts[x] = (c, facts)
-            moving = waypoint is None or self.states[k].get(f"parent_{x}") in w.robots
+            px = self.states[k].get(f"parent_{x}")
+            moving = waypoint is None or px in w.robots or self.d.is_push(x, px)
             for r in robots:
                 if waypoint is not None and not moving and self._out_of_reach(r, x, k):
                     continue
@@ -338,7 +412,8 @@ class _Builder:
                     continue
                 (cx, fx), (cy, fy) = contacts[x], contacts[y]
                 px, py = self.states[k][f"parent_{x}"], self.states[k][f"parent_{y}"]
-                if waypoint is not None and px not in w.robots and py not in w.robots:
+                if (waypoint is not None and px not in w.robots and py not in w.robots
+                        and not self.d.is_push(x, px) and not self.d.is_push(y, py)):
                     continue  # neither moves during this phase: checked at the keyframes
                 resting = px == y or py == x
                 if not resting and (y in cx or x in cy):
@@ -453,6 +528,15 @@ class _Builder:
                 needs.append(k - 1)
             if waypoint >= W - 1 - c:
                 needs.append(k + 1)
+        if self.d.is_push(x, p):
+            # pushed: X also touches the surface it slides on, and inside a phase the support
+            # it is about to get
+            ps = self.push_start(x, k, facts)
+            if ps is None:
+                return None
+            out.add(ps[1])
+            if waypoint is not None and k + 1 not in needs:
+                needs.append(k + 1)
         for j in needs:
             q = fact_at(j)
             if q is None:
@@ -460,6 +544,31 @@ class _Builder:
             if q:
                 facts.setdefault(j, {})[key] = q
                 out.add(ent(q))
+        for e in list(out):  # resting on a target area flush with a table touches the table too
+            out |= self._flush_with(e)
+        return out
+
+    def _flush_with(self, name) -> set:
+        """Surfaces whose top face is coplanar (within 1 mm) with surface ``name``'s and whose
+        footprints overlap — e.g. a target area embedded in a table; empty for non-surfaces."""
+        cache = self.__dict__.setdefault("_flush_cache", {})
+        if name in cache:
+            return cache[name]
+        out = set()
+        srf = self.w.surfaces.get(name)
+        if srf is not None:
+            def top_box(sf):
+                half = np.abs(sf.pose[:3, :3]) @ (np.asarray(sf.shape.size, float) / 2)
+                c = sf.pose[:3, 3]
+                return c[:2] - half[:2], c[:2] + half[:2], c[2] + half[2]
+            lo, hi, z = top_box(srf)
+            for n2, s2 in self.w.surfaces.items():
+                if n2 == name:
+                    continue
+                lo2, hi2, z2 = top_box(s2)
+                if abs(z2 - z) <= 1e-3 and np.all(lo < hi2) and np.all(lo2 < hi):
+                    out.add(n2)
+        cache[name] = out
         return out
 
     def _static_bodies(self, exclude=()):
@@ -486,6 +595,8 @@ class _Builder:
             p, p2 = s.get(f"parent_{x}"), s2.get(f"parent_{x}")
             if p is None or p2 is None:
                 continue
+            if self.d.is_push(x, p) and p2 != p:
+                self.push_direction_rule(x, k, p)
             if p == p2:
                 facts = {k: {f"parent_{x}": p}, k + 1: {f"parent_{x}": p2}}
                 self.add(Equal(self.xvar(x, k), self.xvar(x, k + 1), 6,
@@ -502,6 +613,10 @@ class _Builder:
                      "kin", k, facts)
 
     def _kin_variant(self, x, p, p2) -> str:
+        if self.d.is_push(x, p2):
+            return "push_start"
+        if self.d.is_push(x, p):
+            return "push_end"
         R = self.w.robots
         if p2 in R:
             return "handover" if p in R else "pick"

@@ -11,6 +11,12 @@ surface or block S), ``handover X R1 R2``, and for a mobile robot ``start_move R
 ``end_move R`` (``base_R ∈ {parked, moving}``; it picks, places and hands over only when parked).
 Operator names read like the thesis' plans.
 
+Pushing with a held tool (``push_pairs``: pushable object -> sticks): ``parent_X`` also takes the
+sticks as values (thesis: "the stick for balls"); ``push_start X R S P`` (R holds S, X rests on
+P: a surface or ``X_init`` on a surface; R parked) makes S the parent of X, ``push_end X R S T``
+leaves X on a placeable surface T (possibly P). ``tool_S ∈ {idle, busy}`` keeps one push per
+stick and forbids placing or handing over a stick while it pushes.
+
 ``clear_Y`` is ternary (yes / no / held) so that nothing is placed on a block another robot is
 holding unless ``place_on_held``; surfaces with capacity 1 (Hanoi pegs) get a ``clear_S`` too.
 """
@@ -48,6 +54,8 @@ class DomainOptions:
     single_surfaces: tuple[str, ...] = ()
     #: mobile robots whose base moves only between start_move and end_move
     moving_bases: tuple[str, ...] = ()
+    #: pushable objects and the sticks that may push them: ((X, (S, ...)), ...)
+    push_pairs: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
 
 @dataclass(eq=False)
@@ -68,12 +76,20 @@ class Domain:
             if s not in w.objects:
                 raise UnknownNameError("unknown support object", field="supports", value=s)
         self.supports = list(sup)
+        self.push_tools: dict[str, tuple[str, ...]] = {}
+        for xo, tools in self.options.push_pairs:
+            for n in (xo,) + tuple(tools):
+                if n not in w.objects:
+                    raise UnknownNameError("unknown object", field="push_pairs", value=n)
+            self.push_tools[xo] = tuple(t for t in tools if t != xo)
+        self.tools = sorted({t for ts in self.push_tools.values() for t in ts})
         self.task = self._build_task()
 
     # -- SAS+ ---------------------------------------------------------------------------------
     def parent_values(self, x: str) -> list[str]:
         vals = [f"{x}_init"] + self.surfaces + self.robots
         vals += [y for y in self.supports if y != x]
+        vals += [t for t in self.push_tools.get(x, ()) if t not in vals]
         return vals
 
     def _build_task(self) -> SASTask:
@@ -96,15 +112,18 @@ class Domain:
             if r not in w.robots:
                 raise UnknownNameError("unknown robot", field="moving_bases", value=r)
             b.add_variable(f"base_{r}", ["parked", "moving"])
+        for t in self.tools:
+            b.add_variable(f"tool_{t}", ["idle", "busy"])
         init = {f"parent_{x}": f"{x}_init" for x in self.objects}
         init.update({f"robot_{r}": "free" for r in self.robots})
         covered = {w.objects[x].init_support for x in self.objects}
         init.update({f"clear_{y}": ("no" if y in covered else "yes") for y in self.supports + singles})
         init.update({f"base_{r}": "parked" for r in bases})
+        init.update({f"tool_{t}": "idle" for t in self.tools})
         b.set_init(init)
         goal = {}
         for k, v in self.goal.items():
-            var = k if k.startswith(("parent_", "robot_", "clear_")) else f"parent_{k}"
+            var = k if k.startswith(("parent_", "robot_", "clear_", "tool_")) else f"parent_{k}"
             goal[var] = v
         try:
             b.set_goal(goal)
@@ -121,6 +140,7 @@ class Domain:
         for x in self.objects:
             robots_x = pick_robots.get(x, tuple(self.robots))
             clear_x = {f"clear_{x}": "yes"} if x in self.supports else {}
+            idle_x = {f"tool_{x}": "idle"} if x in self.tools else {}
             if "pick" in acts:
                 for r in (r for r in robots_x if allows("pick", r, x)):
                     for p in [f"{x}_init"] + self.surfaces + [y for y in self.supports if y != x]:
@@ -138,7 +158,7 @@ class Domain:
                     for s in self.surfaces + [y for y in self.supports if y != x]:
                         if targets is not None and s not in targets:
                             continue
-                        pre = {f"parent_{x}": r, **parked(r)}
+                        pre = {f"parent_{x}": r, **parked(r), **idle_x}
                         eff = {f"parent_{x}": s, f"robot_{r}": "free"}
                         if clear_x and not self.options.place_on_held:
                             eff[f"clear_{x}"] = "yes"
@@ -152,13 +172,55 @@ class Domain:
                         if r1 != r2 and allows("handover", r1, x) and allows("handover", r2, x):
                             b.add_operator(f"handover {x} {r1} {r2}",
                                            pre={f"parent_{x}": r1, f"robot_{r2}": "free",
-                                                **parked(r1, r2)},
+                                                **parked(r1, r2), **idle_x},
                                            eff={f"parent_{x}": r2, f"robot_{r1}": "free",
                                                 f"robot_{r2}": "full"})
+        if "push" in acts:
+            self._push_operators(b, allows, limited, parked)
         for r in bases:
             b.add_operator(f"start_move {r}", pre={f"base_{r}": "parked"}, eff={f"base_{r}": "moving"})
             b.add_operator(f"end_move {r}", pre={f"base_{r}": "moving"}, eff={f"base_{r}": "parked"})
         return b.build()
+
+    def _push_operators(self, b, allows, limited, parked) -> None:
+        w = self.world
+        for x, tools in self.push_tools.items():
+            clear_x = {f"clear_{x}": "yes"} if x in self.supports else {}
+            starts = list(self.surfaces)
+            if w.objects[x].init_support in w.surfaces:
+                starts = [f"{x}_init"] + starts
+            for r in (r for r in self.robots if allows("push", r, x)):
+                for s in tools:
+                    for p in starts:
+                        pre = {f"parent_{x}": p, f"parent_{s}": r, f"tool_{s}": "idle",
+                               **clear_x, **parked(r)}
+                        eff = {f"parent_{x}": s, f"tool_{s}": "busy"}
+                        if clear_x and not self.options.place_on_held:
+                            eff[f"clear_{x}"] = "held"
+                        sup = w.objects[x].init_support if p == f"{x}_init" else p
+                        if sup in limited:
+                            eff[f"clear_{sup}"] = "yes"
+                        b.add_operator(f"push_start {x} {r} {s} {p}", pre=pre, eff=eff)
+                    for t in self.surfaces:
+                        pre = {f"parent_{x}": s, f"parent_{s}": r, **parked(r)}
+                        eff = {f"parent_{x}": t, f"tool_{s}": "idle"}
+                        if clear_x and not self.options.place_on_held:
+                            eff[f"clear_{x}"] = "yes"
+                        if t in limited:
+                            pre[f"clear_{t}"] = "yes"
+                            eff[f"clear_{t}"] = "no"
+                        b.add_operator(f"push_end {x} {r} {s} {t}", pre=pre, eff=eff)
+
+    def push_start_support(self, x: str, p: str) -> str | None:
+        """The surface X slides on when a push starts from parent value p (None: not a start)."""
+        if p == f"{x}_init":
+            sup = self.world.objects[x].init_support
+            return sup if sup in self.world.surfaces else None
+        return p if p in self.world.surfaces else None
+
+    def is_push(self, x: str, parent: str | None) -> bool:
+        """Whether parent value ``parent`` of X means 'pushed by that stick'."""
+        return parent is not None and parent in self.push_tools.get(x, ())
 
     # -- states ---------------------------------------------------------------------------------
     def state_dict(self, state: Sequence[int]) -> State:

@@ -75,10 +75,22 @@ def world_from_problem(problem) -> World:
 def domain_from_problem(problem, world: World | None = None) -> Domain:
     world = world or world_from_problem(problem)
     acts = {a.name: a for a in problem.actions}
+    push_pairs: tuple = ()
     if "push" in acts:
-        raise ProblemFileError("the push action (tool use with sticks) is not supported by this "
-                               "version's domain", source=problem.source, field="actions.push",
-                               value="push", has_value=True)
+        # pushable: the action's objects (balls and blocks; sticks are tools), default every ball;
+        # tools: the action's sticks, default every stick
+        pa = acts["push"]
+        kinds = {o.name: o.kind for o in problem.objects}
+        objs = pa.objects if pa.objects is not None else tuple(n for n, k in kinds.items() if k == "ball")
+        tools = pa.tools if pa.tools is not None else tuple(n for n, k in kinds.items() if k == "stick")
+        for i, o in enumerate(objs):
+            if kinds.get(o) == "stick":
+                raise ProblemFileError("a stick is a tool, it cannot be pushed", source=problem.source,
+                                       field=f"actions.push.objects[{i}]", value=o)
+        if not tools:
+            raise ProblemFileError("the push action needs a stick (tools)", source=problem.source,
+                                   field="actions.push.tools", value=[], has_value=True)
+        push_pairs = tuple((o, tuple(tools)) for o in objs)
 
     def allows(action: str, robot: str, obj: str) -> bool:
         a = acts.get(action)
@@ -98,7 +110,8 @@ def domain_from_problem(problem, world: World | None = None) -> Domain:
         bases = tuple(r for r, e in world.robots.items() if e.mobile and move.allows(r))
     opts = DomainOptions(actions=tuple(acts), allows=allows,
                          place_targets=None if place is None else place.targets,
-                         single_surfaces=tuple(singles), moving_bases=bases)
+                         single_surfaces=tuple(singles), moving_bases=bases,
+                         push_pairs=push_pairs)
     goal = dict(problem.goal.parents_dict())
     goal.update({f"robot_{r}": v for r, v in problem.goal.robots_dict().items()})
     return Domain(world, goal, opts)
