@@ -111,10 +111,11 @@ def test_one_panda_push_is_solved_and_physical(dom):
             assert f.violation(v) < 1e-3, f.name
 
 
-def test_one_panda_push_solution_validates_except_push_support(dom):
-    """The validator (ftamp.validate) does not know pushes yet: it checks a pushed ball as
-    'placed on the stick'. Every other check (plan, continuity through the stick, grasps,
-    collisions, limits) passes."""
+def test_one_panda_push_solution_validates(dom):
+    """The independent validator checks a push on its own terms (contact with the stick, still
+    on the surface it slides on) and accepts the solved push; a lifted ball is caught."""
+    import copy
+
     from ftamp.solution import solution_from_values
     from ftamp.validate import validate_solution
 
@@ -123,8 +124,14 @@ def test_one_panda_push_solution_validates_except_push_support(dom):
     assert r.feasible
     sol = solution_from_values(g, r.values, problem="push_one", solver="test", seed=0, plan=PLAN)
     rep = validate_solution(dom, sol)
-    others = [v for v in rep.violations if not (v.kind == "placement" and "stick" in v.entities)]
-    assert not others, others
+    assert rep.ok, rep
+    assert rep.checked["pushes"] >= 1
+    # lift the pushed ball by 3 cm at the keyframe where it is being pushed
+    k = next(i for i, st in enumerate(sol.states) if st["parent_ball"] == "stick")
+    bad = copy.deepcopy(sol)
+    bad.keyframes[k]["objects"]["ball"][2] += 0.03
+    kinds = {(v.kind, v.step) for v in validate_solution(dom, bad).violations}
+    assert ("push", k) in kinds
 
 
 def test_infeasible_push_target_out_of_the_sticks_reach():

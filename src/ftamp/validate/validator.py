@@ -51,6 +51,7 @@ import numpy as np
 from ftamp.errors import InputError
 from ftamp.solution import Solution, SolveStatus, pose7_to_matrix
 from ftamp.symbolic import validate_plan
+from ftamp.geometry.shapes import Sphere
 from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_placement, inv,
                                             pose_error, shape_distance)
 
@@ -60,7 +61,8 @@ log = logging.getLogger(__name__)
 
 #: every violation kind the validator reports
 KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
-         "placement", "joint_limit", "collision", "trajectory_boundary", "joint_step", "check_error")
+         "placement", "push", "joint_limit", "collision", "trajectory_boundary", "joint_step",
+         "check_error")
 
 
 @dataclass(frozen=True)
@@ -344,6 +346,17 @@ class _Validator:
             return None
         return p
 
+    def is_stick(self, p: str) -> bool:
+        return p in self.w.objects and self.w.objects[p].kind == "stick"
+
+    def sliding_surface(self, k: int, x: str) -> str | None:
+        """While X is pushed by a stick (its parent), the support it rests on just before the
+        push started (walking back through the states)."""
+        j = k
+        while j >= 0 and self.is_stick(self.parent(j, x)):
+            j -= 1
+        return None if j < 0 else self.support_of(x, self.parent(j, x))
+
     def shape_pose(self, x: str, T: np.ndarray) -> np.ndarray:
         off = self.w.objects[x].shape_offset
         return T if off is None else T @ off
@@ -401,6 +414,27 @@ class _Validator:
                     if not res.ok:
                         self.add("grasp", k, (x, p), res.magnitude, f"{x} held by {p}: no valid grasp "
                                  f"of {list(obj.grasps)}: {res.reason}")
+                elif self.is_stick(p):
+                    # pushed: in contact with the stick and still resting on the surface it slides on
+                    self.checked["pushes"] += 1
+                    d = shape_distance(w.objects[p].shape, self.shape_pose(p, self.P[k][p]), obj.shape,
+                                       self.shape_pose(x, T))
+                    if abs(d) > tol.touch:
+                        self.add("push", k, (x, p), abs(d) - tol.touch,
+                                 f"{x} pushed by {p}: not in contact (signed distance {d * 1e3:+.1f} mm)")
+                    sup = self.sliding_surface(k, x)
+                    if sup is not None:
+                        if sup in w.surfaces:
+                            size, Ts = w.surfaces[sup].shape.size, w.surfaces[sup].pose
+                        else:
+                            size, Ts = w.support_shape(sup).size, self.shape_pose(sup, self.P[k][sup])
+                        ball = isinstance(obj.shape, Sphere)
+                        res = check_placement(obj.shape, self.shape_pose(x, T), size, Ts,
+                                              angle=np.pi if ball else tol.placement_angle,
+                                              height=tol.placement_height, com=tol.placement_com)
+                        if not res.ok:
+                            self.add("push", k, (x, sup), res.magnitude,
+                                     f"{x} pushed by {p}: left the surface {sup}: {res.reason}")
                 else:
                     self.checked["placements"] += 1
                     if p in w.surfaces:
@@ -458,6 +492,10 @@ class _Validator:
             sup = self.support_of(x, p)
             if sup is not None:
                 pairs.add(frozenset((x, sup)))
+            if self.is_stick(p):  # pushed: touches the stick and slides on its surface
+                slide = self.sliding_surface(k_mode, x)
+                if slide is not None:
+                    pairs.add(frozenset((x, slide)))
         for x, *ps in switches:
             for p in ps:
                 if p is None:
