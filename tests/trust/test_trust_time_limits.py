@@ -18,11 +18,15 @@ from trust_helpers import domain, live_children, wait_gone
 
 LIMIT = 1.0
 MARGIN = 5.0
-SOLVERS = ["single_plan", "fnpp_t", "fnpp_trng", "mbts", "mbts_1", "mbts_2", "one_way"]
+SOLVERS = ["single_plan", "fnpp_t", "fnpp_trng", "mbts", "mbts_1", "mbts_2", "one_way",
+           "diverse_n1_eager", "diverse_n4_meta"]
 
 
 def test_every_registered_solver_is_covered():
-    assert set(solver_names()) <= set(SOLVERS) | {"fnpp_tr", "fnpp_trn", "mbts_0"}
+    # variants that share code with a covered one: fnpp_tr/trn (fnpp_t, fnpp_trng), mbts_0 (mbts),
+    # diverse_n4_eager/lazy_pose (diverse_n1_eager, diverse_n4_meta)
+    assert set(solver_names()) <= set(SOLVERS) | {"fnpp_tr", "fnpp_trn", "mbts_0", "diverse_n4_eager",
+                                                  "diverse_n4_lazy_pose"}
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
@@ -45,7 +49,7 @@ def test_tiny_time_limit_stops_with_timeout_and_stats(solver):
         assert isinstance(st.get(key), (int, float)) and st[key] >= 0, key
     assert st["nlp_feasible"] + st["nlp_infeasible"] == st["nlp_calls"]
     assert sum(st["nlp_by_size"].values()) == st["nlp_calls"]
-    if solver.startswith(("fnpp", "single", "one_way")):
+    if solver.startswith(("fnpp", "single", "one_way", "diverse")):
         assert st["planner_calls"] >= 1                # they start with a task planner call
     else:
         assert st["planner_calls"] == 1                # MBTS: one reachability check
