@@ -32,24 +32,40 @@ def plan_once(task, cfg: SolverConfig, deadline: Deadline, stats: Stats):
 def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, deadline: Deadline,
                            stats: Stats, *, problem: str, solver: str):
     """From feasible keyframes to a Solution: optimise trajectories (if asked) warm-started
-    from the keyframes; if the trajectory NLP fails, the solution is reported unsolved."""
+    from the keyframes; if that fails, retry from keyframes solved with another seed
+    (``options["trajectory_attempts"]``, default 2) before returning None (the caller then
+    gives the plan up)."""
     states = domain.state_sequence(plan)
     if not cfg.trajectory:
         g = build_graph(domain, states)
         return solution_from_values(g, keyframe_values, problem=problem, solver=solver,
                                     seed=cfg.seed, plan=plan, stats=stats.to_dict())
-    g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=cfg.waypoints),
-                    reference=keyframe_values)
-    init = interpolate_trajectories(g, keyframe_values)
-    al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
-    r = al.solve(g.nlp, init=init, seed=cfg.seed)
-    stats.count_nlp(r, len(g.nlp.variables))
-    if r.status is NLPStatus.NUMERICAL_FAILURE:
-        raise NumericalTrouble(r.message)
-    if not r.feasible:
-        return None
-    return solution_from_values(g, r.values, problem=problem, solver=solver, seed=cfg.seed,
-                                plan=plan, trajectory_values=r.values, stats=stats.to_dict())
+    attempts = max(1, int(cfg.options.get("trajectory_attempts", 2)))
+    for attempt in range(attempts):
+        if attempt > 0:
+            # other keyframes (another seed) before the plan is given up
+            kf = AugmentedLagrangian(_nlp_cfg(cfg, deadline)).solve(
+                keyframes_nlp(build_graph(domain, states)), seed=cfg.seed + 7919 * attempt)
+            stats.count_nlp(kf, len(kf.values))
+            if kf.status is NLPStatus.NUMERICAL_FAILURE:
+                raise NumericalTrouble(kf.message)
+            if not kf.feasible or deadline.expired:
+                return None
+            keyframe_values = kf.values
+        g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=cfg.waypoints),
+                        reference=keyframe_values)
+        init = interpolate_trajectories(g, keyframe_values)
+        al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
+        r = al.solve(g.nlp, init=init, seed=cfg.seed)
+        stats.count_nlp(r, len(g.nlp.variables))
+        if r.status is NLPStatus.NUMERICAL_FAILURE:
+            raise NumericalTrouble(r.message)
+        if r.feasible:
+            return solution_from_values(g, r.values, problem=problem, solver=solver, seed=cfg.seed,
+                                        plan=plan, trajectory_values=r.values, stats=stats.to_dict())
+        if deadline.expired:
+            return None
+    return None
 
 
 def _nlp_cfg(cfg: SolverConfig, deadline: Deadline):
