@@ -71,11 +71,15 @@ def pick_nlp():
     held = Body((RobotFrame(robot, "q1", "panda_hand_tcp"), PoseVar("b1")), Box(size), "B")
     nlp.add_factor(Collision(bodies("q1", skip={"panda_hand", "panda_leftfinger", "panda_rightfinger"}),
                              [held], margin=0.01))
-    # a good (not random) start: the grasp relative pose and home joints
-    init = sample_values(nlp, np.random.default_rng(0))
-    init["q1"] = robot.home
-    init["b0"] = [-0.3, 0.1, 0.045, 0, 0, 0.3]
-    init["b1"] = [0.0, 0.0, 0.025, np.pi, 0.0, 0.0]
+    # a start near a solution (ours, perturbed by ~1 mm / 1 mrad): this checks the adapters on
+    # a real NLP; from far starts IPOPT's path is sensitive to round-off (coal's GJK differs in
+    # the 12th digit depending on earlier queries), which made a far-start test order-dependent
+    from ftamp.nlp import solve
+    sol = solve(nlp, seed=0, restarts=3)
+    assert sol.feasible
+    rng = np.random.default_rng(0)
+    init = {k: np.asarray(v) + rng.normal(scale=1e-3, size=np.shape(v)) for k, v in sol.values.items()}
+    init["b0"] = np.array([-0.3, 0.1, 0.045, 0, 0, 0.3])
     return nlp, init
 
 
