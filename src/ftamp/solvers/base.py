@@ -15,7 +15,8 @@ from typing import Any
 
 from ftamp.nlp.solver import ALConfig
 
-__all__ = ["SolverConfig", "Progress", "Stats", "Deadline", "NumericalTrouble", "planner_failure"]
+__all__ = ["SolverConfig", "Progress", "Stats", "Deadline", "NumericalTrouble", "planner_failure",
+           "run_guarded"]
 
 
 class NumericalTrouble(Exception):
@@ -104,3 +105,19 @@ class Stats:
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
+
+
+def run_guarded(solver, domain, config: "SolverConfig | None", progress, problem_name: str):
+    """The common frame of a solver's ``solve``: config defaults, the deadline and the counters,
+    then ``solver._solve(domain, cfg, deadline, stats, progress, problem_name)``; numerical
+    trouble in an NLP becomes a Solution with status ``error`` (never "infeasible")."""
+    from ftamp.solution import Solution, SolveStatus
+
+    cfg = config or SolverConfig()
+    dl = Deadline(cfg.time_limit)
+    stats = Stats()
+    try:
+        return solver._solve(domain, cfg, dl, stats, progress, problem_name)
+    except NumericalTrouble as e:
+        return Solution(problem_name, solver.name, cfg.seed, SolveStatus.ERROR, stats=stats.to_dict(),
+                        time_s=dl.elapsed, message=f"numerical failure in an NLP (a modelling error): {e}")

@@ -22,7 +22,7 @@ from dataclasses import replace
 from ftamp.pntc.builder import build_graph, trace_back
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure
+from ftamp.solvers.base import SolverConfig, Stats, planner_failure, run_guarded
 from ftamp.solvers.conflicts import ExtractionConfig, Oracle, extract_conflict
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.registry import register
@@ -51,15 +51,7 @@ class FactoredNLPPlanner:
 
     def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
               problem_name: str = "") -> Solution:
-        cfg = config or SolverConfig()
-        dl = Deadline(cfg.time_limit)
-        stats = Stats()
-        try:
-            return self._solve(domain, cfg, dl, stats, progress, problem_name)
-        except NumericalTrouble as e:
-            return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
-                            stats=stats.to_dict(), time_s=dl.elapsed,
-                            message=f"numerical failure in an NLP (a modelling error): {e}")
+        return run_guarded(self, domain, config, progress, problem_name)
 
     def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
         db = GraphDatabase() if self.extraction.graph_database else None

@@ -8,7 +8,7 @@ from __future__ import annotations
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats
+from ftamp.solvers.base import SolverConfig, run_guarded
 from ftamp.solvers.conflicts import Oracle
 from ftamp.solvers.registry import register
 from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory
@@ -23,15 +23,7 @@ class OneWayTopK:
 
     def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
               problem_name: str = "") -> Solution:
-        cfg = config or SolverConfig()
-        dl = Deadline(cfg.time_limit)
-        stats = Stats()
-        try:
-            return self._solve(domain, cfg, dl, stats, progress, problem_name)
-        except NumericalTrouble as e:
-            return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
-                            stats=stats.to_dict(), time_s=dl.elapsed,
-                            message=f"numerical failure in an NLP (a modelling error): {e}")
+        return run_guarded(self, domain, config, progress, problem_name)
 
     def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
         import time

@@ -14,7 +14,7 @@ from ftamp.pntc.builder import BuildOptions, build_graph
 from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
 from ftamp.solution import Solution, SolveStatus, solution_from_values
 from ftamp.nlp import NLPStatus
-from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure
+from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure, run_guarded
 from ftamp.symbolic import FastDownwardConfig, PlannerStatus, run_fast_downward
 
 __all__ = ["SinglePlanSolver", "finish_with_trajectory", "plan_once"]
@@ -81,15 +81,7 @@ class SinglePlanSolver:
 
     def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
               problem_name: str = "") -> Solution:
-        cfg = config or SolverConfig()
-        dl = Deadline(cfg.time_limit)
-        stats = Stats()
-        try:
-            return self._solve(domain, cfg, dl, stats, progress, problem_name)
-        except NumericalTrouble as e:
-            return Solution(problem_name, self.name, cfg.seed, SolveStatus.ERROR,
-                            stats=stats.to_dict(), time_s=dl.elapsed,
-                            message=f"numerical failure in an NLP (a modelling error): {e}")
+        return run_guarded(self, domain, config, progress, problem_name)
 
     def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
         res = plan_once(domain.task, cfg, dl, stats)
