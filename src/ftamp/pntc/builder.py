@@ -51,6 +51,9 @@ from ftamp.geometry.shapes import Box
 from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
 from ftamp.pntc.domain import Domain, State
 
+#: collision margin between objects resting on each other (negative: touching is allowed)
+RESTING_MARGIN = -1e-3
+
 __all__ = ["BuildOptions", "FactorOrigin", "PNTCGraph", "build_graph", "build_partial_graph",
            "trace_back", "object_world_poses", "reach_bound", "body_reach_bounds"]
 
@@ -426,8 +429,10 @@ class _Builder:
                         facts.setdefault(kk, {}).update(v)
                 bx = self.object_body(x, k, {}, waypoint, tau_k)
                 by = self.object_body(y, k, {}, waypoint, tau_k)
-                # an object resting on another may touch it but not penetrate it: margin 0
-                self.add(Collision(bx, by, 0.0 if resting else m, entities=(x, y),
+                # an object resting on another touches it: its Pose factor puts it at distance 0, so
+                # a margin-0 row would be active exactly there (a degenerate active set that slows
+                # the solver to a crawl); allow 1 mm of overlap instead (the validator allows 2 mm)
+                self.add(Collision(bx, by, RESTING_MARGIN if resting else m, entities=(x, y),
                                    name=f"Collision({x},{y}@{tag})"), rule, k, facts)
 
     def _body_reach(self, r: str, bodies) -> np.ndarray | None:
