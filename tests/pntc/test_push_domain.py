@@ -6,7 +6,7 @@ import pytest
 
 from ftamp.errors import InputError
 from ftamp.nlp import EvalContext, solve
-from ftamp.pntc.builder import BuildOptions, build_graph, build_partial_graph, object_world_poses, trace_back
+from ftamp.pntc.builder import RESTING_MARGIN, BuildOptions, build_graph, build_partial_graph, object_world_poses, trace_back
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.scene.loader import problem_from_text
@@ -66,9 +66,9 @@ def test_push_factors(dom):
     assert not any(f.ftype == "Pose" and "ball_2" in f.keys for f in g.nlp.factors)
     pd = g.factors_by_rule("push_direction")[0]
     assert set(pd.keys) == {"Q_2", "stick_2", "ball_2", "ball_3"}
-    # ball vs stick at margin 0 (contact), ball vs the table it slides on excluded
+    # ball vs stick as a resting contact (touching allowed), ball vs the table it slides on excluded
     col = [f for f in g.nlp.factors if f.ftype == "Collision" and f.name.startswith("Collision(stick,ball@2")]
-    assert len(col) == 1 and col[0].margin == 0.0
+    assert len(col) == 1 and col[0].margin == RESTING_MARGIN  # touching allowed, no real overlap
     static = [f for f in g.nlp.factors if f.name == "Collision(ball,static@2)"]
     assert all("table" not in [b.name for b in f.bodies_b] for f in static)
 
