@@ -16,7 +16,7 @@ from typing import Any
 from ftamp.nlp.solver import ALConfig
 
 __all__ = ["SolverConfig", "Progress", "Stats", "Deadline", "NumericalTrouble", "planner_failure",
-           "run_guarded"]
+           "run_guarded", "planner_failure_solution"]
 
 
 class NumericalTrouble(Exception):
@@ -121,3 +121,13 @@ def run_guarded(solver, domain, config: "SolverConfig | None", progress, problem
     except NumericalTrouble as e:
         return Solution(problem_name, solver.name, cfg.seed, SolveStatus.ERROR, stats=stats.to_dict(),
                         time_s=dl.elapsed, message=f"numerical failure in an NLP (a modelling error): {e}")
+
+
+def planner_failure_solution(solver, problem_name: str, cfg: "SolverConfig", stats: "Stats",
+                             deadline: "Deadline", planner_status):
+    """The Solution of a run that ends because the task planner returned no plan."""
+    from ftamp.solution import Solution
+
+    status, msg = planner_failure(planner_status)
+    return Solution(problem_name, solver.name, cfg.seed, status, stats=stats.to_dict(),
+                    time_s=deadline.elapsed, message=msg)

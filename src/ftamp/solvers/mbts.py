@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp, pose_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import SolverConfig, planner_failure, run_guarded
+from ftamp.solvers.base import SolverConfig, planner_failure_solution, run_guarded
 from ftamp.solvers.conflicts import Oracle
 from ftamp.solvers.registry import register
 from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory, plan_once
@@ -62,9 +62,7 @@ class MultiBoundTreeSearch:
         # planner once (milliseconds) before growing the tree
         res = plan_once(domain.task, cfg, dl, stats)
         if res.status is not PlannerStatus.SOLVED:
-            status, msg = planner_failure(res.status)
-            return Solution(problem_name, self.name, cfg.seed, status, stats=stats.to_dict(),
-                            time_s=dl.elapsed, message=msg)
+            return planner_failure_solution(self, problem_name, cfg, stats, dl, res.status)
         oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl)
         task = domain.task
         max_depth = self.max_depth or int(cfg.options.get("max_depth", 40))

@@ -14,7 +14,7 @@ from ftamp.pntc.builder import BuildOptions, build_graph
 from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
 from ftamp.solution import Solution, SolveStatus, solution_from_values
 from ftamp.nlp import NLPStatus
-from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure, run_guarded
+from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure_solution, run_guarded
 from ftamp.symbolic import FastDownwardConfig, PlannerStatus, run_fast_downward
 
 __all__ = ["SinglePlanSolver", "finish_with_trajectory", "plan_once"]
@@ -86,9 +86,7 @@ class SinglePlanSolver:
     def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
         res = plan_once(domain.task, cfg, dl, stats)
         if res.status is not PlannerStatus.SOLVED:
-            status, msg = planner_failure(res.status)
-            return Solution(problem_name, self.name, cfg.seed, status, stats=stats.to_dict(),
-                            time_s=dl.elapsed, message=msg)
+            return planner_failure_solution(self, problem_name, cfg, stats, dl, res.status)
         plan = list(res.plan)
         stats.plans_tried += 1
         g = build_graph(domain, plan)
