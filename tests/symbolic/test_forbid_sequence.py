@@ -83,11 +83,22 @@ def _line_task() -> SASTask:
 def test_structure_of_reformulation_and_names():
     t = _line_task()
     f = forbid_sequence(t, [{"pos": "p1"}, {"pos": "p2"}])
-    assert [v.name for v in f.variables[-2:]] == ["forbid0_b0", "forbid0_b1"]
-    assert f.init == t.init + (0, 0)
-    assert f.goal[-1] == (3, 0)
+    # pos has more than two values: its two facts get mirror variables, then b0, b1
+    assert [v.name for v in f.variables[len(t.variables):]] == [
+        "is[pos=p1]", "is[pos=p2]", "forbid0_b0", "forbid0_b1"]
+    assert f.init == t.init + (0, 0, 0, 0)
+    assert f.goal[-1] == (len(f.variables) - 1, 0)
     f2 = forbid_sequence(f, [{"pos": "p2", "mode": "a"}])
     assert f2.variables[-1].name == "forbid1_b0"
+    assert len(f2.variables) == len(f.variables) + 1          # is[pos=p2] is reused
+    # the mirrors follow their facts along every plan
+    for names, states in plans_up_to(f2, 4):
+        for st in states:
+            for i, var in enumerate(f2.variables):
+                if var.name.startswith("is["):
+                    fact = var.name[3:-1].split("=")
+                    v = [u.name for u in f2.variables].index(fact[0])
+                    assert st[i] == int(f2.variables[v].values[st[v]] == fact[1])
     with pytest.raises(InputError):
         forbid_sequence(t, [])
     with pytest.raises(InputError):
@@ -150,3 +161,62 @@ def test_anchored_reformulation_forbids_only_prefixes(seed):
         ref = forbid_sequence(ref, anywhere)
     got = {names for names, _ in plans_up_to(ref, BOUND)}
     assert got == expected, (task, anchored, anywhere)
+
+
+def _runs_match(states, seq, anchored=False) -> bool:
+    """Reference for repeat=True, by enumerating run lengths: some contiguous window (starting
+    at 0 when anchored) splits into len(seq) non-empty runs, run l inside p_l."""
+    n = len(seq)
+
+    def ok(p, s):
+        return all(s[v] == d for v, d in p)
+
+    def match_from(t, l):
+        if l == n:
+            return True
+        for end in range(t + 1, len(states) + 1):
+            if not ok(seq[l], states[end - 1]):
+                break
+            if match_from(end, l + 1):
+                return True
+        return False
+
+    starts = [0] if anchored else range(len(states))
+    return any(match_from(t, 0) for t in starts)
+
+
+def test_repeat_semantics():
+    states = [(0, 0), (1, 0), (1, 0), (1, 1), (0, 1)]
+    seq = [((0, 0),), ((0, 1),), ((1, 1),)]
+    assert not contains_sequence(states, seq)                 # p_1 holds twice in a row
+    assert contains_sequence(states, seq, repeat=True)
+    assert _runs_match(states, seq)
+    assert contains_sequence(states, [((0, 0),), ((1, 1),)], repeat=True) is False
+    assert contains_sequence(states, [((1, 0),), ((0, 1),)], repeat=True, anchored=True)
+    assert not contains_sequence(states[3:], [((1, 0),), ((0, 1),)], repeat=True, anchored=True)
+
+
+@pytest.mark.parametrize("seed", range(120))
+def test_repeat_reformulation_equals_filtered_plans(seed):
+    """repeat=True (conflicts that hold with interleaved unrelated actions): the plans of the
+    compiled task are exactly those with no contiguous run p_0+ .. p_L+; also anchored, and
+    mixed with ordinary conflicts."""
+    rng = random.Random(9000 + seed)
+    task = random_task(seed)
+    seq = random_sequence(task, rng)
+    anchored = rng.random() < 0.3
+    other = random_sequence(task, rng) if rng.random() < 0.4 else None
+    expected = set()
+    for names, states in plans_up_to(task, BOUND + 1):
+        assert contains_sequence(states, seq, repeat=True, anchored=anchored) == \
+            _runs_match(states, seq, anchored)
+        if _runs_match(states, seq, anchored):
+            continue
+        if other is not None and contains_sequence(states, other):
+            continue
+        expected.add(names)
+    ref = forbid_sequence(task, seq, anchored=anchored, repeat=True)
+    if other is not None:
+        ref = forbid_sequence(ref, other)
+    got = {names for names, _ in plans_up_to(ref, BOUND + 1)}
+    assert got == expected, (task, seq, anchored, other)

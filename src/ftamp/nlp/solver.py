@@ -59,6 +59,10 @@ class ALConfig:
     shrink_required: float = 0.3
     infeasible_rho: float = 1e3
     infeasible_patience: int = 3
+    #: pure feasibility problems (no cost rows): ρ only scales the merit function, so the first
+    #: converged inner solve already sits at a local minimum of the violation; declare
+    #: infeasibility after this many stalled outer iterations, at any ρ (0: use the rules above)
+    feasibility_patience: int = 1
     infeasible_stall: float = 0.6
     #: a violation below this never counts as a stall (slow final convergence is not
     #: infeasibility); genuinely infeasible keyframe NLPs stall at centimetres
@@ -289,7 +293,7 @@ class AugmentedLagrangian:
         mu = np.zeros(iq.size)
         rho = cfg.rho0
         evals0 = asm.n_evaluations
-        state = {"inner": 0, "outer": 0}
+        state = {"inner": 0, "outer": 0, "converged": False}
         status, message = NLPStatus.ITERATION_LIMIT, "outer iteration limit"
         ev = asm.evaluate(x, jac=True)
         viol_hist: list[float] = []
@@ -318,7 +322,10 @@ class AugmentedLagrangian:
                     stalls += 1
                 else:
                     stalls = 0
-                if viol > cfg.tol and rho >= cfg.infeasible_rho and stalls >= cfg.infeasible_patience:
+                quick = (cfg.feasibility_patience > 0 and co.size == 0 and state["converged"]
+                         and stalls >= cfg.feasibility_patience)
+                if viol > cfg.tol and (quick or (rho >= cfg.infeasible_rho
+                                                 and stalls >= cfg.infeasible_patience)):
                     status, message = NLPStatus.INFEASIBLE, (
                         f"violation stalled at {viol:.3g} with rho={rho:.3g}")
                     viol_hist.append(viol)
@@ -367,6 +374,7 @@ class AugmentedLagrangian:
         w, R = self._residual(asm, ev.r, lam, mu, rho)
         phi = float(R @ R)
         dense = asm.dense
+        state["converged"] = False
         for it in range(cfg.max_inner):
             if time.perf_counter() > deadline:
                 raise _Stop(NLPStatus.TIME_LIMIT, "time limit")
@@ -382,11 +390,10 @@ class AugmentedLagrangian:
             # Bounds: freeze variables at a bound whose gradient points outwards.
             free = ~(((x <= lo) & (grad > 0)) | ((x >= hi) & (grad < 0)))
             nfree = int(free.sum())
-            if nfree == 0:
-                break
             allfree = nfree == asm.n
             gfree = grad if allfree else grad[free]
-            if float(np.max(np.abs(gfree))) < 1e-12 * (1.0 + phi):
+            if nfree == 0 or float(np.max(np.abs(gfree))) < 1e-12 * (1.0 + phi):
+                state["converged"] = True
                 break
             if dense:
                 Hf = H if allfree else H[np.ix_(free, free)]
@@ -438,12 +445,14 @@ class AugmentedLagrangian:
                     tiny_gain = (phi - phi_new) < cfg.inner_rtol * phi + 0.1 * rho * cfg.tol ** 2
                     x, ev, w, R, phi = x_new, ev_new, w_new, R_new, phi_new
                     if small or tiny_gain:
+                        state["converged"] = True
                         return x, ev
                     break
                 damping *= 10.0
                 if damping > 1e12:
                     break
-            if not accepted:
+            if not accepted:  # no descent step at any damping: a local minimum of L_A
+                state["converged"] = True
                 break
         return x, ev
 

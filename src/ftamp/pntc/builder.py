@@ -767,6 +767,27 @@ def object_world_poses(domain: Domain, states: Sequence[State], values, k: int) 
     return out
 
 
+#: rules whose factors live on one step, or tie consecutive steps by transitive equalities
+#: (``equal``, ``base_fixed``) or only through the variables of the later step (``kin``)
+STUTTER_SAFE_RULES = frozenset({"ref_init", "ref_robot", "equal", "kin", "grasp", "pose",
+                                "collision", "self_collision", "base_fixed"})
+
+
+def stutter_invariant(graph: PNTCGraph, factors: Iterable[Factor]) -> bool:
+    """True when the subgraph's infeasibility carries over to every state sequence that holds
+    each of its partial states for one *or more* consecutive steps (unrelated actions
+    interleaved), so the conflict may be forbidden with ``repeat=True``.
+
+    Argument: let p_l hold at steps a..b instead of once. A solution of the longer graph gives
+    one of the original by keeping, for step l, the variables of step b: the factors into step
+    l come from ``kin`` (which reads the configurations of its *later* step and the relative
+    poses of both, tied across a..b by ``equal``), ``equal`` and ``base_fixed`` (transitive
+    equalities), and one-step rules hold at b. Trajectory and push rules (phases and pushes
+    spanning steps) are excluded.
+    """
+    return all(graph.origins[id(f)].rule in STUTTER_SAFE_RULES for f in factors)
+
+
 def trace_back(graph: PNTCGraph, factors: Iterable[Factor]) -> tuple[int, list[State], bool]:
     """The sequence of partial states that generates a subgraph: (offset l_0, [p_0..p_L],
     anchored). p_i collects the facts used at step l_0 + i by the given factors."""

@@ -19,7 +19,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-from ftamp.pntc.builder import build_graph, trace_back
+from ftamp.pntc.builder import build_graph, stutter_invariant, trace_back
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
 from ftamp.solvers.base import SolverConfig, Stats, planner_failure, run_guarded
@@ -58,6 +58,8 @@ class FactoredNLPPlanner:
         oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl, db)
         task = domain.task
         conflicts: list[dict] = []
+        #: forbid stutter-invariant conflicts with interleaved unrelated actions too
+        repeat_ok = bool(cfg.options.get("repeat_conflicts", True))
         soft = int(cfg.options.get("soft_conflicts", 0))
         seen_soft: dict = {}
 
@@ -104,10 +106,11 @@ class FactoredNLPPlanner:
                         report("solved", plan=plan)
                         return sol
                 seq = [dict(s) for s in states]
-                offset, kind, anchored = 0, "trajectory", True
+                offset, kind, anchored, repeat = 0, "trajectory", True, False
             else:
                 offset, seq, anchored = trace_back(graph, conflict.factors)
                 kind = conflict.relaxation
+                repeat = repeat_ok and stutter_invariant(graph, conflict.factors)
                 key = _seq_key(seq)
                 if soft and seen_soft.get(key, 0) < soft:
                     # retry the conflict's subgraph with other seeds before forbidding it
@@ -120,11 +123,11 @@ class FactoredNLPPlanner:
                         continue
             stats.conflicts += 1
             conflicts.append({"offset": offset, "partial_states": seq, "kind": kind,
-                              "anchored": bool(anchored),
+                              "anchored": bool(anchored), "repeat": bool(repeat),
                               "n_factors": len(conflict.factors) if conflict else len(graph.nlp),
                               "plan": plan})
             report("conflict", kind=kind, length=len(seq))
-            task = forbid_sequence(task, seq, anchored=bool(anchored))
+            task = forbid_sequence(task, seq, anchored=bool(anchored), repeat=bool(repeat))
         return done(SolveStatus.TIMEOUT, "no plan within the time limit")
 
 

@@ -49,6 +49,10 @@ SEARCH_CONFIGS: dict[str, str] = {
     #: weighted A* on FF (supports conditional effects): shorter plans than greedy search on
     #: reformulated tasks, at a few times its cost
     "wastar-ff": "let(h, ff(), eager_wastar([h], preferred=[h], w=3))",
+    #: A* order on FF (inadmissible, supports conditional effects): near-shortest plans; on
+    #: reformulated tasks the planner meets the geometrically feasible plan after far fewer
+    #: detours than with w=3 (field_2: 15 plans instead of 66)
+    "astar-ff": "let(h, ff(), eager_wastar([h], preferred=[h], w=1))",
 }
 
 

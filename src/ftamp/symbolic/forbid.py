@@ -36,7 +36,50 @@ from typing import Union
 from ftamp.errors import InputError
 from ftamp.symbolic.sas import Effect, Fact, Operator, PartialState, SASTask, Variable, holds
 
-__all__ = ["forbid_sequence", "contains_sequence", "forbid_variable_prefix"]
+__all__ = ["forbid_sequence", "contains_sequence", "forbid_variable_prefix", "with_fact_mirrors"]
+
+#: name prefix of the binary variables that mirror one fact ``v = d`` of a multi-valued variable
+MIRROR_PREFIX = "is["
+
+
+def _mirror_name(task: SASTask, v: int, d: int) -> str:
+    return f"{MIRROR_PREFIX}{task.variables[v].name}={task.variables[v].values[d]}]"
+
+
+def with_fact_mirrors(task: SASTask, facts) -> tuple[SASTask, dict]:
+    """The task with a binary variable ``is[<var>=<value>]`` mirroring each fact of ``facts``
+    whose variable has more than two values (reused when the task already has it), and the map
+    ``(v, d) → mirror index``. Every effect on ``v`` also writes the mirror (same conditions),
+    so the mirror equals ``[v = d]`` in every reachable state: a compiled conflict then needs
+    one effect for "v ≠ d" instead of one per other value, which keeps tasks with many
+    conflicts small (plans, names and costs are unchanged)."""
+    names = {var.name: i for i, var in enumerate(task.variables)}
+    helpers: dict = {}
+    new: list[tuple[int, int]] = []
+    for v, d in sorted(set(facts)):
+        if len(task.variables[v].values) <= 2 or task.variables[v].name.startswith(MIRROR_PREFIX):
+            continue
+        name = _mirror_name(task, v, d)
+        if name in names:
+            helpers[(v, d)] = names[name]
+        else:
+            new.append((v, d))
+    if not new:
+        return task, helpers
+    n0 = len(task.variables)
+    for i, (v, d) in enumerate(new):
+        helpers[(v, d)] = n0 + i
+    by_var: dict[int, list[tuple[int, int]]] = {}
+    for i, (v, d) in enumerate(new):
+        by_var.setdefault(v, []).append((n0 + i, d))
+    ops = []
+    for op in task.operators:
+        extra = [Effect(h, int(e.value == d), e.conditions)
+                 for e in op.effects if e.var in by_var for h, d in by_var[e.var]]
+        ops.append(op if not extra else Operator(op.name, op.pre, op.effects + tuple(extra), op.cost))
+    variables = task.variables + tuple(Variable(_mirror_name(task, v, d), ("0", "1")) for v, d in new)
+    init = task.init + tuple(int(task.init[v] == d) for v, d in new)
+    return SASTask(variables, tuple(ops), init, task.goal, task.name), helpers
 
 PartialSpec = Union[Mapping[str, str], Sequence[Fact]]
 
@@ -49,11 +92,25 @@ def _as_partial(task: SASTask, p: PartialSpec, l: int) -> PartialState:
     return facts
 
 
-def contains_sequence(states: Sequence[Sequence[int]], sequence: Sequence[PartialState]) -> bool:
-    """True when some offset ``j`` has ``sequence[l] ⊆ states[j + l]`` for every ``l``."""
+def contains_sequence(states: Sequence[Sequence[int]], sequence: Sequence[PartialState], *,
+                      repeat: bool = False, anchored: bool = False) -> bool:
+    """True when some offset ``j`` has ``sequence[l] ⊆ states[j + l]`` for every ``l``
+    (``anchored``: only ``j = 0``). ``repeat``: each ``p_l`` may hold for one *or more*
+    consecutive states, i.e. the states contain a contiguous run matching ``p_0+ p_1+ .. p_L+``."""
     n = len(sequence)
-    return any(all(holds(sequence[l], states[j + l]) for l in range(n))
-               for j in range(len(states) - n + 1))
+    if not repeat:
+        offsets = [0] if anchored else range(len(states) - n + 1)
+        return any(all(holds(sequence[l], states[j + l]) for l in range(n)) for j in offsets)
+    # b[l]: a run matching p_0+ .. p_l+ ends at the current state
+    b = [False] * n
+    for t, s in enumerate(states):
+        prev = b
+        b = [holds(sequence[l], s) and ((l == 0 and (t == 0 or not anchored)) or
+                                        (l > 0 and prev[l - 1]) or prev[l])
+             for l in range(n)]
+        if b[-1]:
+            return True
+    return False
 
 
 def forbid_variable_prefix(task: SASTask) -> str:
@@ -65,10 +122,12 @@ def forbid_variable_prefix(task: SASTask) -> str:
     return f"forbid{n}_"
 
 
-def _condition_dnf(task: SASTask, op: Operator, p: PartialState
+def _condition_dnf(task: SASTask, op: Operator, p: PartialState, helpers: Mapping | None = None
                    ) -> tuple[list[PartialState], list[PartialState]]:
     """Conditions on the state before ``op`` under which ``p ⊆ s'`` (true list) and under which
-    not (false list), each a list of conjunctions; the two sets of states are disjoint."""
+    not (false list), each a list of conjunctions; the two sets of states are disjoint.
+    ``helpers[(v, d)]``: a binary variable that mirrors ``v = d``; "v ≠ d" is then one
+    condition on it instead of one per other value of ``v``."""
     pre = dict(op.pre)
     pvars = {v for v, _ in p}
     cond_on_p = [e for e in op.effects if e.var in pvars and e.conditions]
@@ -86,8 +145,13 @@ def _condition_dnf(task: SASTask, op: Operator, p: PartialState
                 residual.append((v, d))
         if not residual:
             return [()], []
-        false = [((v, d2),) for v, d in residual
-                 for d2 in range(len(task.variables[v].values)) if d2 != d]
+        false = []
+        for v, d in residual:
+            h = helpers.get((v, d)) if helpers else None
+            if h is not None:
+                false.append(((h, 0),))
+            else:
+                false.extend(((v, d2),) for d2 in range(len(task.variables[v].values)) if d2 != d)
         return [tuple(residual)], false
     # general case: enumerate the variables the outcome depends on
     effects_on_p = [e for e in op.effects if e.var in pvars]
@@ -114,11 +178,19 @@ def _condition_dnf(task: SASTask, op: Operator, p: PartialState
 
 
 def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
-                    prefix: str | None = None, anchored: bool = False) -> SASTask:
+                    prefix: str | None = None, anchored: bool = False,
+                    repeat: bool = False) -> SASTask:
     """A task whose plans are the plans of ``task`` that never pass through ``sequence``.
 
     ``anchored``: forbid the sequence only at the start of a plan (p_l ⊆ s_l for l = 0..L):
     a conflict that depends on the initial state itself (e.g. the fixed initial configuration).
+
+    ``repeat``: forbid every contiguous run ``p_0+ p_1+ .. p_L+`` (each partial state held for
+    one or more consecutive steps), i.e. the sequence also when unrelated actions are interleaved
+    without changing the facts of the conflict. Sound for a conflict exactly when a repeated
+    step adds only a copy of the step's own factors tied to it by transitive equalities (the
+    keyframe rules of PNTC; see :func:`ftamp.pntc.builder.stutter_invariant`). The binary
+    variables get a self-loop: ``b_l := [p_l ⊆ s'] ∧ (b_{l-1} ∨ b_l)``.
 
     ``sequence``: partial states ``p_0 .. p_L`` (at least one), each as ``{var: value}`` names or
     a sequence of ``(var, value)`` index facts. ``prefix``: name prefix of the new variables
@@ -131,6 +203,7 @@ def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
     seq = [_as_partial(task, p, l) for l, p in enumerate(sequence)]
     L = len(seq) - 1
     pre_name = prefix if prefix is not None else forbid_variable_prefix(task)
+    task, helpers = with_fact_mirrors(task, {f for p in seq for f in p})
     n0 = len(task.variables)
     b = [n0 + l for l in range(L + 1)]
     new_vars = tuple(Variable(f"{pre_name}b{l}", ("0", "1")) for l in range(L + 1))
@@ -139,18 +212,29 @@ def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
         effects = list(op.effects)
         for l, p in enumerate(seq):
             if anchored and l == 0:
-                if L > 0:
-                    effects.append(Effect(b[0], 0, ()))  # the match can only start at s_0
-                else:
+                if L == 0:
                     continue  # L = 0: b_0 is decided by the initial state alone (sticky)
+                if not repeat:
+                    effects.append(Effect(b[0], 0, ()))  # the match can only start at s_0
+                    continue
+                # p_0+ from s_0: b_0 stays 1 while p_0 holds, and never becomes 1 again
+                true, false = _condition_dnf(task, op, p, helpers)
+                for c in true:
+                    effects.append(Effect(b[0], 1, tuple(sorted(c + ((b[0], 1),)))))
+                effects.extend(Effect(b[0], 0, c) for c in false)
                 continue
-            true, false = _condition_dnf(task, op, p)
+            true, false = _condition_dnf(task, op, p, helpers)
+            loop = repeat and 0 < l < L
             prev = ((b[l - 1], 1),) if l > 0 else ()
             for c in true:
                 effects.append(Effect(b[l], 1, tuple(sorted(c + prev))))
+                if loop:
+                    effects.append(Effect(b[l], 1, tuple(sorted(c + ((b[l], 1),)))))
             if l == L:
                 continue  # b_L is sticky
-            if l > 0:
+            if loop:
+                effects.append(Effect(b[l], 0, ((b[l - 1], 0), (b[l], 0))))
+            elif l > 0:
                 effects.append(Effect(b[l], 0, ((b[l - 1], 0),)))
             effects.extend(Effect(b[l], 0, c) for c in false)
         ops.append(Operator(op.name, op.pre, tuple(effects), op.cost))

@@ -1,0 +1,147 @@
+"""Conflict extraction, stutter-invariant conflicts, the deletion filter and the graph database
+of the Factored-NLP Planner, on the Field scene (a fixed Panda F, a mobile Panda M)."""
+
+from dataclasses import replace
+
+import pytest
+
+from ftamp.benchmarks import problem_path
+from ftamp.nlp.solver import AugmentedLagrangian
+from ftamp.pntc.builder import build_graph, stutter_invariant, trace_back
+from ftamp.pntc.from_problem import domain_from_problem
+from ftamp.pntc.relax import keyframes_nlp
+from ftamp.scene import load_problem
+from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.solvers.conflicts import ExtractionConfig, Oracle, deletion_filter, extract_conflict
+from ftamp.solvers.graph_db import GraphDatabase
+from ftamp.symbolic import contains_sequence, forbid_sequence, validate_plan
+
+# M parks once, picks B1 on the west table and places it on the east pad 5 m away: infeasible
+# (no base pose reaches both); the second plan interleaves an unrelated action of F
+PLAN = ["start_move M", "end_move M", "pick B1 M B1_init", "place B1 M east_pad"]
+PLAN_INTERLEAVED = ["start_move M", "end_move M", "pick B1 M B1_init", "pick B2 F B2_init",
+                    "place B2 F bench", "place B1 M east_pad"]
+PLAN_OK = ["start_move M", "end_move M", "pick B1 M B1_init", "start_move M", "end_move M",
+           "place B1 M east_pad"]
+
+
+@pytest.fixture(scope="module")
+def field2():
+    return domain_from_problem(load_problem(problem_path("field_2")))
+
+
+def _oracle(db=None, seed=0):
+    return Oracle(SolverConfig().nlp, 3, seed, Stats(), Deadline(120.0), db)
+
+
+def _feasible(nlp, seed=0, restarts=4) -> bool:
+    return AugmentedLagrangian(replace(SolverConfig().nlp, restarts=restarts)).solve(
+        nlp, seed=seed).feasible
+
+
+@pytest.fixture(scope="module")
+def conflict(field2):
+    g = build_graph(field2, field2.state_sequence(PLAN))
+    kf = keyframes_nlp(g)
+    c = extract_conflict(g, _oracle(), ExtractionConfig(), kf)
+    return g, kf, c
+
+
+def test_conflict_is_a_small_infeasible_subgraph_about_b1_and_m(conflict):
+    g, kf, c = conflict
+    assert c is not None
+    sub = kf.subgraph(c.factors)
+    assert 0 < len(sub) < len(kf) / 4
+    assert not _feasible(sub)
+    offset, seq, anchored = trace_back(g, c.factors)
+    assert not anchored
+    facts = {k for p in seq for k in p}
+    assert facts <= {"parent_B1", "base_M"}, seq           # nothing about F, B2..B4
+    assert seq[-1]["parent_B1"] == "east_pad"
+    assert c.relaxation.startswith("no collision")        # reach alone decides it
+
+
+def test_stutter_invariant_conflict_forbids_interleaved_plans(field2, conflict):
+    g, _, c = conflict
+    assert stutter_invariant(g, c.factors)
+    _, seq, _ = trace_back(g, c.factors)
+    task = field2.task
+    pseq = [task.partial_state(p) for p in seq]
+    check = validate_plan(task, PLAN_INTERLEAVED)
+    assert check.valid, check.reason
+    states2 = check.states
+    # F's action repeats the partial state "M holds B1, parked": only repeat=True matches it
+    assert not contains_sequence(states2, pseq)
+    assert contains_sequence(states2, pseq, repeat=True)
+    # ... and the interleaved plan is indeed geometrically infeasible (soundness on this case)
+    g2 = build_graph(field2, field2.state_sequence(PLAN_INTERLEAVED))
+    assert not _feasible(keyframes_nlp(g2))
+    strict = forbid_sequence(task, seq)
+    loose = forbid_sequence(task, seq, repeat=True)
+    assert validate_plan(strict, PLAN_INTERLEAVED).valid
+    assert not validate_plan(loose, PLAN_INTERLEAVED).valid
+    assert not validate_plan(loose, PLAN).valid
+    assert validate_plan(loose, PLAN_OK).valid             # driving in between is still allowed
+
+
+def test_trajectory_and_push_factors_are_not_stutter_invariant(field2):
+    from ftamp.pntc.builder import BuildOptions
+
+    g = build_graph(field2, field2.state_sequence(PLAN_OK), BuildOptions(trajectories=True,
+                                                                         waypoints=4))
+    traj = [f for f in g.nlp.factors if g.origins[id(f)].rule == "traj"]
+    assert traj and not stutter_invariant(g, traj[:1])
+    push = domain_from_problem(load_problem(problem_path("push_1")))
+    plan = _push_plan(push)
+    gp = build_graph(push, push.state_sequence(plan))
+    pf = [f for f in gp.nlp.factors if gp.origins[id(f)].rule.startswith("push")]
+    assert pf and not stutter_invariant(gp, pf)
+
+
+def _push_plan(domain):
+    from ftamp.solvers.single_plan import plan_once
+
+    # any plan that pushes: search with the pick/place operators of the ball removed
+    task = domain.task
+    ops = [o for o in task.operators if not (o.name.startswith(("pick ball", "handover ball")))]
+    from ftamp.symbolic import SASTask
+
+    t = SASTask(task.variables, tuple(ops), task.init, task.goal, task.name)
+    r = plan_once(t, SolverConfig(), Deadline(30.0), Stats())
+    assert r.plan, r
+    return list(r.plan)
+
+
+def test_deletion_filter_returns_a_minimal_infeasible_subgraph(conflict):
+    _, kf, c = conflict
+    oracle = _oracle()
+    sub = deletion_filter(kf.subgraph(c.factors), oracle)
+    assert len(sub) >= 1 and not oracle.feasible(sub)
+    for i in range(len(sub)):
+        rest = [f for j, f in enumerate(sub.factors) if j != i]
+        assert not rest or oracle.feasible(sub.subgraph(rest))
+
+
+def test_graph_database_answers_from_isomorphic_subgraphs(field2, conflict):
+    _, kf_bad, c = conflict
+    g = build_graph(field2, field2.state_sequence(PLAN_OK))
+    kf = keyframes_nlp(g)
+    res = AugmentedLagrangian(replace(SolverConfig().nlp, restarts=4)).solve(kf, seed=0)
+    assert res.feasible
+    db = GraphDatabase()
+    db.add(kf, True, res.values)
+    # a subgraph of the feasible graph (the first three steps) is known feasible, and the
+    # warm start mapped through the isomorphism satisfies it
+    part = kf.subgraph(lambda f: all(k.rsplit("_", 1)[-1] in ("0", "1", "2", "3") for k in f.keys))
+    assert 0 < len(part) < len(kf)
+    known, warm = db.lookup(part)
+    assert known is True
+    r = AugmentedLagrangian(replace(SolverConfig().nlp, max_outer=1, restarts=1)).solve(part, init=warm)
+    assert r.max_violation < 1e-3
+    # an infeasible conflict: every graph containing it is known infeasible; the plan's own
+    # keyframe graph was never stored, so it is unknown before
+    sub = kf_bad.subgraph(c.factors)
+    assert db.lookup(kf_bad)[0] is None
+    db.add(sub, False)
+    assert db.lookup(kf_bad) == (False, None)
+    assert db.hits_feasible == 1 and db.hits_infeasible == 1
