@@ -84,28 +84,32 @@ def test_stutter_invariant_conflict_forbids_interleaved_plans(field2, conflict):
     assert validate_plan(loose, PLAN_OK).valid             # driving in between is still allowed
 
 
-def test_trajectory_and_push_factors_are_not_stutter_invariant(field2):
-    from ftamp.pntc.builder import BuildOptions
+def test_trajectory_factors_are_not_stutter_invariant_keyframe_rules_are(field2):
+    from ftamp.pntc.builder import STUTTER_SAFE_RULES, BuildOptions
 
     g = build_graph(field2, field2.state_sequence(PLAN_OK), BuildOptions(trajectories=True,
                                                                          waypoints=4))
-    traj = [f for f in g.nlp.factors if g.origins[id(f)].rule == "traj"]
+    rules = {g.origins[id(f)].rule for f in g.nlp.factors}
+    traj = [f for f in g.nlp.factors if g.origins[id(f)].rule.startswith("traj")]
     assert traj and not stutter_invariant(g, traj[:1])
+    kf = keyframes_nlp(g)
+    assert stutter_invariant(g, kf.factors)
+    # every rule PNTC emits is classified: safe, or a trajectory rule
+    assert all(r in STUTTER_SAFE_RULES or "traj" in r for r in rules), rules
     push = domain_from_problem(load_problem(problem_path("push_1")))
-    plan = _push_plan(push)
+    plan = [n for n in _push_plan(push)]
     gp = build_graph(push, push.state_sequence(plan))
-    pf = [f for f in gp.nlp.factors if gp.origins[id(f)].rule.startswith("push")]
-    assert pf and not stutter_invariant(gp, pf)
+    assert {gp.origins[id(f)].rule for f in gp.nlp.factors} >= {"push_contact", "push_direction"}
+    assert stutter_invariant(gp, gp.nlp.factors)
 
 
 def _push_plan(domain):
     from ftamp.solvers.single_plan import plan_once
-
-    # any plan that pushes: search with the pick/place operators of the ball removed
-    task = domain.task
-    ops = [o for o in task.operators if not (o.name.startswith(("pick ball", "handover ball")))]
     from ftamp.symbolic import SASTask
 
+    # any plan that pushes: search with the pick/handover operators of the ball removed
+    task = domain.task
+    ops = [o for o in task.operators if not o.name.startswith(("pick ball", "handover ball"))]
     t = SASTask(task.variables, tuple(ops), task.init, task.goal, task.name)
     r = plan_once(t, SolverConfig(), Deadline(30.0), Stats())
     assert r.plan, r

@@ -767,10 +767,12 @@ def object_world_poses(domain: Domain, states: Sequence[State], values, k: int) 
     return out
 
 
-#: rules whose factors live on one step, or tie consecutive steps by transitive equalities
-#: (``equal``, ``base_fixed``) or only through the variables of the later step (``kin``)
+#: the keyframe rules: each factor lives on one step, or ties consecutive steps by transitive
+#: equalities (``equal``, ``base_fixed``), or reads the variables of the *first* step of a run
+#: of equal partial states (``kin``, ``push_direction``) — see :func:`stutter_invariant`
 STUTTER_SAFE_RULES = frozenset({"ref_init", "ref_robot", "equal", "kin", "grasp", "pose",
-                                "collision", "self_collision", "base_fixed"})
+                                "collision", "self_collision", "base_fixed", "push_contact",
+                                "push_support", "push_direction"})
 
 
 def stutter_invariant(graph: PNTCGraph, factors: Iterable[Factor]) -> bool:
@@ -779,11 +781,13 @@ def stutter_invariant(graph: PNTCGraph, factors: Iterable[Factor]) -> bool:
     interleaved), so the conflict may be forbidden with ``repeat=True``.
 
     Argument: let p_l hold at steps a..b instead of once. A solution of the longer graph gives
-    one of the original by keeping, for step l, the variables of step b: the factors into step
-    l come from ``kin`` (which reads the configurations of its *later* step and the relative
-    poses of both, tied across a..b by ``equal``), ``equal`` and ``base_fixed`` (transitive
-    equalities), and one-step rules hold at b. Trajectory and push rules (phases and pushes
-    spanning steps) are excluded.
+    one of the original by keeping, for step l, the variables of step a (the first of the run):
+    ``kin`` at a transition k → k+1 reads the configurations and parent chains of step k+1 (the
+    first step of the next run) and the relative poses x_k, x_{k+1}, which ``equal`` ties
+    across a run; ``push_direction`` reads the tool at the first push step and the object at
+    the first step after it; ``equal`` and ``base_fixed`` are transitive; every other keyframe
+    rule is a factor of one step (its facts may cover a run: ``push_support``). Trajectory
+    rules (phases between consecutive keyframes) are not, and unknown rules count as unsafe.
     """
     return all(graph.origins[id(f)].rule in STUTTER_SAFE_RULES for f in factors)
 
