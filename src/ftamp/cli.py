@@ -400,7 +400,8 @@ def _cmd_graph(args) -> int:
 
 def _cmd_bench(args) -> int:
     from ftamp.benchmarks import problem_path
-    from ftamp.benchmarks.harness import format_table, run_benchmark, summarize
+    from ftamp.benchmarks.harness import format_diverse_table, format_table, run_benchmark, summarize
+    from ftamp.benchmarks.thesis import DIVERSE
     from ftamp.solvers import solver_names
 
     problems = [p for p in args.problems.split(",") if p]
@@ -438,7 +439,11 @@ def _cmd_bench(args) -> int:
                          trajectory=not args.no_trajectory, options=options)
     tag = "".join(f"+{k}={v}" for k, v in sorted(options.items()))
     solvers = [s + tag for s in solvers]
-    table = format_table(summarize(recs), solvers)
+    if problems and all(p in DIVERSE or p.startswith(("blocks_", "hanoi_", "push_")) for p in problems):
+        # the Diverse-Planning problems: the thesis' ch. 4 table (time, Pose / Keyframes calls)
+        table = format_diverse_table(recs, solvers)
+    else:
+        table = format_table(summarize(recs), solvers)
     sys.stdout.write(table + "\n")
     if args.table is not None:
         args.table.parent.mkdir(parents=True, exist_ok=True)

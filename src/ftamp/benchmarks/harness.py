@@ -53,7 +53,8 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
             "plan_length": sol.plan_length, "plan": sol.plan, "nlp_count": st.get("nlp_calls", 0),
             "planner_calls": st.get("planner_calls", 0), "conflicts": len(sol.conflicts),
             "nlp_time": st.get("nlp_time", 0.0), "planner_time": st.get("planner_time", 0.0),
-            "extraction_time": st.get("extraction_time", 0.0)}
+            "extraction_time": st.get("extraction_time", 0.0),
+            "pose_nlp_calls": st.get("pose_nlp_calls"), "keyframe_nlp_calls": st.get("keyframe_nlp_calls")}
 
 
 def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = True,
@@ -155,4 +156,52 @@ def format_table(summary: dict, solvers, reference: str = "fnpp_trng") -> str:
             cells.append(cell)
         base = "" if p not in FNPP_TRNG else (" (baselines solve)" if p in BASELINES_SOLVE else "")
         lines.append(f"| {p}{base} | {tcol} | {ncol} | " + " | ".join(cells) + f" | {nfound if nfound is not None else '–'} |")
+    return "\n".join(lines)
+
+
+def format_diverse_table(records, solvers) -> str:
+    """Markdown for the Diverse-Planning problems (thesis ch. 4): per problem, the thesis' time
+    [Pose-NLP / Keyframes-NLP calls] of N=4 meta and MBTS-0, and per solver ours: solved/runs,
+    mean time, mean Pose / Keyframes calls (diverse solvers) or NLPs (others)."""
+    from ftamp.benchmarks.thesis import DIVERSE, DIVERSE_SOLVERS
+
+    groups = defaultdict(list)
+    for r in records:
+        res = r.get("result") or {}
+        s = r["kwargs"]["solver"] + "".join(
+            f"+{k}={v}" for k, v in sorted((r["kwargs"].get("options") or {}).items()))
+        groups[(r["kwargs"]["problem"], s)].append(
+            res if r.get("status") == "ok" else {"solved": False})
+    problems = sorted({p for p, _ in groups}, key=lambda n: (n.rstrip("0123456789_"),
+                                                             int(n.rsplit("_", 1)[-1])))
+
+    def th(p, s):
+        row = DIVERSE.get(p)
+        if row is None:
+            return "not in the thesis"
+        c = row[DIVERSE_SOLVERS.index(s)]
+        return "unsolved" if c is None else f"{c[0]} [{c[1]}/{c[2]}]"
+
+    head = ("| problem | thesis N=4 meta s [pose/key] | thesis MBTS-0 | " +
+            " | ".join(f"{s}: solved, s, calls" for s in solvers) + " |")
+    lines = [head, "|" + "---|" * (3 + len(solvers))]
+    for p in problems:
+        cells = []
+        for s in solvers:
+            rs = groups.get((p, s))
+            if not rs:
+                cells.append("–")
+                continue
+            ok = [x for x in rs if x.get("solved")]
+            if not ok:
+                cells.append(f"0/{len(rs)}")
+                continue
+            t = statistics.mean(x["time_s"] for x in ok)
+            if ok[0].get("pose_nlp_calls") is not None:
+                calls = (f"[{statistics.mean(x['pose_nlp_calls'] for x in ok):.1f}/"
+                         f"{statistics.mean(x['keyframe_nlp_calls'] for x in ok):.1f}]")
+            else:
+                calls = f"[{statistics.mean(x['nlp_count'] for x in ok):.0f} NLPs]"
+            cells.append(f"{len(ok)}/{len(rs)}, {t:.1f} {calls}")
+        lines.append(f"| {p} | {th(p, 'diverse_n4_meta')} | {th(p, 'mbts_0')} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
