@@ -149,3 +149,27 @@ def test_graph_database_answers_from_isomorphic_subgraphs(field2, conflict):
     db.add(sub, False)
     assert db.lookup(kf_bad) == (False, None)
     assert db.hits_feasible == 1 and db.hits_infeasible == 1
+
+
+def test_trajectories_are_validated_and_refined_between_waypoints(field2):
+    """M drives past the cart: at 20 waypoints per phase its base cuts the cart's corner
+    between two waypoints (the validator checks there); the solver re-optimises the same
+    keyframes with twice the waypoints and returns only a motion the validator accepts. Every
+    body of a mobile robot is checked against tables (no 'mount' exclusions on the floor)."""
+    from ftamp.solvers.single_plan import finish_with_trajectory
+    from ftamp.validate import validate_solution
+
+    assert field2.world.robots["M"].mount_bodies == ()
+    assert field2.world.robots["F"].mount_bodies != ()
+    g = build_graph(field2, field2.state_sequence(PLAN_OK))
+    kf = AugmentedLagrangian(replace(SolverConfig().nlp, restarts=3)).solve(keyframes_nlp(g), seed=0)
+    assert kf.feasible
+    stats = Stats()
+    sol = finish_with_trajectory(field2, PLAN_OK, kf.values, SolverConfig(), Deadline(120.0),
+                                 stats, problem="field_2", solver="test")
+    assert sol is not None
+    assert validate_solution(field2, sol).ok
+    assert stats.trajectory_validation_time > 0
+    # deterministic for seed 0: rejected once at 20 waypoints, accepted at 40
+    assert stats.trajectory_rejected == 1
+    assert max(len(w) for ph in sol.trajectories for w in ph.values()) > SolverConfig().waypoints

@@ -66,6 +66,9 @@ class BuildOptions:
     waypoints: int = 20
     object_trajectories: bool = False     #: τ for objects (fully determined: zero velocity)
     trajectory_collisions: bool = True
+    #: collision margin at trajectory waypoints (at least the world's margin, 1 cm by
+    #: default); 2 cm made the grasp approaches of lab_1 infeasible
+    trajectory_margin: float = 0.0
     self_collision: bool = True
     self_collision_margin: float = 0.0   #: the capsules already contain the meshes
     smoothness_weight: float = 1.0
@@ -360,6 +363,8 @@ class _Builder:
         """Collision factors among robots, objects and the static world at step k (or at a
         waypoint of phase tau_k, with the discrete structure of step k)."""
         w, m = self.w, self.w.margin
+        if waypoint is not None:
+            m = max(m, self.opt.trajectory_margin)
         rule = "collision" if waypoint is None else "traj_collision"
         robots, objects = list(w.robots), list(w.objects)
         tag = f"{k}" if waypoint is None else f"tau{tau_k}[{waypoint}]"

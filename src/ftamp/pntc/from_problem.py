@@ -46,7 +46,10 @@ def _robot(spec, source) -> RobotEntity:
         raise ProblemFileError(f"q_init needs {model.nq} values", source=source,
                                field=f"robots.{spec.name}.q_init", value=q.tolist())
     q = np.clip(q, model.lower, model.upper)
-    return RobotEntity(spec.name, model, q, mobile)
+    # a fixed arm's link0/link1 sit on the surface it is mounted on; a mobile base drives on the
+    # floor, so every one of its bodies is checked against tables and obstacles
+    mount = () if mobile else RobotEntity.mount_bodies
+    return RobotEntity(spec.name, model, q, mobile, mount_bodies=mount)
 
 
 def _rgba(c, default):

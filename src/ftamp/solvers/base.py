@@ -94,6 +94,8 @@ class Stats:
     extraction_time: float = 0.0
     conflicts: int = 0
     plans_tried: int = 0
+    trajectory_rejected: int = 0          #: optimised trajectories the validator refused
+    trajectory_validation_time: float = 0.0
 
     def count_nlp(self, result, n_vars: int) -> None:
         self.nlp_calls += 1

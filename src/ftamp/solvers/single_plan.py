@@ -7,6 +7,7 @@ every benchmark table.
 
 from __future__ import annotations
 
+import logging
 import time
 
 from ftamp.nlp.solver import AugmentedLagrangian
@@ -16,8 +17,11 @@ from ftamp.solution import Solution, SolveStatus, solution_from_values
 from ftamp.nlp import NLPStatus
 from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure_solution, run_guarded
 from ftamp.symbolic import FastDownwardConfig, PlannerStatus, run_fast_downward
+from ftamp.validate import validate_solution
 
 __all__ = ["SinglePlanSolver", "finish_with_trajectory", "plan_once"]
+
+log = logging.getLogger(__name__)
 
 
 def plan_once(task, cfg: SolverConfig, deadline: Deadline, stats: Stats):
@@ -41,8 +45,12 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
         return solution_from_values(g, keyframe_values, problem=problem, solver=solver,
                                     seed=cfg.seed, plan=plan, stats=stats.to_dict())
     attempts = max(1, int(cfg.options.get("trajectory_attempts", 2)))
-    for attempt in range(attempts):
-        if attempt > 0:
+    waypoints = cfg.waypoints
+    refine = False
+    for attempt in range(attempts + 1):
+        if attempt >= attempts and not refine:
+            break
+        if attempt > 0 and not refine:
             # other keyframes (another seed) before the plan is given up
             kf = AugmentedLagrangian(_nlp_cfg(cfg, deadline)).solve(
                 keyframes_nlp(build_graph(domain, states)), seed=cfg.seed + 7919 * attempt)
@@ -52,7 +60,7 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
             if not kf.feasible or deadline.expired:
                 return None
             keyframe_values = kf.values
-        g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=cfg.waypoints),
+        g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=waypoints),
                         reference=keyframe_values)
         init = interpolate_trajectories(g, keyframe_values)
         al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
@@ -60,9 +68,25 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
         stats.count_nlp(r, len(g.nlp.variables))
         if r.status is NLPStatus.NUMERICAL_FAILURE:
             raise NumericalTrouble(r.message)
+        refine = False
         if r.feasible:
-            return solution_from_values(g, r.values, problem=problem, solver=solver, seed=cfg.seed,
-                                        plan=plan, trajectory_values=r.values, stats=stats.to_dict())
+            sol = solution_from_values(g, r.values, problem=problem, solver=solver, seed=cfg.seed,
+                                       plan=plan, trajectory_values=r.values, stats=stats.to_dict())
+            # the optimiser constrains the waypoints with capsules; the independent validator
+            # checks the meshes between waypoints too: only a motion it accepts is returned
+            rep = validate_solution(domain, sol)
+            stats.trajectory_validation_time += rep.time_s
+            if rep.ok:
+                return sol
+            stats.trajectory_rejected += 1
+            # a collision between waypoints (e.g. a mobile base cutting a table's corner):
+            # the same keyframes once more with twice the waypoints
+            refine = waypoints < 4 * cfg.waypoints and all(
+                v.kind == "collision" and v.waypoint is not None for v in rep.violations)
+            log.info("trajectory rejected by the validator (%s); %s", rep.violations[0],
+                     f"again with {2 * waypoints} waypoints" if refine else "next attempt")
+            if refine:
+                waypoints *= 2
         if deadline.expired:
             return None
     return None
