@@ -32,6 +32,7 @@ TABLE = Const(np.eye(3), np.array([0.0, 0.0, 0.6]), "table")
     lambda: TopGrasp("a", [0.06, 0.15, 0.09], axis="y"),
     lambda: TwoFingerGrasp("a", [0.06, 0.15, 0.09], axis="x"),
     lambda: TouchGrasp("a", [0.06, 0.15, 0.09]),
+    lambda: TouchGrasp("a", [0.08, 0.08, 0.08], radius=0.04),
     lambda: PlaceOn("a", [0.06, 0.15, 0.09], [1.0, 0.8, 0.05]),
 ])
 def test_pose_factor_jacobians(make):
@@ -111,6 +112,13 @@ def test_two_finger_and_touch_meaning():
     assert t.violation(ev(t, on_face)) < 1e-12
     inside = np.concatenate([-np.array([0.0, 0.0, 0.0]), np.zeros(3)])
     assert t.violation(ev(t, inside)) == pytest.approx(0.03)
+    # a ball: the tool point on the sphere, not on its bounding box (whose corner is 29 mm out)
+    s = TouchGrasp("b", [0.08, 0.08, 0.08], radius=0.04)
+    d = np.array([1.0, 1.0, 1.0]) / np.sqrt(3)
+    on_sphere = np.concatenate([-0.04 * d, np.zeros(3)])
+    assert s.violation(ev(s, on_sphere)) < 1e-12
+    box_corner = np.concatenate([-np.array([0.04, 0.04, 0.04]), np.zeros(3)])
+    assert s.violation(ev(s, box_corner)) == pytest.approx(0.04 * (np.sqrt(3) - 1))
 
 
 def test_place_on_meaning():

@@ -164,20 +164,28 @@ def box_sdf(p: np.ndarray, half: np.ndarray) -> tuple[float, np.ndarray]:
 
 
 class TouchGrasp(_RelativePoseFactor):
-    """The tool point lies on the box surface: sdf_box(p) = 0 (1 eq)."""
+    """The tool point lies on the object's surface: sdf(p) = 0 (1 eq) — the box's, or with
+    ``radius`` the sphere's (a ball: its bounding box's surface is up to (√3 − 1)·r away)."""
 
     ftype = "Grasp"
-    __slots__ = ()
+    __slots__ = ("radius",)
 
-    def __init__(self, key: str, size, entity: str = "", name: str | None = None):
+    def __init__(self, key: str, size, entity: str = "", name: str | None = None,
+                 radius: float | None = None):
         self.size = np.asarray(size, dtype=float)
+        self.radius = None if radius is None else float(radius)
         self.entity = entity
         super().__init__((key,), Kind.EQ, 1, name)
 
     def label(self) -> tuple:
-        return ("Grasp", "touch")
+        return ("Grasp", "touch") if self.radius is None else ("Grasp", "touch", "sphere")
 
     def evaluate(self, xs, jac, ctx):
         _, p, Jp = local_in_parent(xs[0], jac)
-        d, g = box_sdf(p, self.size / 2)
+        if self.radius is not None:
+            n = float(np.linalg.norm(p))
+            d = n - self.radius
+            g = p / n if n > 1e-12 else np.array([0.0, 0.0, 1.0])
+        else:
+            d, g = box_sdf(p, self.size / 2)
         return np.array([d]), ([g[None, :] @ Jp] if jac else None)

@@ -46,7 +46,7 @@ import pinocchio as pin
 from ftamp.constraints import (Body, Boundary, Collision, Const, Kin, PartialEqual, PlaceOn, PoseVar, RobotFrame,
                                Smoothness, TopGrasp, TouchGrasp, TwoFingerGrasp, ZeroVelocity)
 from ftamp.constraints.push import PushContact, PushDirection, WorldPlaceOn, tool_axis
-from ftamp.geometry.shapes import Capsule
+from ftamp.geometry.shapes import Capsule, Sphere
 from ftamp.geometry.shapes import Box
 from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
 from ftamp.pntc.domain import Domain, State
@@ -357,7 +357,8 @@ class _Builder:
                             entity=x, name=name)
         if g == "two_finger":
             return TwoFingerGrasp(key, size, axis=int(np.argmin(size)), entity=x, name=name)
-        return TouchGrasp(key, size, entity=x, name=name)
+        radius = obj.shape.radius if isinstance(obj.shape, Sphere) else None
+        return TouchGrasp(key, size, entity=x, name=name, radius=radius)
 
     def collision_rules(self, k: int, waypoint: int | None = None, tau_k: int | None = None) -> None:
         """Collision factors among robots, objects and the static world at step k (or at a
