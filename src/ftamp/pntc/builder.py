@@ -537,7 +537,7 @@ class _Builder:
             c, W = self.opt.contact_waypoints, self.opt.waypoints
             if waypoint < c:
                 needs.append(k - 1)
-            if waypoint >= W - 1 - c:
+            if waypoint > W - 1 - c:   # the last c waypoints, as the first c above
                 needs.append(k + 1)
         if self.d.is_push(x, p):
             # pushed: X also touches the surface it slides on, and inside a phase the support

@@ -645,7 +645,9 @@ class _Validator:
             a = t - i
             qs = {r: (1 - a) * A[i] + a * A[i + 1] for r, A in W.items()}
             poses = self.carried_poses(k - 1, qs)
-            links, pairs = excl[t <= c - 1, t >= n - c]
+            # contacts are allowed at the first / last c waypoints and on the way to the next
+            # constrained one (motion between waypoints is linear: it leaves contact there)
+            links, pairs = excl[t < c, t > n - 1 - c]
 
             def record(ents, d, detail):
                 nonlocal dmin
