@@ -124,6 +124,26 @@ def test_feasible_infeasible_and_violations():
     assert r2.violations.shape == (len(inf),)
 
 
+def test_quick_infeasibility_without_costs():
+    """No cost rows: one stalled outer iteration after a converged inner solve proves
+    infeasibility at any ρ; the older rule (ρ ≥ 10³, three stalls) takes more outer iterations
+    and reaches the same verdict and the same violation."""
+    inf = chain(2)
+    inf.add_factor(LinearIneq("x1", [[-1.0, 0.0]], [-1.5]))
+    quick = solve(inf, seed=0)
+    slow = solve(inf, seed=0, feasibility_patience=0)
+    assert quick.status is slow.status is NLPStatus.INFEASIBLE
+    assert quick.outer_iterations < slow.outer_iterations
+    assert quick.evaluations < slow.evaluations
+    assert quick.max_violation == pytest.approx(slow.max_violation, rel=0.05)
+    # with a cost factor the quick rule does not apply
+    costly = chain(2)
+    costly.add_factor(LinearIneq("x1", [[-1.0, 0.0]], [-1.5]))
+    costly.add_factor(QuadraticCost("x1", [0.0, 0.0], 1.0))
+    a, b = solve(costly, seed=0), solve(costly, seed=0, feasibility_patience=0)
+    assert a.outer_iterations == b.outer_iterations and a.status is b.status
+
+
 def test_same_seed_same_result_and_restarts():
     nlp = chain(5)
     a, b = solve(nlp, seed=7), solve(nlp, seed=7)
