@@ -4,8 +4,9 @@
 # Scene (shared by the Push problems; ftamp's own layout, the thesis gives no coordinates): the
 # Pandas Q (-0.4, -0.3) and W (0.4, -0.3) of rai's pandasTable.g on the 2.3 x 1.24 m table (top
 # z = 0.6), arms facing +y; Panda reach ~0.8 m at table height. Balls (radius 0.04) start at the
-# far edge (y = 0.5..0.55), >= 0.88 m from both bases: out of direct reach, a stick (capsule
-# 0.5 x 0.02, 0.62 m long) pushes them. Target areas area_l / area_r / area_m are 0.24 x 0.24 m
+# far edge (y = 0.5..0.55), >= 0.88 m from both bases; meant to be out of direct reach so that a
+# stick (capsule 0.5 x 0.02, 0.62 m long) pushes them, but measured: a touch grasp reaches them
+# at full stretch (the solvers pick and carry the balls; docs/benchmarks.md §3b). Target areas area_l / area_r / area_m are 0.24 x 0.24 m
 # regions flush with the table top (a 0.01 m box whose top is the table's: the builder lets an
 # object on an area touch the table); "ball in area" is parent_ball = area (a ball can be
 # pushed onto an area, not onto a block: "ball on A" needs a pick after pushing it into reach).
