@@ -98,18 +98,22 @@ def run_benchmark(problems, solvers, seeds, time_limit: float, store: str | Path
         return [r for r in st.records() if r["key"] in keys]
 
 
-def summarize(records) -> dict:
-    """{(problem, solver): {runs, solved, rate, mean/std time, mean/std nlps, median time}}"""
+def _grouped(records) -> dict:
+    """{(problem, solver[+options]): [result, ...]}; a job that did not finish counts as an
+    unsolved run."""
     groups = defaultdict(list)
     for r in records:
-        res = r.get("result") or {}
-        p, s = r["kwargs"]["problem"], r["kwargs"]["solver"]
-        opt = r["kwargs"].get("options")
-        if opt:
-            s = s + "".join(f"+{k}={v}" for k, v in sorted(opt.items()))
-        groups[(p, s)].append(res if r.get("status") == "ok" else {"solved": False})
+        kw = r["kwargs"]
+        s = kw["solver"] + "".join(f"+{k}={v}" for k, v in sorted((kw.get("options") or {}).items()))
+        groups[(kw["problem"], s)].append((r.get("result") or {}) if r.get("status") == "ok"
+                                         else {"solved": False})
+    return groups
+
+
+def summarize(records) -> dict:
+    """{(problem, solver): {runs, solved, rate, mean/std time, mean/std nlps, median time}}"""
     out = {}
-    for key, rs in groups.items():
+    for key, rs in _grouped(records).items():
         ok = [x for x in rs if x.get("solved")]
         times = [x["time_s"] for x in ok]
         nlps = [x["nlp_count"] for x in ok]
@@ -165,13 +169,7 @@ def format_diverse_table(records, solvers) -> str:
     mean time, mean Pose / Keyframes calls (diverse solvers) or NLPs (others)."""
     from ftamp.benchmarks.thesis import DIVERSE, DIVERSE_SOLVERS
 
-    groups = defaultdict(list)
-    for r in records:
-        res = r.get("result") or {}
-        s = r["kwargs"]["solver"] + "".join(
-            f"+{k}={v}" for k, v in sorted((r["kwargs"].get("options") or {}).items()))
-        groups[(r["kwargs"]["problem"], s)].append(
-            res if r.get("status") == "ok" else {"solved": False})
+    groups = _grouped(records)
     problems = sorted({p for p, _ in groups}, key=lambda n: (n.rstrip("0123456789_"),
                                                              int(n.rsplit("_", 1)[-1])))
 

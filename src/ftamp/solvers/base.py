@@ -46,8 +46,8 @@ class SolverConfig:
     waypoints: int = 20
     restarts: int = 3                #: random restarts per NLP before it counts as infeasible
     planner_search: str = "astar-ff"    #: A* order on FF: near-shortest plans first
-    #: inner solves stop at a 1e-3 relative gain (ALConfig: 1e-6): 2.6× faster infeasibility
-    #: proofs with the same outcomes on 290 recorded planner NLPs; restarts keep robustness
+    #: inner solves stop at a 1e-3 relative gain (ALConfig: 1e-6): 2.5× faster with the same
+    #: verdicts on 317 recorded planner NLPs (bench/planner_nlp_replay.py); restarts keep robustness
     nlp: ALConfig = field(default_factory=lambda: ALConfig(time_limit=30.0, inner_rtol=1e-3))
     options: dict[str, Any] = field(default_factory=dict)   #: solver-specific switches
 

@@ -12,6 +12,10 @@ Variants (configuration, not code): ``fnpp_t`` (time search only), ``fnpp_tr`` (
 Soft conflicts (``options={"soft_conflicts": n}``; beyond the thesis): a conflict found from a
 single initialisation is first retried with ``n`` other seeds before it becomes permanent, so an
 unlucky local optimum does not forbid a feasible plan forever.
+
+Stutter-invariant conflicts (``options={"repeat_conflicts": False}`` switches them off; beyond
+the thesis): a conflict made only of keyframe rules is forbidden also with unrelated actions
+interleaved (:func:`ftamp.pntc.builder.stutter_invariant`, ``forbid_sequence(repeat=True)``).
 """
 
 from __future__ import annotations

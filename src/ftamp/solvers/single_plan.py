@@ -67,7 +67,7 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
         init = interpolate_trajectories(g, keyframe_values)
         al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
         # first with the keyframes fixed: the phases then are independent components, solved
-        # one by one (lab_1: 0.8 s instead of 3.0 s; lab_4: 2.9 s instead of 12.7 s); if that
+        # one by one (bench/trajectory_fixed_keyframes.py: lab_1 0.7 s instead of 2.4 s); if that
         # fails, keyframes and trajectories jointly
         fixed = FactoredNLP(g.nlp.variables, list(g.nlp.factors) + [
             Ref(k, keyframe_values[k], name=f"Keyframe({k})")
