@@ -8,6 +8,11 @@
 # at table height): blocks there are reached only by pushing them with the stick (push objects:
 # the blocks). Pads pad_q / pad_w / pad_e / pad_r (0.12 x 0.2, flush with the table top), 0.55 m
 # in front of each robot; the stick lies in front of Q.
+# One block, block1, lies in the unreachable centre (-0.1, 0): the thesis' N = N0 + 2 (N0 + 3
+# for Work_5) means one push per problem (pick the stick, push); the other blocks lie at the
+# table's edge, 0.65 m from one robot: block2 next to E, block3 next to R, block4 next to W.
+# (An earlier layout put every block in the centre: 2-4 pushes and stick handovers per problem,
+# far harder than the thesis' Work problems.) Our push takes two actions (push_start, push_end).
 # Goal: block1 -> pad_q, block2 -> pad_e
 # N0 = 4 (optimal discrete plan, Fast Downward astar(hmax); the discrete model does not know
 # reach, so N0 picks the far blocks directly, as the thesis' N0): <pick block1 Q block1_init, pick block2 W block2_init, place block1 Q pad_q, place block2 W pad_e>
@@ -31,9 +36,9 @@ surfaces:
 
 objects:
   - {name: block1, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.0]}, color: [0.6, 0.6, 0.8]}
-  - {name: block2, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.1, 0.0]}, color: [0.8, 0.6, 0.8]}
-  - {name: block3, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.25]}, color: [0.8, 0.6, 0.6]}
-  - {name: block4, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.1, -0.25]}, color: [0.6, 0.8, 0.6]}
+  - {name: block2, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.45, 0.75]}, color: [0.8, 0.6, 0.8]}
+  - {name: block3, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.45, 0.75]}, color: [0.8, 0.6, 0.6]}
+  - {name: block4, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.45, -0.75]}, color: [0.6, 0.8, 0.6]}
   - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.75, -0.05], yaw_deg: 90}, color: [0.6, 0.4, 0.2]}
 
 goal:

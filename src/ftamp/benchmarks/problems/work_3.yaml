@@ -1,5 +1,5 @@
 # Work_3 (thesis ch. 5, Factored-NLP Planner, 'Workshop': "four robots and a stick that can be
-# grasped and used as a tool to reach blocks"; thesis N0/N = 4/6). A two-block tower on W's pad.
+# grasped and used as a tool to reach blocks"; thesis N0/N = 4/6). A two-block tower on Q's pad.
 #
 # Scene (shared by the Work problems; ftamp's own layout after rai's workshopTable.g: lab blocks
 # 0.06 x 0.15 x 0.09, a capsule stick 0.5 x 0.02): a 3.0 x 2.0 m workshop table (top z = 0.6)
@@ -8,13 +8,18 @@
 # at table height): blocks there are reached only by pushing them with the stick (push objects:
 # the blocks). Pads pad_q / pad_w / pad_e / pad_r (0.12 x 0.2, flush with the table top), 0.55 m
 # in front of each robot; the stick lies in front of Q.
-# Goal: block1 -> pad_w, block2 -> block1
+# One block, block1, lies in the unreachable centre (-0.1, 0): the thesis' N = N0 + 2 (N0 + 3
+# for Work_5) means one push per problem (pick the stick, push); the other blocks lie at the
+# table's edge, 0.65 m from one robot: block2 next to Q, block3 next to R, block4 next to W.
+# (An earlier layout put every block in the centre: 2-4 pushes and stick handovers per problem,
+# far harder than the thesis' Work problems.) Our push takes two actions (push_start, push_end).
+# Goal: block1 -> pad_q, block2 -> block1
 # N0 = 4 (optimal discrete plan, Fast Downward astar(hmax); the discrete model does not know
-# reach, so N0 picks the far blocks directly, as the thesis' N0): <pick block1 Q block1_init, place block1 Q pad_w, pick block2 Q block2_init, place block2 Q block1>
+# reach, so N0 picks the far blocks directly, as the thesis' N0): <pick block1 Q block1_init, place block1 Q pad_q, pick block2 Q block2_init, place block2 Q block1>
 format: ftamp-problem/1
 name: work_3
 description: >-
-  Goal: block1 on pad_w, block2 on block1.
+  Goal: block1 on pad_q, block2 on block1.
 
 robots:
   - {name: Q, kind: panda, base: {xyz: [-1.1, -0.7, 0.6], yaw_deg: 32}}
@@ -31,13 +36,13 @@ surfaces:
 
 objects:
   - {name: block1, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.0]}, color: [0.6, 0.6, 0.8]}
-  - {name: block2, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.1, 0.0]}, color: [0.8, 0.6, 0.8]}
-  - {name: block3, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.25]}, color: [0.8, 0.6, 0.6]}
-  - {name: block4, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.1, -0.25]}, color: [0.6, 0.8, 0.6]}
+  - {name: block2, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.45, -0.75]}, color: [0.8, 0.6, 0.8]}
+  - {name: block3, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.45, 0.75]}, color: [0.8, 0.6, 0.6]}
+  - {name: block4, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.45, -0.75]}, color: [0.6, 0.8, 0.6]}
   - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.75, -0.05], yaw_deg: 90}, color: [0.6, 0.4, 0.2]}
 
 goal:
-  parents: {block1: pad_w, block2: block1}
+  parents: {block1: pad_q, block2: block1}
 
 actions:
   pick: {}

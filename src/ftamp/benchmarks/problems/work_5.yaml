@@ -8,6 +8,12 @@
 # at table height): blocks there are reached only by pushing them with the stick (push objects:
 # the blocks). Pads pad_q / pad_w / pad_e / pad_r (0.12 x 0.2, flush with the table top), 0.55 m
 # in front of each robot; the stick lies in front of Q.
+# One block, block1, lies in the unreachable centre (-0.1, 0): the thesis' N = N0 + 2 (N0 + 3
+# for Work_5) means one push per problem (pick the stick, push); the other blocks lie at the
+# table's edge or beside a pad, 0.65-0.7 m from one robot: block2 and block3 next to R (block3
+# at (-0.45, 0.45)), block4 next to Q.
+# (An earlier layout put every block in the centre: 2-4 pushes and stick handovers per problem,
+# far harder than the thesis' Work problems.) Our push takes two actions (push_start, push_end).
 # Goal: block1 -> pad_r, block2 -> block1, block3 -> block2, block4 -> block3
 # N0 = 8 (optimal discrete plan, Fast Downward astar(hmax); the discrete model does not know
 # reach, so N0 picks the far blocks directly, as the thesis' N0): <pick block1 Q block1_init, place block1 Q pad_r, pick block2 Q block2_init, place block2 Q block1, pick block3 Q block3_init, place block3 Q block2, pick block4 Q block4_init, place block4 Q block3>
@@ -31,9 +37,9 @@ surfaces:
 
 objects:
   - {name: block1, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.0]}, color: [0.6, 0.6, 0.8]}
-  - {name: block2, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.1, 0.0]}, color: [0.8, 0.6, 0.8]}
-  - {name: block3, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.25]}, color: [0.8, 0.6, 0.6]}
-  - {name: block4, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.1, -0.25]}, color: [0.6, 0.8, 0.6]}
+  - {name: block2, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.45, 0.75]}, color: [0.8, 0.6, 0.8]}
+  - {name: block3, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.45, 0.45]}, color: [0.8, 0.6, 0.6]}
+  - {name: block4, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.45, -0.75]}, color: [0.6, 0.8, 0.6]}
   - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.75, -0.05], yaw_deg: 90}, color: [0.6, 0.4, 0.2]}
 
 goal:
