@@ -142,3 +142,32 @@ def test_infeasible_push_target_out_of_the_sticks_reach():
     d = domain_from_problem(problem_from_text(far))
     r = solve(keyframes_nlp(build_graph(d, PLAN)), seed=0, restarts=2)
     assert not r.feasible
+
+
+def test_pushed_ball_slides_on_its_support_along_the_trajectory(dom):
+    """With trajectories, every inner waypoint of a push phase carries a support factor
+    (``traj_push_support``); the solved motion validates, and a waypoint that lifts the ball off
+    the table (its contact with the table is allowed for the phase, so no collision sees it) is
+    reported by the validator as a ``push`` violation of that phase."""
+    import copy
+
+    from ftamp.api import solve as solve_problem
+    from ftamp.validate import validate_solution
+
+    g = build_graph(dom, PLAN, BuildOptions(trajectories=True, waypoints=6))
+    rules = [g.origins[id(f)] for f in g.nlp.factors if g.origins[id(f)].rule == "traj_push_support"]
+    assert sorted({o.step for o in rules}) == [2] and len(rules) == 4  # phase 2 -> 3, waypoints 1..4
+
+    sol = solve_problem(problem_from_text(ONE_PANDA), solver="single_plan", seed=0, time_limit=60,
+                        waypoints=8)
+    assert sol.solved, sol.message
+    rep = validate_solution(dom, sol)
+    assert rep.ok, rep
+    assert rep.checked["push_waypoints"] >= 8
+    k = next(i for i, st in enumerate(sol.states) if st["parent_ball"] == "stick")  # phase k -> k+1
+    bad = copy.deepcopy(sol)
+    wp = [list(map(float, q)) for q in bad.trajectories[k]["Q"]]
+    wp[4][3] += 0.15          # bend the elbow at one waypoint: the stick (and the ball) rise
+    bad.trajectories[k]["Q"] = wp
+    hits = [v for v in validate_solution(dom, bad).violations if v.kind == "push"]
+    assert hits and all(v.step == k + 1 for v in hits), hits

@@ -655,9 +655,30 @@ class _Builder:
                     key = self.tauvar(x, k + 1, w, 6, rotvec=True)
                     self.add(ZeroVelocity(key, self.xvar(x, k), 6, name=f"ZeroVelocity({key})"),
                              "traj", k, {k: {f"parent_{x}": p}})
+        for x in self.w.objects:
+            if self.d.is_push(x, self.states[k].get(f"parent_{x}")):
+                self.push_support_waypoints(x, k)
         if self.opt.trajectory_collisions:
             for wp in range(1, W - 1):
                 self.collision_rules(k, waypoint=wp, tau_k=k + 1)
+
+    def push_support_waypoints(self, x: str, k: int) -> None:
+        """Phase k+1 of a pushed X: it slides on its support at every inner waypoint (upright, on
+        the top face, over it), not only at the keyframes — without this the stick may lift X or
+        sink it into the surface it slides on, whose contact with X is allowed for the phase."""
+        obj = self.w.objects[x]
+        key = f"parent_{x}"
+        for w in range(1, self.opt.waypoints - 1):
+            facts: Facts = {k + 1: {key: self.states[k + 1][key]}}  # the phase needs state k+1
+            ps = self.push_start(x, k, facts)
+            ch = self.chain(x, k, facts, waypoint=w, tau_k=k + 1)
+            if ps is None or ch is None:
+                return
+            sup = self.w.surfaces[ps[1]]
+            self.add(WorldPlaceOn(ch, self.osize(x)[2] / 2, sup.pose, sup.shape.size,
+                                  upright=obj.kind != "ball", entity=x, support=ps[1],
+                                  name=f"WorldPose({x}@{k + 1}.{w} on {ps[1]})"),
+                     "traj_push_support", k, facts)
 
 
 def _copy(f: Facts) -> Facts:

@@ -18,7 +18,11 @@ and waypoints alone it recomputes, with fresh forward kinematics (pinocchio) and
 4. **collisions** (``collision``) with the URDF meshes' convex hulls, at every keyframe and along
    every phase at ``substeps`` linear joint-space sub-steps between consecutive waypoints, held
    objects moving rigidly with the gripper;
-5. **trajectory boundaries** (``trajectory_boundary``): a phase's first waypoint equals keyframe
+5. **pushes along phases** (``push``): an object pushed by a stick during a phase rests on the
+   surface it slides on (upright, bottom on the top face, centre over it) at every waypoint —
+   its contact with that surface is allowed, so the collision check alone would not see it
+   sink into it or be lifted;
+6. **trajectory boundaries** (``trajectory_boundary``): a phase's first waypoint equals keyframe
    k−1, its last keyframe k; the largest joint step is reported in ``metrics`` (and is a
    ``joint_step`` violation only if ``max_joint_step`` is set).
 
@@ -618,9 +622,37 @@ class _Validator:
                 if tol.max_joint_step is not None and steps[i] > tol.max_joint_step:
                     self.add("joint_step", k, (r,), steps[i] - tol.max_joint_step,
                              f"{r}: joint step {steps[i]:.4g} rad between waypoints {i} and {i + 1}", float(i))
+            self._phase_pushes(k, W, n)
             dmin = min(dmin, self._phase_collisions(k, W, n))
         self.metrics["max_joint_step"] = max_step
         self.metrics["min_distance_trajectories"] = float(dmin)
+
+    def _phase_pushes(self, k: int, W: dict[str, np.ndarray], n: int) -> None:
+        """A pushed object slides on its support at every waypoint of the phase (the collision
+        check allows its contact with that surface, so only this check sees it sink or lift)."""
+        tol, w = self.tol, self.w
+        pushed = [(x, self.sliding_surface(k - 1, x)) for x in w.objects
+                  if self.is_stick(self.parent(k - 1, x))]
+        pushed = [(x, s) for x, s in pushed if s is not None]
+        worst: dict[str, tuple[float, int, str]] = {}
+        for i in range(n) if pushed else ():
+            poses = self.carried_poses(k - 1, {r: A[i] for r, A in W.items()})
+            for x, sup in pushed:
+                obj = w.objects[x]
+                if sup in w.surfaces:
+                    size, Ts = w.surfaces[sup].shape.size, w.surfaces[sup].pose
+                else:
+                    size, Ts = w.support_shape(sup).size, self.shape_pose(sup, poses[sup])
+                res = check_placement(obj.shape, self.shape_pose(x, poses[x]), size, Ts,
+                                      angle=np.pi if isinstance(obj.shape, Sphere) else tol.placement_angle,
+                                      height=tol.placement_height, com=tol.placement_com)
+                self.checked["push_waypoints"] += 1
+                if not res.ok and res.magnitude > worst.get(x, (0.0,))[0]:
+                    worst[x] = (res.magnitude, i, f"{res.reason}")
+        for x, (mag, i, why) in worst.items():
+            self.add("push", k, (x, self.sliding_surface(k - 1, x)), mag,
+                     f"{x} pushed in the phase to keyframe {k}: left the surface it slides on at "
+                     f"waypoint {i}: {why}", float(i))
 
     def _phase_collisions(self, k: int, W: dict[str, np.ndarray], n: int) -> float:
         tol = self.tol
