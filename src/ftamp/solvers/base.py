@@ -46,6 +46,12 @@ class SolverConfig:
     waypoints: int = 20
     restarts: int = 3                #: random restarts per NLP before it counts as infeasible
     planner_search: str = "astar-ff"    #: A* order on FF: near-shortest plans first
+    #: if a ``planner_search`` call finds no plan within ``planner_primary_limit`` seconds, the
+    #: same task goes to this (faster, greedier) search with the time left; None: no fallback.
+    #: A* on FF must exhaust a plateau of length N before it returns a plan of length N + 1: on
+    #: Blocks_3 one such call took 45 s, the next one timed out
+    planner_fallback: str | None = "lama-first"
+    planner_primary_limit: float = 10.0
     #: inner solves stop at a 1e-3 relative gain (ALConfig: 1e-6): 2.5× faster with the same
     #: verdicts on 317 recorded planner NLPs (bench/planner_nlp_replay.py); restarts keep robustness
     nlp: ALConfig = field(default_factory=lambda: ALConfig(time_limit=30.0, inner_rtol=1e-3))
@@ -96,6 +102,7 @@ class Stats:
     plans_tried: int = 0
     trajectory_rejected: int = 0          #: optimised trajectories the validator refused
     trajectory_validation_time: float = 0.0
+    planner_fallbacks: int = 0            #: planner calls answered by ``planner_fallback``
 
     def count_nlp(self, result, n_vars: int) -> None:
         self.nlp_calls += 1

@@ -7,6 +7,7 @@ every benchmark table.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 
@@ -18,7 +19,7 @@ from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
 from ftamp.solution import Solution, SolveStatus, solution_from_values
 from ftamp.nlp import NLPStatus
 from ftamp.solvers.base import Deadline, NumericalTrouble, SolverConfig, Stats, planner_failure_solution, run_guarded
-from ftamp.symbolic import FastDownwardConfig, PlannerStatus, run_fast_downward
+from ftamp.symbolic import FastDownwardConfig, PlannerStatus, eliminate_redundant_actions, run_fast_downward
 from ftamp.validate import validate_solution
 
 __all__ = ["SinglePlanSolver", "finish_with_trajectory", "plan_once"]
@@ -27,9 +28,26 @@ log = logging.getLogger(__name__)
 
 
 def plan_once(task, cfg: SolverConfig, deadline: Deadline, stats: Stats):
+    """One Fast Downward call with ``cfg.planner_search``; if that finds no plan within
+    ``cfg.planner_primary_limit`` seconds (and more time is left), the same task with
+    ``cfg.planner_fallback`` for the rest (at most 60 s per call), its plan shortened by
+    greedy action elimination."""
     t = time.perf_counter()
-    res = run_fast_downward(task, FastDownwardConfig(search=cfg.planner_search,
-                                                     time_limit_s=max(1.0, min(deadline.remaining, 60.0))))
+    limit = max(1.0, min(deadline.remaining, 60.0))
+    fallback = cfg.planner_fallback if cfg.planner_fallback != cfg.planner_search else None
+    first = min(limit, cfg.planner_primary_limit) if fallback else limit
+    res = run_fast_downward(task, FastDownwardConfig(search=cfg.planner_search, time_limit_s=first))
+    if (fallback and res.status is PlannerStatus.TIMEOUT and first < limit
+            and deadline.remaining > 1.0):
+        log.info("planner: %s found no plan in %.0f s; %s", cfg.planner_search, first, fallback)
+        stats.planner_fallbacks += 1
+        res = run_fast_downward(task, FastDownwardConfig(
+            search=fallback, time_limit_s=max(1.0, min(deadline.remaining, 60.0))))
+        if res.status is PlannerStatus.SOLVED:  # greedy plans make detours: shorten them
+            short = tuple(eliminate_redundant_actions(task, res.plan))
+            if len(short) < len(res.plan):
+                log.info("planner: %d redundant actions eliminated", len(res.plan) - len(short))
+                res = dataclasses.replace(res, plan=short, cost=task.plan_cost(short))
     stats.planner_calls += 1
     stats.planner_time += time.perf_counter() - t
     return res

@@ -3,7 +3,8 @@
 Knows nothing about geometry. Public API:
 
 * :class:`SASTask` (``SASTask.builder()``), :class:`Variable`, :class:`Operator`,
-  :class:`Effect`, :func:`validate_plan` -> :class:`PlanValidation`;
+  :class:`Effect`, :func:`validate_plan` -> :class:`PlanValidation`,
+  :func:`eliminate_redundant_actions`;
 * :func:`to_sas` (Fast Downward SAS+ v3 text), :func:`to_pddl` -> :class:`PDDLExport`;
 * :func:`run_fast_downward` (:class:`FastDownwardConfig`) -> :class:`PlanResult` with a
   :class:`PlannerStatus`;
@@ -17,13 +18,14 @@ from ftamp.symbolic.downward import (LAMA_FIRST, SEARCH_CONFIGS, FastDownwardCon
 from ftamp.symbolic.forbid import contains_sequence, forbid_sequence
 from ftamp.symbolic.pddl_writer import PDDLExport, fact_predicate, pddl_action_name, to_pddl
 from ftamp.symbolic.sas import (Effect, Fact, Operator, PartialState, PlanValidation, SASTask,
-                                SASTaskBuilder, State, Variable, holds, validate_plan)
+                                SASTaskBuilder, State, Variable, eliminate_redundant_actions, holds,
+                                validate_plan)
 from ftamp.symbolic.sas_writer import to_sas
 from ftamp.symbolic.topk import TopKResult, find_symk_binary, topk_forbiditerative, topk_symk
 
 __all__ = [
     "Effect", "Fact", "Operator", "PartialState", "PlanValidation", "SASTask", "SASTaskBuilder",
-    "State", "Variable", "holds", "validate_plan", "to_sas", "to_pddl", "PDDLExport",
+    "State", "Variable", "holds", "validate_plan", "eliminate_redundant_actions", "to_sas", "to_pddl", "PDDLExport",
     "fact_predicate", "pddl_action_name", "PlannerStatus", "PlanResult", "RejectedPlan",
     "FastDownwardConfig", "SEARCH_CONFIGS", "LAMA_FIRST", "find_downward_binary",
     "run_fast_downward", "parse_plan_text", "status_from_exit_code", "TopKResult",

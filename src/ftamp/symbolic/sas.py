@@ -415,3 +415,36 @@ class SASTaskBuilder:
         init = tuple(self._fact(v.name, self._init[v.name], "init")[1] for v in self._vars)
         return SASTask(tuple(self._vars), tuple(self._ops), init,
                        self._partial(self._goal, "goal"), self.name)
+
+
+def eliminate_redundant_actions(task: SASTask, plan: Sequence[OpRef]) -> list[str]:
+    """Greedy action elimination (Nakhost & Müller, ICAPS 2010): drop step i and every later step
+    that is then no longer applicable; keep the shorter plan if it still reaches the goal, and
+    repeat from the same index. Returns operator names; the result is a valid plan of ``task``
+    and a subsequence of ``plan`` (which must itself be valid).
+
+    Greedy searches (``lama-first``) return plans with detours — an object put down and taken up
+    again — whose geometry is only more NLPs to solve; on a reformulated task the shortened plan
+    is still a plan of that task, so it avoids every forbidden conflict.
+    """
+    ops = [task.operator(p) for p in plan]
+    v = validate_plan(task, ops)
+    if not v.valid:
+        raise InputError(f"not a valid plan: {v.reason}", source=f"SASTask {task.name!r}",
+                         field="plan", value=[o.name for o in ops])
+    states = list(v.states)
+    i = 0
+    while i < len(ops):
+        state, kept = states[i], []
+        for o in ops[i + 1:]:
+            if all(state[var] == d for var, d in o.pre):
+                new, _ = task._apply(state, o)
+                if new is not None:
+                    state = new
+                    kept.append(o)
+        if task.is_goal(state):
+            ops = ops[:i] + kept
+            states = list(validate_plan(task, ops).states)
+        else:
+            i += 1
+    return [o.name for o in ops]
