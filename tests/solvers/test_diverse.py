@@ -213,7 +213,7 @@ def test_same_seed_same_run(domains):
     d = domains["pick_place"]
     solver = DiversePlanner("n4_random", DiverseConfig(n_plans=4, extraction="eager",
                                                        tie_break="random"))
-    runs = [solver.solve(d, SolverConfig(trajectory=False, restarts=1, seed=s), problem_name="pp")
+    runs = [solver.solve(d, SolverConfig(trajectory=False, restarts=2, seed=s), problem_name="pp")
             for s in (3, 3, 4)]
     assert runs[0].solved and runs[0].plan == runs[1].plan
     keys = ("nlp_calls", "pose_nlp_calls", "keyframe_nlp_calls", "plans_found", "plans_tried")

@@ -76,7 +76,12 @@ def keyframes_nlp(graph: PNTCGraph) -> FactoredNLP:
 
 def pose_nlp(graph: PNTCGraph, k: int) -> FactoredNLP:
     """The Pose bound of keyframe k: the factors generated at step k (single-state rules at k
-    and the pair rules from k−1 to k), without time consistency and trajectories."""
+    and the pair rules from k−1 to k), without time consistency and trajectories, closed to the
+    subgraph induced by the variables they use: every other factor of the Keyframes-NLP whose
+    variables are all among them joins (the ``Ref`` of an object still at its initial pose at
+    k−1, the placement of an object put down at k−1 and picked at k): a pick is checked against
+    where the object is, not wherever the relaxation likes. Still a subgraph of the
+    Keyframes-NLP, so still a bound."""
     kf = keyframes_nlp(graph)
 
     def at_k(f):
@@ -86,7 +91,10 @@ def pose_nlp(graph: PNTCGraph, k: int) -> FactoredNLP:
         if o.rule in ("kin",):
             return o.step + 1 == k
         return o.step == k
-    return kf.subgraph(at_k)
+    chosen = [f for f in kf.factors if at_k(f)]
+    used = {key for f in chosen for key in f.keys}
+    ids = {id(f) for f in chosen}
+    return kf.subgraph(lambda f: id(f) in ids or (f.ftype != "Equal" and used.issuperset(f.keys)))
 
 
 def interpolate_trajectories(graph: PNTCGraph, keyframes: Values) -> Values:
