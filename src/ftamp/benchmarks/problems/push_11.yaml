@@ -12,7 +12,8 @@
 # object on an area touch the table); "ball in area" is parent_ball = area (a ball can be
 # pushed onto an area, not onto a block: "ball on A" needs a pick after pushing it into reach).
 # Blocks 0.06 x 0.15 x 0.09 (the lab block), in reach of one robot.
-# Goal: ball -> B, ball2 -> area_l
+# Goal: ball -> B, ball2 -> area_l. A second stick lies in front of Q at (-0.42, 0.15) (it lay 8 cm
+# from the first one, 0.1 m from the bases, where neither stick could be grasped: measured).
 # N0 = 4 (optimal discrete plan, Fast Downward astar(hmax)): <pick ball Q ball_init, pick ball2 W ball2_init, place ball Q B, place ball2 W area_l>
 format: ftamp-problem/1
 name: push_11
@@ -35,7 +36,7 @@ objects:
   - {name: ball, kind: ball, size: 0.04, init_parent: table, init_pose: {at: [0.0, 0.8]}, color: [1.0, 1.0, 0.6]}
   - {name: ball2, kind: ball, size: 0.04, init_parent: table, init_pose: {at: [-0.15, 0.85]}, color: [1.0, 0.8, 0.6]}
   - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [0.0, -0.12], yaw_deg: 0}, color: [0.6, 0.4, 0.2]}
-  - {name: stick2, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [0.0, -0.2], yaw_deg: 0}, color: [0.5, 0.3, 0.2]}
+  - {name: stick2, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.42, 0.15], yaw_deg: 0}, color: [0.5, 0.3, 0.2]}
 
 goal:
   parents: {ball: B, ball2: area_l}
