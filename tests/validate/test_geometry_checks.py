@@ -80,6 +80,22 @@ def test_placement():
     assert not check_placement(BLOCK, out, table, Ts, angle=0.02, height=2e-3, com=1e-3).ok
 
 
+def test_placement_of_a_stick_is_judged_by_its_object_frame():
+    """A stick's capsule has its axis as z (horizontal when the stick lies flat): the tilt is
+    measured on the object frame, the resting height on the capsule."""
+    from ftamp.geometry.shapes import Capsule
+
+    stick = Capsule(0.5, 0.02)
+    off = _T(pin.utils.rotate("y", np.pi / 2))          # capsule axis along the object's x
+    table, Ts = (1.0, 1.0, 0.1), _T(t=(0, 0, 0.55))
+    flat = _T(pin.utils.rotate("z", 0.3), (0.1, 0.0, 0.6 + 0.02))
+    kw = dict(angle=0.02, height=2e-3, com=1e-3)
+    assert check_placement(stick, flat @ off, table, Ts, upright_pose=flat, **kw).ok
+    assert not check_placement(stick, flat @ off, table, Ts, **kw).ok    # capsule frame: 90 deg
+    stood = _T(pin.utils.rotate("y", np.pi / 2), (0.1, 0.0, 0.6 + 0.27))  # on its end
+    assert not check_placement(stick, stood @ off, table, Ts, upright_pose=stood, **kw).ok
+
+
 def test_sdf_and_distance():
     assert shape_sdf(BLOCK, [0, 0, 0.045]) == pytest.approx(0.0)
     assert shape_sdf(BLOCK, [0, 0, 0]) == pytest.approx(-0.03)

@@ -146,16 +146,20 @@ def check_grasp(models, shape, shape_pose: np.ndarray, gripper_pose: np.ndarray,
 
 
 def check_placement(shape, shape_pose: np.ndarray, support_size, support_pose: np.ndarray, *,
-                    angle: float, height: float, com: float) -> GripperCheck:
+                    angle: float, height: float, com: float,
+                    upright_pose: np.ndarray | None = None) -> GripperCheck:
     """Stable placement of ``shape`` (world ``shape_pose``) on the top face of a support box
     (``support_size`` full sides, world ``support_pose`` of its centre).
 
-    Upright: the shape's z within ``angle`` of the support's z. Resting: the lowest point of the
-    shape (from its extent along the support z) within ``height`` of the top face. Centre of
-    mass (the shape's centre) over the top face, ``com`` of tolerance."""
+    Upright: the z of ``upright_pose`` (the object's frame; default: the shape's) within
+    ``angle`` of the support's z — a stick's capsule has its axis as z, its object frame lies
+    flat. Resting: the lowest point of the shape (from its extent along the support z) within
+    ``height`` of the top face. Centre of mass (the shape's centre) over the top face, ``com``
+    of tolerance."""
     M = inv(support_pose) @ shape_pose
     hs = 0.5 * np.asarray(support_size, dtype=float)
-    tilt = float(np.arccos(np.clip(M[2, 2], -1.0, 1.0)))
+    U = M if upright_pose is None else inv(support_pose) @ upright_pose
+    tilt = float(np.arccos(np.clip(U[2, 2], -1.0, 1.0)))
     ext = float(shape.local_aabb_half(M[:3, :3])[2])
     gap = float(M[2, 3] - ext - hs[2])
     out_xy = max(abs(M[0, 3]) - hs[0], abs(M[1, 3]) - hs[1])

@@ -435,7 +435,8 @@ class _Validator:
                         ball = isinstance(obj.shape, Sphere)
                         res = check_placement(obj.shape, self.shape_pose(x, T), size, Ts,
                                               angle=np.pi if ball else tol.placement_angle,
-                                              height=tol.placement_height, com=tol.placement_com)
+                                              height=tol.placement_height, com=tol.placement_com,
+                                              upright_pose=T)
                         if not res.ok:
                             self.add("push", k, (x, sup), res.magnitude,
                                      f"{x} pushed by {p}: left the surface {sup}: {res.reason}")
@@ -447,7 +448,7 @@ class _Validator:
                         size, Ts = w.support_shape(p).size, self.shape_pose(p, self.P[k][p])
                     res = check_placement(obj.shape, self.shape_pose(x, T), size, Ts,
                                           angle=tol.placement_angle, height=tol.placement_height,
-                                          com=tol.placement_com)
+                                          com=tol.placement_com, upright_pose=T)
                     if not res.ok:
                         self.add("placement", k, (x, p), res.magnitude,
                                  f"{x} on {p}: not a stable placement: {res.reason}")
@@ -645,7 +646,8 @@ class _Validator:
                     size, Ts = w.support_shape(sup).size, self.shape_pose(sup, poses[sup])
                 res = check_placement(obj.shape, self.shape_pose(x, poses[x]), size, Ts,
                                       angle=np.pi if isinstance(obj.shape, Sphere) else tol.placement_angle,
-                                      height=tol.placement_height, com=tol.placement_com)
+                                      height=tol.placement_height, com=tol.placement_com,
+                                      upright_pose=poses[x])
                 self.checked["push_waypoints"] += 1
                 if not res.ok and res.magnitude > worst.get(x, (0.0,))[0]:
                     worst[x] = (res.magnitude, i, f"{res.reason}")
