@@ -252,3 +252,33 @@ def test_no_plan_when_every_first_action_is_infeasible(domains):
     assert sol.status == "no_plan"
     assert all(c["length"] == 1 and c["kind"] == "pose" for c in sol.conflicts)
     assert sol.stats["keyframe_nlp_calls"] == 0
+
+
+# ------------------------------------------------------------------------ pose patterns
+def test_pose_pattern_is_general_and_forbids_the_pick_anywhere():
+    """A prefix refuted by its Pose-NLP (W picks B where only Q reaches) is traced to the two
+    facts that make it infeasible, without the collision factors' facts about every other
+    object; forbidding that sequence removes the pick from any plan, at any step, and keeps
+    the others (beyond the thesis: ``pose_patterns``)."""
+    from ftamp.benchmarks import problem_path
+    from ftamp.pntc.from_problem import domain_from_problem
+    from ftamp.scene import load_problem
+    from ftamp.solvers.base import Deadline, Stats
+    from ftamp.solvers.diverse import _pose_pattern
+    from ftamp.symbolic import forbid_sequence
+
+    d = domain_from_problem(load_problem(problem_path("hanoi_0")))
+    checker = PrefixChecker(d, SolverConfig(trajectory=False), Deadline(60.0), Stats(), True)
+    bad = ("pick B Q B_init", "place B Q table_b", "pick A W A_init")   # table_a: Q's side
+    assert checker.check(bad, 3) is False and checker.source[bad] == "pose"
+    seq, repeat = _pose_pattern(checker, bad)
+    assert seq == [{"parent_A": "A_init"}, {"parent_A": "W"}]
+    t = forbid_sequence(d.task, seq, repeat=repeat)
+    tail = ["place A W table_c", "pick B W table_b", "place B W A"]
+    for plan in (list(bad) + tail,                                    # at step 3
+                 ["pick B Q B_init", "place B Q table_b", "pick B Q table_b", "place B Q table_b",
+                  "pick A W A_init"] + tail):                         # at step 5
+        assert validate_plan(d.task, plan).valid and not validate_plan(t, plan).valid
+    ok = ["pick B Q B_init", "place B Q table_b", "pick A Q A_init", "place A Q B",
+          "pick A W B", "place A W table_c", "pick B W table_b", "place B W A"]
+    assert validate_plan(t, ok).valid

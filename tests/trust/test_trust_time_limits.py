@@ -19,7 +19,7 @@ from trust_helpers import domain, live_children, wait_gone
 LIMIT = 1.0
 MARGIN = 5.0
 SOLVERS = ["single_plan", "fnpp_t", "fnpp_trng", "mbts", "mbts_1", "mbts_2", "one_way",
-           "diverse_n1_eager", "diverse_n4_meta"]
+           "diverse_n1_eager", "diverse_n4_meta", "diverse_n4_meta_patterns"]
 
 
 def test_every_registered_solver_is_covered():

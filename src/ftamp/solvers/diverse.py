@@ -33,6 +33,15 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
      (:mod:`ftamp.solvers.diverse_meta`) with r̂ and p̂_f from the cache: stop (add π|_u) or
      check some ``m`` in ``[l, u)``.
 
+Beyond the thesis, ``pose_patterns`` (variant ``diverse_n4_meta_patterns``, or
+``options={"pose_patterns": True}``): a prefix refuted by the Pose-NLP of its last keyframe is
+traced back, as the Factored-NLP Planner's conflicts, to the partial states that generate the
+Pose-NLP's factors (e.g. "A at A_init" then "W holds A"), and that sequence is forbidden *at
+any step* (``forbid_sequence``, stutter-invariant when its rules allow) in the task the
+prefixes are compiled over — sound because the same factors appear in the Keyframes-NLP of
+every plan that passes through those partial states. An infeasible pick then comes back under
+no other prefix. Anchored traces (depending on the initial configuration) stay prefixes.
+
 Stats: the common counters plus ``pose_nlp_calls``, ``keyframe_nlp_calls`` (NLP solves of each
 bound; trajectory NLPs are in ``nlp_calls`` only), ``plans_found``, ``cache_size``.
 """
@@ -47,14 +56,14 @@ from dataclasses import dataclass, replace
 
 from ftamp.errors import InputError
 from ftamp.nlp.solver import AugmentedLagrangian
-from ftamp.pntc.builder import build_graph
+from ftamp.pntc.builder import build_graph, stutter_invariant, trace_back
 from ftamp.pntc.relax import keyframes_nlp, pose_nlp
 from ftamp.solution import Solution, SolveStatus
 from ftamp.solvers.base import Deadline, SolverConfig, Stats
 from ftamp.solvers.diverse_meta import feasibility_rates, reward_estimate, solve_range_mdp
 from ftamp.solvers.registry import register
 from ftamp.solvers.single_plan import finish_with_trajectory, plan_once
-from ftamp.symbolic import PlannerStatus, validate_plan
+from ftamp.symbolic import PlannerStatus, forbid_sequence, validate_plan
 from ftamp.symbolic.prefix_forbid import forbid_prefixes, starts_with_any
 
 log = logging.getLogger(__name__)
@@ -82,6 +91,7 @@ class DiverseConfig:
     meta_check_cost: float = 1.0
     meta_reward_scale: float | None = None
     meta_prior: float = 0.5
+    pose_patterns: bool = False
 
     def __post_init__(self) -> None:
         if self.extraction not in EXTRACTIONS:
@@ -232,6 +242,7 @@ VARIANTS = {
     "diverse_n4_eager": DiverseConfig(n_plans=4, extraction="eager"),
     "diverse_n4_meta": DiverseConfig(n_plans=4, extraction="meta"),
     "diverse_n4_lazy_pose": DiverseConfig(n_plans=4, extraction="lazy_pose"),
+    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True),
 }
 
 DESCRIPTIONS = {
@@ -239,6 +250,8 @@ DESCRIPTIONS = {
     "diverse_n4_eager": "Diverse Planning for LGP: 4 plans per iteration, novelty selection, eager conflicts",
     "diverse_n4_meta": "Diverse Planning for LGP: 4 plans per iteration, metareasoning conflict extraction",
     "diverse_n4_lazy_pose": "Diverse Planning for LGP: 4 plans per iteration, lazy conflicts with the Pose bound",
+    "diverse_n4_meta_patterns": "Diverse Planning for LGP, N=4 meta, with Pose-NLP conflicts forbidden at any step "
+                                "(beyond the thesis)",
 }
 
 
@@ -255,14 +268,17 @@ class DiversePlanner:
               problem_name: str = "") -> Solution:
         cfg = config or SolverConfig()
         dc = self.config
-        if "n_plans" in cfg.options or "extraction" in cfg.options:
+        if "n_plans" in cfg.options or "extraction" in cfg.options or "pose_patterns" in cfg.options:
             dc = replace(dc, n_plans=int(cfg.options.get("n_plans", dc.n_plans)),
-                         extraction=str(cfg.options.get("extraction", dc.extraction)))
+                         extraction=str(cfg.options.get("extraction", dc.extraction)),
+                         pose_patterns=bool(cfg.options.get("pose_patterns", dc.pose_patterns)))
         dl = Deadline(cfg.time_limit)
         stats = Stats()
         checker = PrefixChecker(domain, cfg, dl, stats, dc.uses_pose)
         rng = random.Random(cfg.seed)
         task = domain.task
+        base = task                    # task with the Pose patterns forbidden (pose_patterns)
+        patterns = 0
         found: list[Seq] = []          # LP
         found_set: set[Seq] = set()
         tested: list[Seq] = []         # T
@@ -293,7 +309,7 @@ class DiversePlanner:
                 # FORBID + Diverse-Plan: N new plans by repeated forbidding
                 if not exhausted:
                     for _ in range(dc.n_plans):
-                        comp = forbid_prefixes(task, conflicts, found)
+                        comp = forbid_prefixes(base, conflicts, found)
                         res = plan_once(comp.task, cfg, dl, stats)
                         if res.status is PlannerStatus.UNSOLVABLE:
                             exhausted = True
@@ -314,7 +330,8 @@ class DiversePlanner:
                         report("plan_found", plan=list(plan))
                 # SELECT
                 candidates = [p for p in found
-                              if p not in tested_set and not starts_with_any(p, conflicts)]
+                              if p not in tested_set and not starts_with_any(p, conflicts)
+                              and (base is task or validate_plan(base, p).valid)]
                 if not candidates:
                     if exhausted:
                         return done(SolveStatus.NO_PLAN, "no plan within limits: every task "
@@ -345,6 +362,19 @@ class DiversePlanner:
                     stats.extraction_time += time.perf_counter() - t0
                     conflict = plan[:k]
                     kind = checker.source.get(conflict, "keyframes")
+                    if dc.pose_patterns and kind == "pose":
+                        pat = _pose_pattern(checker, conflict)
+                        if pat is not None:
+                            seq, repeat = pat
+                            base = forbid_sequence(base, seq, repeat=repeat)
+                            patterns += 1
+                            stats.conflicts += 1
+                            records.append({"prefix": list(conflict), "length": len(conflict),
+                                            "kind": "pose_pattern", "pattern": _jsonable(seq),
+                                            "repeat": repeat, "plan": list(plan),
+                                            "extraction": dc.extraction})
+                            report("conflict", kind="pose_pattern", length=len(seq))
+                            continue
                 conflicts.append(conflict)
                 stats.conflicts += 1
                 records.append({"prefix": list(conflict), "length": len(conflict), "kind": kind,
@@ -353,6 +383,32 @@ class DiversePlanner:
         except _Expired:
             pass
         return done(SolveStatus.TIMEOUT, "no plan within the time limit")
+
+
+def _pose_pattern(checker: PrefixChecker, prefix: Seq):
+    """(partial-state sequence, repeat) generating the infeasible Pose-NLP of the last keyframe
+    of ``prefix``; None when the trace is anchored to the initial state."""
+    g = checker._graph(prefix)
+    pose = pose_nlp(g, len(prefix))
+    factors = pose.factors
+    # collisions tie every object's facts at that step into the pattern; without them the
+    # pattern is general ("W holds the ball while it lies at ball_init"): use the first
+    # infeasible connected component of the collision-free Pose-NLP if there is one (a few
+    # more, smaller, solves)
+    free = [f for f in factors if "collision" not in g.origins[id(f)].rule]
+    if len(free) < len(factors):
+        for comp in pose.subgraph(free).components():
+            if not checker._solve(comp).feasible:
+                factors = comp.factors
+                break
+    _, seq, anchored = trace_back(g, factors)
+    if anchored or not seq:
+        return None
+    return seq, bool(stutter_invariant(g, factors))
+
+
+def _jsonable(seq):
+    return [{str(k): str(v) for k, v in (p.items() if isinstance(p, dict) else p)} for p in seq]
 
 
 def find_conflict(plan: Seq, checker: PrefixChecker, dc: DiverseConfig) -> int:
