@@ -5,8 +5,8 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
 1. FORBID(Π, LP ∪ MC): :func:`~ftamp.symbolic.prefix_forbid.forbid_prefixes` compiles the
    conflicts MC (infeasible prefixes) as prefixes and the found plans LP as whole plans into one
    prefix tree (exact variant, see that module);
-2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``SolverConfig.planner_search``,
-   LAMA-first by default) plans, the plan joins the forbidden plans, plan again, N times; every
+2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``DiverseConfig.planner_search``,
+   LAMA-first by default; ``options={"planner_search": ...}``) plans, the plan joins the forbidden plans, plan again, N times; every
    plan is mapped back to the original operator names and validated against the original task
    (new, valid, starting with no conflict) — a plan failing that stops the run with ``error``;
 3. SELECT(LP, T): among the found plans not tested yet and starting with no conflict, the one of
@@ -92,6 +92,11 @@ class DiverseConfig:
     meta_reward_scale: float | None = None
     meta_prior: float = 0.5
     pose_patterns: bool = False
+    #: Fast Downward search of the repeated forbidding (None: ``SolverConfig.planner_search``);
+    #: ``options={"planner_search": ...}`` overrides. Greedy LAMA: the N plans per iteration
+    #: need no near-shortest order (novelty selects among them), and A* on FF was several
+    #: times slower per call on the prefix-compiled tasks (Hanoi_1: 57 s solved vs a timeout)
+    planner_search: str | None = "lama-first"
 
     def __post_init__(self) -> None:
         if self.extraction not in EXTRACTIONS:
@@ -272,6 +277,9 @@ class DiversePlanner:
             dc = replace(dc, n_plans=int(cfg.options.get("n_plans", dc.n_plans)),
                          extraction=str(cfg.options.get("extraction", dc.extraction)),
                          pose_patterns=bool(cfg.options.get("pose_patterns", dc.pose_patterns)))
+        search = cfg.options.get("planner_search", dc.planner_search)
+        if search:
+            cfg = replace(cfg, planner_search=str(search))
         dl = Deadline(cfg.time_limit)
         stats = Stats()
         checker = PrefixChecker(domain, cfg, dl, stats, dc.uses_pose)
