@@ -6,7 +6,7 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
    conflicts MC (infeasible prefixes) as prefixes and the found plans LP as whole plans into one
    prefix tree (exact variant, see that module);
 2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``DiverseConfig.planner_search``,
-   LAMA-first by default; ``options={"planner_search": ...}``) plans, the plan joins the forbidden plans, plan again, N times; every
+   default ``SolverConfig.planner_search``; ``options={"planner_search": ...}``) plans, the plan joins the forbidden plans, plan again, N times; every
    plan is mapped back to the original operator names and validated against the original task
    (new, valid, starting with no conflict) — a plan failing that stops the run with ``error``;
 3. SELECT(LP, T): among the found plans not tested yet and starting with no conflict, the one of
@@ -92,11 +92,13 @@ class DiverseConfig:
     meta_reward_scale: float | None = None
     meta_prior: float = 0.5
     pose_patterns: bool = False
-    #: Fast Downward search of the repeated forbidding (None: ``SolverConfig.planner_search``);
-    #: ``options={"planner_search": ...}`` overrides. Greedy LAMA: the N plans per iteration
-    #: need no near-shortest order (novelty selects among them), and A* on FF was several
-    #: times slower per call on the prefix-compiled tasks (Hanoi_1: 57 s solved vs a timeout)
-    planner_search: str | None = "lama-first"
+    #: Fast Downward search of the repeated forbidding (None: ``SolverConfig.planner_search``,
+    #: A* on FF); ``options={"planner_search": ...}`` overrides. Measured on the 20 ch. 4
+    #: problems (1 seed, 100 s): lama-first instead of A* on FF solves 15 instead of 14 with
+    #: pose patterns (Hanoi_1 gained, Push_4 3 s -> 33 s) and 10 instead of 11 with N=4 meta
+    #: (Blocks_4 gained, Hanoi_0 and Push_4 lost): no clear winner, so the default is the
+    #: common one
+    planner_search: str | None = None
 
     def __post_init__(self) -> None:
         if self.extraction not in EXTRACTIONS:
