@@ -6,7 +6,8 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
    conflicts MC (infeasible prefixes) as prefixes and the found plans LP as whole plans into one
    prefix tree (exact variant, see that module);
 2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``DiverseConfig.planner_search``,
-   default ``SolverConfig.planner_search``; ``options={"planner_search": ...}``) plans, the plan joins the forbidden plans, plan again, N times; every
+   default ``SolverConfig.planner_search``; ``options={"planner_search": ...}``) plans, the
+   plan joins the forbidden plans, plan again, N times; every
    plan is mapped back to the original operator names and validated against the original task
    (new, valid, starting with no conflict) — a plan failing that stops the run with ``error``;
 3. SELECT(LP, T): among the found plans not tested yet and starting with no conflict, the one of
@@ -43,7 +44,8 @@ every plan that passes through those partial states. An infeasible pick then com
 no other prefix. Anchored traces (depending on the initial configuration) stay prefixes.
 
 Stats: the common counters plus ``pose_nlp_calls``, ``keyframe_nlp_calls`` (NLP solves of each
-bound; trajectory NLPs are in ``nlp_calls`` only), ``plans_found``, ``cache_size``.
+bound; trajectory NLPs are in ``nlp_calls`` only), ``plans_found``, ``cache_size``,
+``pose_patterns`` (sequences forbidden at any step).
 """
 
 from __future__ import annotations
@@ -306,7 +308,8 @@ class DiversePlanner:
         def out_stats() -> dict:
             d = stats.to_dict()
             d.update(pose_nlp_calls=checker.pose_calls, keyframe_nlp_calls=checker.keyframe_calls,
-                     plans_found=len(found), cache_size=len(checker.cache))
+                     plans_found=len(found), cache_size=len(checker.cache),
+                     pose_patterns=patterns)
             return d
 
         def done(status: str, message: str, plan=()):
@@ -408,6 +411,7 @@ def _pose_pattern(checker: PrefixChecker, prefix: Seq):
     free = [f for f in factors if "collision" not in g.origins[id(f)].rule]
     if len(free) < len(factors):
         for comp in pose.subgraph(free).components():
+            checker.pose_calls += 1
             if not checker._solve(comp).feasible:
                 factors = comp.factors
                 break
