@@ -26,3 +26,12 @@ def test_no_fallback_without_timeout_or_when_disabled():
     res = plan_once(task, SolverConfig(planner_primary_limit=1e-4, planner_fallback=None),
                     Deadline(60.0), stats)
     assert res.status is PlannerStatus.SOLVED and stats.planner_fallbacks == 0
+
+
+def test_bad_primary_limit_is_an_input_error():
+    import pytest
+
+    from ftamp.errors import InputError
+
+    with pytest.raises(InputError, match="planner_primary_limit"):
+        SolverConfig(planner_primary_limit=0)

@@ -66,6 +66,10 @@ class SolverConfig:
                 and self.time_limit == self.time_limit):
             raise InputError("the time limit must be a positive number of seconds",
                              field="time_limit", value=self.time_limit)
+        if not (isinstance(self.planner_primary_limit, (int, float))
+                and self.planner_primary_limit > 0):
+            raise InputError("planner_primary_limit must be a positive number of seconds",
+                             field="planner_primary_limit", value=self.planner_primary_limit)
 
 
 class Deadline:
