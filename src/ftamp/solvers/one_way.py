@@ -52,7 +52,10 @@ class OneWayTopK:
             if not new:
                 if res.status is PlannerStatus.TIMEOUT or dl.expired:
                     break
-                if len(res.plans) < k:  # fewer plans than asked: the plan space is exhausted
+                # fewer plans than asked, none refused, and well within the call's time limit:
+                # the plan space is exhausted (a call cut by its time limit also returns fewer
+                # plans with status SOLVED: that is no proof, and it reported no_plan on lab_5)
+                if len(res.plans) < k and not res.rejected and res.time_s < 0.9 * limit:
                     return Solution(problem_name, self.name, cfg.seed, SolveStatus.NO_PLAN,
                                     stats=stats.to_dict(), time_s=dl.elapsed,
                                     message=f"all {len(tried)} task plans are infeasible")
