@@ -298,10 +298,14 @@ class _Builder:
         ch = self.chain(x, k, facts)
         if ps is None or ch is None:
             return
-        sup = self.w.surfaces[ps[1]]
-        self.add(WorldPlaceOn(ch, self.osize(x)[2] / 2, sup.pose, sup.shape.size,
-                              upright=obj.kind != "ball", entity=x, support=ps[1],
-                              name=f"WorldPose({x}_{k} on {ps[1]})"), "push_support", k, facts)
+        self.add(self._sliding(x, ch, ps[1], f"WorldPose({x}_{k} on {ps[1]})"), "push_support", k, facts)
+
+    def _sliding(self, x: str, chain, support: str, name: str) -> WorldPlaceOn:
+        """X (world chain ``chain``) rests on the surface it slides on: upright unless a ball."""
+        sup = self.w.surfaces[support]
+        return WorldPlaceOn(chain, self.osize(x)[2] / 2, sup.pose, sup.shape.size,
+                            upright=self.w.objects[x].kind != "ball", entity=x, support=support,
+                            name=name)
 
     def push_direction_rule(self, x: str, k: int, tool: str) -> None:
         """At push_end (parent_X = tool at k, a surface at k+1): the stick pushed, never pulled."""
@@ -666,18 +670,17 @@ class _Builder:
         """Phase k+1 of a pushed X: it slides on its support at every inner waypoint (upright, on
         the top face, over it), not only at the keyframes — without this the stick may lift X or
         sink it into the surface it slides on, whose contact with X is allowed for the phase."""
-        obj = self.w.objects[x]
         key = f"parent_{x}"
+        base: Facts = {k + 1: {key: self.states[k + 1][key]}}  # the phase needs state k+1
+        ps = self.push_start(x, k, base)
+        if ps is None:
+            return
         for w in range(1, self.opt.waypoints - 1):
-            facts: Facts = {k + 1: {key: self.states[k + 1][key]}}  # the phase needs state k+1
-            ps = self.push_start(x, k, facts)
+            facts = _copy(base)
             ch = self.chain(x, k, facts, waypoint=w, tau_k=k + 1)
-            if ps is None or ch is None:
+            if ch is None:
                 return
-            sup = self.w.surfaces[ps[1]]
-            self.add(WorldPlaceOn(ch, self.osize(x)[2] / 2, sup.pose, sup.shape.size,
-                                  upright=obj.kind != "ball", entity=x, support=ps[1],
-                                  name=f"WorldPose({x}@{k + 1}.{w} on {ps[1]})"),
+            self.add(self._sliding(x, ch, ps[1], f"WorldPose({x}@{k + 1}.{w} on {ps[1]})"),
                      "traj_push_support", k, facts)
 
 

@@ -290,7 +290,6 @@ class DiversePlanner:
         rng = random.Random(cfg.seed)
         task = domain.task
         base = task                    # task with the Pose patterns forbidden (pose_patterns)
-        patterns = 0
         found: list[Seq] = []          # LP
         found_set: set[Seq] = set()
         tested: list[Seq] = []         # T
@@ -309,7 +308,7 @@ class DiversePlanner:
             d = stats.to_dict()
             d.update(pose_nlp_calls=checker.pose_calls, keyframe_nlp_calls=checker.keyframe_calls,
                      plans_found=len(found), cache_size=len(checker.cache),
-                     pose_patterns=patterns)
+                     pose_patterns=sum(r["kind"] == "pose_pattern" for r in records))
             return d
 
         def done(status: str, message: str, plan=()):
@@ -380,10 +379,9 @@ class DiversePlanner:
                         if pat is not None:
                             seq, repeat = pat
                             base = forbid_sequence(base, seq, repeat=repeat)
-                            patterns += 1
                             stats.conflicts += 1
                             records.append({"prefix": list(conflict), "length": len(conflict),
-                                            "kind": "pose_pattern", "pattern": _jsonable(seq),
+                                            "kind": "pose_pattern", "pattern": [dict(s) for s in seq],
                                             "repeat": repeat, "plan": list(plan),
                                             "extraction": dc.extraction})
                             report("conflict", kind="pose_pattern", length=len(seq))
@@ -419,10 +417,6 @@ def _pose_pattern(checker: PrefixChecker, prefix: Seq):
     if anchored or not seq:
         return None
     return seq, bool(stutter_invariant(g, factors))
-
-
-def _jsonable(seq):
-    return [{str(k): str(v) for k, v in (p.items() if isinstance(p, dict) else p)} for p in seq]
 
 
 def find_conflict(plan: Seq, checker: PrefixChecker, dc: DiverseConfig) -> int:

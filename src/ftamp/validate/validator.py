@@ -361,6 +361,19 @@ class _Validator:
             j -= 1
         return None if j < 0 else self.support_of(x, self.parent(j, x))
 
+    def slides_on(self, x: str, sup: str, poses: dict[str, np.ndarray]):
+        """Placement check of a pushed X (world poses ``poses``) on the surface or block ``sup``
+        it slides on; a ball may roll (no upright test)."""
+        w, tol, obj = self.w, self.tol, self.w.objects[x]
+        if sup in w.surfaces:
+            size, Ts = w.surfaces[sup].shape.size, w.surfaces[sup].pose
+        else:
+            size, Ts = w.support_shape(sup).size, self.shape_pose(sup, poses[sup])
+        return check_placement(obj.shape, self.shape_pose(x, poses[x]), size, Ts,
+                               angle=np.pi if isinstance(obj.shape, Sphere) else tol.placement_angle,
+                               height=tol.placement_height, com=tol.placement_com,
+                               upright_pose=poses[x])
+
     def shape_pose(self, x: str, T: np.ndarray) -> np.ndarray:
         off = self.w.objects[x].shape_offset
         return T if off is None else T @ off
@@ -428,15 +441,7 @@ class _Validator:
                                  f"{x} pushed by {p}: not in contact (signed distance {d * 1e3:+.1f} mm)")
                     sup = self.sliding_surface(k, x)
                     if sup is not None:
-                        if sup in w.surfaces:
-                            size, Ts = w.surfaces[sup].shape.size, w.surfaces[sup].pose
-                        else:
-                            size, Ts = w.support_shape(sup).size, self.shape_pose(sup, self.P[k][sup])
-                        ball = isinstance(obj.shape, Sphere)
-                        res = check_placement(obj.shape, self.shape_pose(x, T), size, Ts,
-                                              angle=np.pi if ball else tol.placement_angle,
-                                              height=tol.placement_height, com=tol.placement_com,
-                                              upright_pose=T)
+                        res = self.slides_on(x, sup, self.P[k])
                         if not res.ok:
                             self.add("push", k, (x, sup), res.magnitude,
                                      f"{x} pushed by {p}: left the surface {sup}: {res.reason}")
@@ -631,7 +636,7 @@ class _Validator:
     def _phase_pushes(self, k: int, W: dict[str, np.ndarray], n: int) -> None:
         """A pushed object slides on its support at every waypoint of the phase (the collision
         check allows its contact with that surface, so only this check sees it sink or lift)."""
-        tol, w = self.tol, self.w
+        w = self.w
         pushed = [(x, self.sliding_surface(k - 1, x)) for x in w.objects
                   if self.is_stick(self.parent(k - 1, x))]
         pushed = [(x, s) for x, s in pushed if s is not None]
@@ -639,15 +644,7 @@ class _Validator:
         for i in range(n) if pushed else ():
             poses = self.carried_poses(k - 1, {r: A[i] for r, A in W.items()})
             for x, sup in pushed:
-                obj = w.objects[x]
-                if sup in w.surfaces:
-                    size, Ts = w.surfaces[sup].shape.size, w.surfaces[sup].pose
-                else:
-                    size, Ts = w.support_shape(sup).size, self.shape_pose(sup, poses[sup])
-                res = check_placement(obj.shape, self.shape_pose(x, poses[x]), size, Ts,
-                                      angle=np.pi if isinstance(obj.shape, Sphere) else tol.placement_angle,
-                                      height=tol.placement_height, com=tol.placement_com,
-                                      upright_pose=poses[x])
+                res = self.slides_on(x, sup, poses)
                 self.checked["push_waypoints"] += 1
                 if not res.ok and res.magnitude > worst.get(x, (0.0,))[0]:
                     worst[x] = (res.magnitude, i, f"{res.reason}")
