@@ -50,6 +50,7 @@ def test_reformulation_equals_filtered_plans(seed):
     ref = task
     for s in seqs:
         ref = forbid_sequence(ref, s)
+    ref.validate()  # compiled tasks skip validation at construction (SASTask.derived)
     got = {names for names, _ in plans_up_to(ref, BOUND)}
     assert got == expected, (task, seqs)
     # projections keep names and costs
@@ -159,6 +160,7 @@ def test_anchored_reformulation_forbids_only_prefixes(seed):
     ref = forbid_sequence(task, anchored, anchored=True)
     if anywhere is not None:
         ref = forbid_sequence(ref, anywhere)
+    ref.validate()
     got = {names for names, _ in plans_up_to(ref, BOUND)}
     assert got == expected, (task, anchored, anywhere)
 
@@ -218,5 +220,6 @@ def test_repeat_reformulation_equals_filtered_plans(seed):
     ref = forbid_sequence(task, seq, anchored=anchored, repeat=True)
     if other is not None:
         ref = forbid_sequence(ref, other)
+    ref.validate()
     got = {names for names, _ in plans_up_to(ref, BOUND + 1)}
     assert got == expected, (task, seq, anchored, other)

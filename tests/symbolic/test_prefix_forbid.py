@@ -76,6 +76,7 @@ def test_compiled_plans_are_the_plans_without_the_prefixes(seed):
     expected = {p for p in original_plans
                 if not starts_with_any(p, prefixes) and p not in forbidden_plans}
     comp = forbid_prefixes(task, prefixes, forbidden_plans)
+    comp.task.validate()  # compiled tasks skip validation at construction (SASTask.derived)
     compiled_plans = plans_up_to(comp.task, BOUND)
     mapped = [comp.to_original(p) for p in compiled_plans]
     assert set(mapped) == expected, (task, prefixes, forbidden_plans)
@@ -96,6 +97,7 @@ def test_thesis_goal_also_forbids_plans_ending_on_the_tree(seed):
     original_plans = plans_up_to(task, BOUND)
     forbidden_plans = rng.sample(original_plans, min(len(original_plans), rng.randint(0, 2)))
     comp = forbid_prefixes(task, prefixes, forbidden_plans, exact=False)
+    comp.task.validate()
     on_tree = set(comp.tree.nodes)
     expected = {p for p in original_plans
                 if not starts_with_any(p, prefixes) and p not in on_tree}

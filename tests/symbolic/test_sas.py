@@ -140,3 +140,30 @@ def test_stacking_example_is_consistent():
     assert r.valid, r.reason
     assert t.describe((v, r.states[-1][v]) for v, _ in t.goal) == {
         "parent_A": "table", "parent_B": "A", "parent_C": "B"}
+
+
+def test_fast_validation_accepts_compiled_tasks_and_defers_errors_to_the_detailed_pass():
+    """``validate`` runs a message-free fast pass first; it must accept every well-formed task
+    (else the speed-up is lost) and never accept one the detailed pass refuses."""
+    from ftamp.symbolic.examples import random_task
+    from ftamp.symbolic.forbid import forbid_sequence
+
+    task = stacking_task(3)
+    for k in range(3):
+        seq = [((0, k % len(task.variables[0].values)),), ((1, 0),)]
+        task = forbid_sequence(task, seq, repeat=bool(k % 2))
+        assert task._valid_fast()
+    for seed in range(20):
+        assert random_task(seed)._valid_fast()
+    t = small_task()
+    bad_ops = [Operator("o", ((0, True),), ()),          # a bool value index: detailed pass decides
+               Operator("o", ((0, 9),), ()),             # out of range
+               Operator("o;", (), (Effect(1, 0, ((2, 5),)),)),  # bad condition
+               Operator("o", (), (Effect(1, 0), Effect(1, 1)))]
+    expect = [None, "value index", "value index", "unconditional"]
+    for op, match in zip(bad_ops, expect):
+        if match is None:
+            SASTask(t.variables, (op,), t.init, t.goal)  # bool is an int: accepted as before
+            continue
+        with pytest.raises(InputError, match=match):
+            SASTask(t.variables, (op,), t.init, t.goal)

@@ -79,7 +79,7 @@ def with_fact_mirrors(task: SASTask, facts) -> tuple[SASTask, dict]:
         ops.append(op if not extra else Operator(op.name, op.pre, op.effects + tuple(extra), op.cost))
     variables = task.variables + tuple(Variable(_mirror_name(task, v, d), ("0", "1")) for v, d in new)
     init = task.init + tuple(int(task.init[v] == d) for v, d in new)
-    return SASTask(variables, tuple(ops), init, task.goal, task.name), helpers
+    return SASTask.derived(variables, tuple(ops), init, task.goal, task.name), helpers
 
 PartialSpec = Union[Mapping[str, str], Sequence[Fact]]
 
@@ -240,4 +240,4 @@ def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
         ops.append(Operator(op.name, op.pre, tuple(effects), op.cost))
     init = task.init + (int(holds(seq[0], task.init)),) + (0,) * L
     goal = task.goal + ((b[L], 0),)
-    return SASTask(task.variables + new_vars, tuple(ops), init, goal, task.name)
+    return SASTask.derived(task.variables + new_vars, tuple(ops), init, goal, task.name)

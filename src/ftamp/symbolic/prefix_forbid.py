@@ -213,5 +213,5 @@ def forbid_prefixes(task: SASTask, prefixes: Iterable[Sequence[str]],
         goal = tuple(task.goal) + tuple((node_var[t], 0) for t in sorted(tree.dead | tree.plan_nodes))
     else:
         goal = tuple(task.goal) + ((vbar, 0),)
-    compiled = SASTask(task.variables + new_vars, tuple(ops), init, goal, task.name)
+    compiled = SASTask.derived(task.variables + new_vars, tuple(ops), init, goal, task.name)
     return PrefixForbidding(compiled, original, tree, exact)

@@ -127,6 +127,24 @@ class SASTask:
     _val_index: tuple[dict[str, int], ...] = field(init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
+        self._index()
+        self.validate()
+
+    @classmethod
+    def derived(cls, variables, operators, init, goal, name: str = "task") -> "SASTask":
+        """A task that a compiler of this package built from a validated task (fact mirrors,
+        sequence and prefix forbidding): indexed like any task, not validated again. The
+        compilers are property-tested against brute-force plan enumeration and their outputs
+        validated in those tests; skipping the check here saves a pass over ~10⁵ facts at every
+        planner call of a long run."""
+        obj = object.__new__(cls)
+        for k, v in (("variables", variables), ("operators", operators), ("init", init),
+                     ("goal", goal), ("name", name)):
+            object.__setattr__(obj, k, v)
+        obj._index()
+        return obj
+
+    def _index(self) -> None:
         object.__setattr__(self, "variables", tuple(self.variables))
         object.__setattr__(self, "operators", tuple(self.operators))
         object.__setattr__(self, "init", tuple(int(x) for x in self.init))
@@ -135,7 +153,6 @@ class SASTask:
         object.__setattr__(self, "_var_index", {v.name: i for i, v in enumerate(self.variables)})
         object.__setattr__(self, "_val_index",
                            tuple({n: j for j, n in enumerate(v.values)} for v in self.variables))
-        self.validate()
 
     # ----------------------------------------------------------------- construction helpers
     @staticmethod
@@ -149,7 +166,73 @@ class SASTask:
 
     # ----------------------------------------------------------------------- validation
     def validate(self) -> None:
-        """Check the structure; raise ``InputError`` naming the offending field and value."""
+        """Check the structure; raise ``InputError`` naming the offending field and value.
+
+        A fast pass (plain loops, no messages) accepts every well-formed task; only when it
+        finds something wrong, or a value of an unusual type, does the detailed pass run to
+        name the offending field (compiled tasks of the planners hold ~10⁵ facts and are built
+        at every planner call)."""
+        if self._valid_fast():
+            return
+        self._validate_detailed()
+
+    def _valid_fast(self) -> bool:
+        variables = self.variables
+        if not variables or len(self._var_index) != len(variables):
+            return False
+        sizes = []
+        for i, var in enumerate(variables):
+            name = var.name
+            if type(name) is not str or not name or len(name.split()) != 1 or name.strip() != name:
+                return False
+            n = len(var.values)
+            if n < 1 or len(self._val_index[i]) != n:
+                return False
+            for val in var.values:
+                if type(val) is not str or "\n" in val or "\r" in val:
+                    return False
+            sizes.append(n)
+        nv = len(sizes)
+        if len(self.init) != nv or any(not (0 <= d < sizes[v]) for v, d in enumerate(self.init)):
+            return False
+
+        def partial_ok(ps) -> bool:
+            seen = set()
+            for f in ps:
+                if type(f) is not tuple or len(f) != 2:
+                    return False
+                v, d = f
+                if (type(v) is not int or type(d) is not int or not 0 <= v < nv
+                        or not 0 <= d < sizes[v] or v in seen):
+                    return False
+                seen.add(v)
+            return True
+
+        if not partial_ok(self.goal) or len(self._op_index) != len(self.operators):
+            return False
+        for op in self.operators:
+            name = op.name
+            if (type(name) is not str or not name or name != name.strip() or "\n" in name
+                    or "\r" in name or name[0] == ";"):
+                return False
+            c = op.cost
+            if type(c) is not int or c < 0:
+                return False
+            if not partial_ok(op.pre):
+                return False
+            uncond: dict[int, int] = {}
+            for e in op.effects:
+                v, d = e.var, e.value
+                if type(v) is not int or type(d) is not int or not 0 <= v < nv or not 0 <= d < sizes[v]:
+                    return False
+                if e.conditions:
+                    if not partial_ok(e.conditions):
+                        return False
+                elif uncond.setdefault(v, d) != d:
+                    return False
+        return True
+
+    def _validate_detailed(self) -> None:
         src = f"SASTask {self.name!r}"
         if not self.variables:
             raise InputError("a task needs at least one variable", source=src, field="variables")
