@@ -97,8 +97,7 @@ def _skew(v):
 
 
 def evaluate_chain(chain: Chain, values: dict[str, np.ndarray], jac: bool, ctx: EvalContext) -> ChainEval:
-    R = np.eye(3)
-    p = np.zeros(3)
+    R = p = None
     J: dict[str, np.ndarray] = {}
     for e in chain:
         if isinstance(e, Const):
@@ -107,11 +106,12 @@ def evaluate_chain(chain: Chain, values: dict[str, np.ndarray], jac: bool, ctx: 
             key = e.key
             x = values[key]
             ti = x[:3]
-            Ri = pin.exp3(x[3:6])
+            w3 = x[3:6]
+            Ri = pin.exp3(w3)
             if jac:
                 Je = np.zeros((6, 6))
                 Je[0, 0] = Je[1, 1] = Je[2, 2] = 1.0
-                Je[3:, 3:] = Ri @ pin.Jexp3(x[3:6])
+                Je[3:, 3:] = Ri @ pin.Jexp3(w3)
             else:
                 Je = None
         elif isinstance(e, RobotFrame):
@@ -134,21 +134,28 @@ def evaluate_chain(chain: Chain, values: dict[str, np.ndarray], jac: bool, ctx: 
                 Je = None
         else:  # pragma: no cover - construction guards
             raise TypeError(f"unknown chain element {e!r}")
-        p_new = p + R @ ti
+        if R is None:  # the first element: its own world pose (no composition)
+            R, p = Ri, np.array(ti, dtype=float)
+            if jac and Je is not None:
+                J[key] = np.array(Je, dtype=float)  # a copy: cached FK Jacobians stay intact
+            continue
+        d = R @ ti
         if jac and J:
-            d = p_new - p
             S = _skew(d)
-            for k, Jk in J.items():
+            for Jk in J.values():
                 # lin_new = lin + ang × d = lin - [d]× ang
-                Jk[:3] = Jk[:3] - S @ Jk[3:]
+                Jk[:3] -= S @ Jk[3:]
         if jac and Je is not None:
-            Jw = np.empty_like(Je)
-            Jw[:3] = R @ Je[:3]
-            Jw[3:] = R @ Je[3:]
+            Jw = R @ Je.reshape(2, 3, -1)
+            Jw = Jw.reshape(6, -1)
             if key in J:
                 J[key] = J[key] + Jw
             else:
                 J[key] = Jw
         R = R @ Ri
-        p = p_new
+        p = p + d
+    if R is None:
+        return ChainEval(np.eye(3), np.zeros(3), J)
+    if len(chain) == 1:
+        R = np.array(R, dtype=float)  # never hand out a Const's or the FK cache's own array
     return ChainEval(R, p, J)

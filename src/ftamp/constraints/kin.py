@@ -53,11 +53,12 @@ class ChainPoseEqual(Factor):
         for k, x in zip(self.keys, xs):
             Ja = a.J.get(k)
             Jb = b.J.get(k)
-            D = np.zeros((6, x.size))
-            if Ja is not None:
-                D += Ja
-            if Jb is not None:
-                D -= Jb
+            if Jb is None:
+                D = Ja
+            elif Ja is None:
+                D = -Jb
+            else:
+                D = Ja - Jb
             out = np.empty((6, x.size))
             out[:3] = D[:3]
             out[3:] = M @ D[3:]

@@ -26,7 +26,7 @@ class BoundFactor(Factor):
 
     Jacobian blocks of original variables that map to the same representative are summed."""
 
-    __slots__ = ("inner", "_plan", "_const", "_nfree")
+    __slots__ = ("inner", "_plan", "_const", "_nfree", "_src", "_injective")
 
     def __init__(self, inner: Factor, rep: Mapping[str, str], fixed: Mapping[str, np.ndarray]):
         keys: list[str] = []
@@ -43,6 +43,9 @@ class BoundFactor(Factor):
         self._plan = plan
         self._const = {i: np.asarray(fixed[k], dtype=float) for i, k in enumerate(inner.keys) if k in fixed}
         self._nfree = len(keys)
+        #: per new key, the inner arguments it feeds; injective: one each (no sums needed)
+        self._src = [[i for i, p in enumerate(plan) if p == j] for j in range(len(keys))]
+        self._injective = all(len(s) == 1 for s in self._src)
         super().__init__(keys, inner.kind, inner.dim, name=inner.name,
                          n_eq=inner.n_eq if inner.kind is Kind.MIXED else None)
 
@@ -59,10 +62,14 @@ class BoundFactor(Factor):
     def _map(self, xs, r, Js, jac):
         if not jac:
             return r, None
-        out = [np.zeros((self.dim, xs[j].size)) for j in range(self._nfree)]
-        for i, p in enumerate(self._plan):
-            if p >= 0:
-                out[p] = out[p] + Js[i]
+        if self._injective:
+            return r, [Js[s[0]] for s in self._src]
+        out = []
+        for s in self._src:
+            J = Js[s[0]]
+            for i in s[1:]:
+                J = J + Js[i]
+            out.append(J)
         return r, out
 
     def evaluate(self, xs, jac, ctx):

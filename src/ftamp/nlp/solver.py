@@ -65,8 +65,10 @@ class ALConfig:
     feasibility_patience: int = 1
     infeasible_stall: float = 0.6
     #: a violation below this never counts as a stall (slow final convergence is not
-    #: infeasibility); genuinely infeasible keyframe NLPs stall at centimetres
-    stall_floor: float = 2e-3
+    #: infeasibility); genuinely infeasible keyframe NLPs stall at centimetres. 5 mm: at 2 mm
+    #: the 12-action tower keyframes were declared infeasible at 2–3 mm from 4 of 10 random
+    #: starts that converge (single-start success 4/10 → 8/10, docs/benchmarks.md)
+    stall_floor: float = 5e-3
     damping0: float = 1e-3
     inner_rtol: float = 1e-6   #: stop an inner solve when a step gains less than this × L_A
     regularization: float = 1e-6
