@@ -5,6 +5,8 @@ components) against the joint keyframes + trajectories NLP: time, status, valida
         --plan "pick block1 W block1_init,handover block1 W Q,place block1 Q goal_left"
 
 Without ``--plan`` the first feasible plan of fnpp_trng (keyframes only, seed 0) is used.
+``--workers 1 2``: the fixed-keyframes NLP once per worker count (its phases solved in that many
+forked processes, ``ALConfig.workers``); the results must be identical, the times differ.
 """
 
 import argparse
@@ -28,6 +30,8 @@ def main() -> None:
     ap.add_argument("--problem", default="lab_1")
     ap.add_argument("--plan", default=None, help="comma-separated operator names")
     ap.add_argument("--waypoints", type=int, default=20)
+    ap.add_argument("--workers", type=int, nargs="+", default=[1])
+    ap.add_argument("--no-joint", action="store_true", help="skip the joint NLP")
     a = ap.parse_args()
     plan = a.plan.split(",") if a.plan else solve(a.problem, seed=0, trajectory=False).plan
     d = domain_from_problem(load(a.problem))
@@ -40,9 +44,12 @@ def main() -> None:
     init = interpolate_trajectories(g, kf.values)
     fixed = FactoredNLP(g.nlp.variables, list(g.nlp.factors) + [
         Ref(k, kf.values[k]) for k in g.nlp.keys if k in kf.values], "fixed")
-    for name, nlp in (("keyframes fixed", fixed), ("joint", g.nlp)):
+    runs = [(f"fixed, {w} worker{'s' if w > 1 else ''}", fixed, w) for w in a.workers]
+    if not a.no_joint:
+        runs.append(("joint", g.nlp, 1))
+    for name, nlp, w in runs:
         t0 = time.perf_counter()
-        r = AugmentedLagrangian(cfg).solve(nlp, init=init, seed=0)
+        r = AugmentedLagrangian(replace(cfg, workers=w)).solve(nlp, init=init, seed=0)
         dt = time.perf_counter() - t0
         verdict = ""
         if r.feasible:
@@ -50,7 +57,8 @@ def main() -> None:
                                        plan=plan, trajectory_values=r.values)
             rep = validate_solution(d, sol)
             verdict = "validator: ok" if rep.ok else f"validator: {rep.violations[0]}"
-        print(f"{name:16s} {r.status.value:10s} {dt:6.2f} s  {r.message[:40]}  {verdict}")
+        print(f"{name:18s} {r.status.value:10s} {dt:6.2f} s  {r.message[:40]}  {verdict}  "
+              f"max violation {r.max_violation:.3e}, {r.evaluations} evaluations")
 
 
 if __name__ == "__main__":

@@ -175,6 +175,9 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--time-limit", type=float, default=100.0, metavar="SECONDS")
         sp.add_argument("--no-trajectory", action="store_true",
                         help="stop at feasible keyframes (no trajectory optimisation)")
+        sp.add_argument("--nlp-workers", type=int, default=None, metavar="N",
+                        help="processes for an NLP's independent components, e.g. the "
+                        "trajectory phases (default: up to 4 cores; results do not depend on it)")
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
         g = sp.add_mutually_exclusive_group()
         g.add_argument("-q", "--quiet", action="store_true", help="no progress output")
@@ -224,6 +227,9 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--store", type=Path, default=Path("out/bench/results.jsonl"),
                    help="JSON-lines result store; an interrupted run resumes from it")
     b.add_argument("--workers", type=int, default=2, help="local processes (default 2)")
+    b.add_argument("--nlp-workers", type=int, default=1, metavar="N",
+                   help="processes per run for an NLP's independent components, e.g. the "
+                   "trajectory phases (default 1; use with --workers 1)")
     b.add_argument("--ray", default=None, metavar="auto|ADDRESS|local",
                    help="run on a Ray cluster instead of the local pool")
     b.add_argument("--no-trajectory", action="store_true")
@@ -261,9 +267,18 @@ def _validated(problem, sol):
     return bool(rep.ok), rep
 
 
+def _default_nlp_workers() -> int:
+    return max(1, min(4, os.cpu_count() or 1))
+
+
 def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, as_json, quiet,
-               verbose) -> int:
+               verbose, nlp_workers: int | None = None) -> int:
     from ftamp import api
+
+    if nlp_workers is None:
+        nlp_workers = _default_nlp_workers()
+    elif nlp_workers < 1:
+        raise InputError("must be at least 1", field="--nlp-workers", value=nlp_workers)
 
     prob = api.load(problem_arg)
     name = solver or api.default_solver()
@@ -274,7 +289,7 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
         raise InputError("output path exists and is not a folder", field="--out", value=str(out))
     with _Progress(sys.stderr, quiet=quiet, verbose=verbose, limit=time_limit) as prog:
         sol = api.solve(prob, solver=name, seed=seed, time_limit=time_limit,
-                        trajectory=trajectory, progress=prog)
+                        trajectory=trajectory, progress=prog, workers=nlp_workers)
     validated, rep = _validated(prob, sol)
     if out is not None:
         api.write_outputs(prob, sol, out, validated=validated)
@@ -417,6 +432,8 @@ def _cmd_bench(args) -> int:
         elif not Path(p).is_file():
             raise InputError("problem file not found", field="--problems", value=p)
     total = len(problems) * len(solvers) * args.seeds
+    if args.nlp_workers < 1:
+        raise InputError("must be at least 1", field="--nlp-workers", value=args.nlp_workers)
 
     def progress(done, n, rec):
         if not args.quiet:
@@ -436,8 +453,11 @@ def _cmd_bench(args) -> int:
             options[key] = val
     recs = run_benchmark(problems, solvers, list(range(args.seeds)), args.time_limit, args.store,
                          workers=args.workers, ray=args.ray, progress=progress,
-                         trajectory=not args.no_trajectory, options=options)
+                         trajectory=not args.no_trajectory, options=options,
+                         nlp_workers=args.nlp_workers)
     tag = "".join(f"+{k}={v}" for k, v in sorted(options.items()))
+    if args.nlp_workers > 1:
+        tag += f"+nlp_workers={args.nlp_workers}"
     solvers = [s + tag for s in solvers]
     if problems and all(p in DIVERSE or p.startswith(("blocks_", "hanoi_", "push_")) for p in problems):
         # the Diverse-Planning problems: the thesis' ch. 4 table (time, Pose / Keyframes calls)
@@ -476,7 +496,7 @@ def main(argv: list[str] | None = None) -> int:
             return _run_solve(args.problem, solver=args.solver, seed=args.seed,
                               time_limit=args.time_limit, trajectory=not args.no_trajectory,
                               out=args.out, as_json=args.json, quiet=args.quiet,
-                              verbose=args.verbose)
+                              verbose=args.verbose, nlp_workers=args.nlp_workers)
         if args.cmd == "demo":
             from ftamp import api
 

@@ -114,7 +114,8 @@ def test_urdf_without_joints_exit_2(capfd, tmp_path):
 
 @pytest.mark.parametrize("option,value", [("--time-limit", "0"), ("--time-limit", "-1"),
                                           ("--time-limit", "nan"), ("--seed", "1.5"),
-                                          ("--time-limit", "abc")])
+                                          ("--time-limit", "abc"), ("--nlp-workers", "0"),
+                                          ("--nlp-workers", "two")])
 def test_bad_numeric_options_exit_2(capfd, tmp_path, option, value):
     out = tmp_path / "never"
     code = main(["solve", "pick_place", "--out", str(out), "--json", option, value])

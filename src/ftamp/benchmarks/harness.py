@@ -18,8 +18,9 @@ __all__ = ["run_one", "make_jobs", "run_benchmark", "summarize", "format_table"]
 
 
 def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory: bool = True,
-            validate: bool = True, options: dict | None = None) -> dict:
-    """Solve one problem (built-in name or path) — the job function of the harness."""
+            validate: bool = True, options: dict | None = None, nlp_workers: int = 1) -> dict:
+    """Solve one problem (built-in name or path) — the job function of the harness.
+    ``nlp_workers``: processes for an NLP's independent components (``SolverConfig.workers``)."""
     import time
 
     from ftamp.benchmarks import problem_path
@@ -32,7 +33,8 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
     dom = domain_from_problem(prob)
     t = time.perf_counter()
     sol = get_solver(solver).solve(dom, SolverConfig(time_limit=time_limit, seed=seed,
-                                                     trajectory=trajectory, options=dict(options or {})),
+                                                     trajectory=trajectory, workers=int(nlp_workers),
+                                                     options=dict(options or {})),
                                    problem_name=prob.name)
     wall = time.perf_counter() - t
     validated = None
@@ -58,13 +60,15 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
 
 
 def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = True,
-              options: dict | None = None):
+              options: dict | None = None, nlp_workers: int = 1):
     """Jobs keyed ``problem/solver[+options]/seed=S`` (options change the key, so runs with
-    other options never mix in one store)."""
+    other options never mix in one store; so does ``nlp_workers`` > 1, which changes times)."""
     from ftamp.runner import Job
 
     opt = dict(options or {})
     tag = "".join(f"+{k}={v}" for k, v in sorted(opt.items()))
+    if nlp_workers > 1:
+        tag += f"+nlp_workers={int(nlp_workers)}"
     jobs = []
     for p in problems:
         for s in solvers:
@@ -73,6 +77,8 @@ def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = Tr
                       "trajectory": trajectory}
                 if opt:
                     kw["options"] = opt
+                if nlp_workers > 1:
+                    kw["nlp_workers"] = int(nlp_workers)
                 jobs.append(Job(f"{p}/{s}{tag}/seed={seed}", "ftamp.benchmarks.harness:run_one", kw,
                                 timeout_s=time_limit * 1.5 + 60))
     return jobs
@@ -80,11 +86,11 @@ def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = Tr
 
 def run_benchmark(problems, solvers, seeds, time_limit: float, store: str | Path, *,
                   workers: int = 2, ray: str | None = None, progress=None, trajectory: bool = True,
-                  options: dict | None = None):
+                  options: dict | None = None, nlp_workers: int = 1):
     """Run (resuming from ``store``) and return the records of these jobs."""
     from ftamp.runner import LocalPool, RayExecutor, ResultStore, run_jobs
 
-    jobs = make_jobs(problems, solvers, seeds, time_limit, trajectory, options)
+    jobs = make_jobs(problems, solvers, seeds, time_limit, trajectory, options, nlp_workers)
     env = {"OPENBLAS_NUM_THREADS": "1"}  # one BLAS thread per run (see ftamp.cli)
     if ray:
         ex = RayExecutor(None if ray == "local" else ray, env=env)
@@ -105,6 +111,8 @@ def _grouped(records) -> dict:
     for r in records:
         kw = r["kwargs"]
         s = kw["solver"] + "".join(f"+{k}={v}" for k, v in sorted((kw.get("options") or {}).items()))
+        if kw.get("nlp_workers", 1) > 1:
+            s += f"+nlp_workers={kw['nlp_workers']}"
         groups[(kw["problem"], s)].append((r.get("result") or {}) if r.get("status") == "ok"
                                          else {"solved": False})
     return groups

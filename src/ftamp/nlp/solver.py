@@ -31,6 +31,7 @@ from ftamp.nlp.assembly import Assembly
 from ftamp.nlp.compact import compact
 from ftamp.nlp.factor import Equal, Factor, Kind, QuadraticCost, Ref
 from ftamp.nlp.graph import FactoredNLP
+from ftamp.nlp.parallel import fork_map
 from ftamp.nlp.values import Values
 
 __all__ = ["NLPStatus", "ALConfig", "NLPResult", "AugmentedLagrangian", "solve", "sample_values"]
@@ -86,6 +87,11 @@ class ALConfig:
     #: solve the compacted NLP (Ref-fixed variables substituted, Equal-tied ones merged) and
     #: expand the solution; violations are still reported on the original factors
     compact: bool = True
+    #: solve independent components in up to this many forked processes (1: in this process);
+    #: only components with at least ``parallel_min_rows`` residual rows go to the workers,
+    #: smaller ones are solved here after them (a fork costs ~10–50 ms)
+    workers: int = 1
+    parallel_min_rows: int = 1500
 
 
 @dataclass
@@ -217,10 +223,30 @@ class AugmentedLagrangian:
         cost = 0.0
         rank = {NLPStatus.FEASIBLE: 0, NLPStatus.ITERATION_LIMIT: 1, NLPStatus.INFEASIBLE: 2,
                 NLPStatus.TIME_LIMIT: 3, NLPStatus.NUMERICAL_FAILURE: 4}
-        for ci, comp in enumerate(comps):
+        def sub(ci, comp):
             sub_init = None if init is None else {k: init[k] for k in comp.keys if k in init}
             sub_ref = None if x_ref is None else {k: x_ref[k] for k in comp.keys if k in x_ref}
-            if time.perf_counter() > deadline:
+            return sub_init, sub_ref
+
+        pre: dict[int, NLPResult] = {}
+        if self.config.workers > 1:
+            rows = [sum(f.dim for f in c.factors) for c in comps]
+            big = sorted((ci for ci in range(len(comps)) if rows[ci] >= self.config.parallel_min_rows),
+                         key=lambda ci: -rows[ci])
+            if len(big) >= 2:
+                def job(ci):
+                    si, sr = sub(ci, comps[ci])
+                    r = self._solve_connected(comps[ci], si or None, seed * 1009 + ci, sr, deadline)
+                    r.factors = ()  # factors stay in the parent (they do not pickle)
+                    return r
+                for ci, r in zip(big, fork_map(job, big, self.config.workers)):
+                    r.factors = comps[ci].factors
+                    pre[ci] = r
+        for ci, comp in enumerate(comps):
+            sub_init, sub_ref = sub(ci, comp)
+            if ci in pre:
+                r = pre[ci]
+            elif time.perf_counter() > deadline:
                 r = None
             else:
                 r = self._solve_connected(comp, sub_init or None, seed * 1009 + ci, sub_ref, deadline)

@@ -55,6 +55,9 @@ class SolverConfig:
     #: inner solves stop at a 1e-3 relative gain (ALConfig: 1e-6): 2.5× faster with the same
     #: verdicts on 317 recorded planner NLPs (bench/planner_nlp_replay.py); restarts keep robustness
     nlp: ALConfig = field(default_factory=lambda: ALConfig(time_limit=30.0, inner_rtol=1e-3))
+    #: processes for the independent components of one NLP (``ALConfig.workers``: the phases of
+    #: a trajectory with its keyframes fixed); results do not depend on it
+    workers: int = 1
     options: dict[str, Any] = field(default_factory=dict)   #: solver-specific switches
 
     def __post_init__(self) -> None:
@@ -66,6 +69,9 @@ class SolverConfig:
                 and self.time_limit == self.time_limit):
             raise InputError("the time limit must be a positive number of seconds",
                              field="time_limit", value=self.time_limit)
+        if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
+            raise InputError("workers must be a positive integer", field="workers",
+                             value=self.workers)
         if not (isinstance(self.planner_primary_limit, (int, float))
                 and self.planner_primary_limit > 0):
             raise InputError("planner_primary_limit must be a positive number of seconds",

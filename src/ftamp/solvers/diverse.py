@@ -182,7 +182,7 @@ class PrefixChecker:
     def _solve(self, nlp):
         if self.dl.expired:
             raise _Expired
-        cfg = replace(self.cfg.nlp, restarts=self.cfg.restarts,
+        cfg = replace(self.cfg.nlp, restarts=self.cfg.restarts, workers=self.cfg.workers,
                       time_limit=max(0.05, min(self.cfg.nlp.time_limit, self.dl.remaining)))
         res = AugmentedLagrangian(cfg).solve(nlp, seed=self.cfg.seed)
         self.stats.count_nlp(res, len(nlp.variables))

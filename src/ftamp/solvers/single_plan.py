@@ -126,7 +126,7 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
 def _nlp_cfg(cfg: SolverConfig, deadline: Deadline):
     from dataclasses import replace
 
-    return replace(cfg.nlp, restarts=cfg.restarts,
+    return replace(cfg.nlp, restarts=cfg.restarts, workers=cfg.workers,
                    time_limit=max(0.05, min(cfg.nlp.time_limit, deadline.remaining)))
 
 

@@ -1,0 +1,57 @@
+"""Independent pieces of work in forked worker processes (the components of one NLP).
+
+A factored NLP whose graph splits into connected components is solved component by component
+(F(G) = ∧_j F(G_j)); the trajectory NLP of a plan with its keyframes fixed is one component per
+phase, each taking seconds. :func:`fork_map` runs such pieces on several cores.
+
+Why ``fork`` and not pickling: factors hold pinocchio models and coal geometries, which do not
+pickle. The workers are forked *after* the work list is set, so they inherit it; only the
+results travel back (plain values: status, arrays). Results are put back in input order and
+every piece keeps its own seed, so the outcome does not depend on the number of workers.
+
+Where ``fork`` is unavailable (not Linux/macOS) or inside a worker of this pool, the pieces run
+one by one in the calling process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from collections.abc import Callable, Sequence
+from typing import Any
+
+__all__ = ["fork_map", "fork_available"]
+
+_JOB: Callable[[int], Any] | None = None
+_IN_WORKER = False
+
+
+def fork_available() -> bool:
+    return "fork" in mp.get_all_start_methods() and not _IN_WORKER
+
+
+def _init_worker() -> None:
+    global _IN_WORKER
+    _IN_WORKER = True
+
+
+def _run(i: int):
+    assert _JOB is not None
+    return _JOB(i)
+
+
+def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> list:
+    """``[fn(i) for i in items]``, computed by up to ``workers`` forked processes (results in
+    the order of ``items``; pieces handed out in that order, so put the longest first). ``fn``
+    may be a closure; its results must pickle. Exceptions raised by ``fn`` reach the caller."""
+    global _JOB
+    items = list(items)
+    n = min(int(workers), len(items), os.cpu_count() or 1)
+    if n <= 1 or not fork_available():
+        return [fn(i) for i in items]
+    _JOB = fn
+    try:
+        with mp.get_context("fork").Pool(n, initializer=_init_worker) as pool:
+            return pool.map(_run, items, chunksize=1)
+    finally:
+        _JOB = None

@@ -1,0 +1,99 @@
+"""Independent components solved in forked workers: same result as one by one."""
+
+import os
+
+import numpy as np
+import pytest
+
+from ftamp.errors import InvalidValueError
+from ftamp.nlp import ALConfig, AugmentedLagrangian, FactoredNLP, Ref, Variable, VarType
+from ftamp.nlp.parallel import fork_available, fork_map
+
+from tests.nlp.test_nlp_core import Circle, Dist
+
+needs_fork = pytest.mark.skipif(not fork_available() or (os.cpu_count() or 1) < 2,
+                                reason="needs fork and two cores")
+
+
+def islands(n_islands=4, length=5):
+    """``n_islands`` independent chains of points on circles, each fixed at one end."""
+    nlp = FactoredNLP(name="islands")
+    for j in range(n_islands):
+        for i in range(length):
+            nlp.add_variable(Variable(f"x{j}_{i}", 2, VarType.GENERIC, entity=f"p{j}", time=i,
+                                      lower=-3, upper=3))
+        nlp.add_factor(Ref(f"x{j}_0", [1.0 + j, 0.0]))
+        for i in range(length - 1):
+            nlp.add_factor(Dist(f"x{j}_{i}", f"x{j}_{i+1}", 0.4))
+            nlp.add_factor(Circle(f"x{j}_{i+1}", 1.0 + j))
+    return nlp
+
+
+@needs_fork
+def test_fork_map_runs_in_other_processes_and_keeps_the_order():
+    parent = os.getpid()
+    out = fork_map(lambda i: (i * i, os.getpid()), [3, 1, 2, 0], workers=2)
+    assert [v for v, _ in out] == [9, 1, 4, 0]
+    assert all(pid != parent for _, pid in out)
+    assert fork_map(lambda i: os.getpid(), [0, 1], workers=1) == [parent, parent]
+
+
+@needs_fork
+def test_fork_map_passes_exceptions_on():
+    def boom(i):
+        if i == 1:
+            raise InvalidValueError("bad piece", field="i", value=i)
+        return i
+    with pytest.raises(InvalidValueError, match="bad piece"):
+        fork_map(boom, [0, 1, 2], workers=2)
+
+
+@needs_fork
+def test_components_in_workers_give_the_serial_result():
+    nlp = islands()
+    init = {v.key: (1.0 + v.time) * np.array([np.cos(v.time), np.sin(v.time)]) for v in nlp.variables}
+    base = ALConfig(tol=1e-6, parallel_min_rows=1)
+    serial = AugmentedLagrangian(base).solve(nlp, init, seed=3)
+    par = AugmentedLagrangian(ALConfig(tol=1e-6, parallel_min_rows=1, workers=2)).solve(nlp, init, seed=3)
+    assert serial.feasible and par.feasible
+    assert serial.message == par.message and "components" in par.message
+    for k in nlp.keys:
+        np.testing.assert_array_equal(serial.values[k], par.values[k])
+    np.testing.assert_array_equal(serial.violations, par.violations)
+    assert (serial.iterations, serial.evaluations) == (par.iterations, par.evaluations)
+    # the factors of the result are the caller's (they never travel to the workers and back)
+    assert par.factors == nlp.factors
+
+
+def test_solver_config_workers_must_be_a_positive_integer():
+    from ftamp.errors import InputError
+    from ftamp.solvers import SolverConfig
+
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(InputError, match="workers"):
+            SolverConfig(workers=bad)
+
+
+@needs_fork
+def test_trajectory_phases_in_workers_give_the_same_solution(monkeypatch):
+    """lab_1 with trajectories: the fixed-keyframes phases go to two workers and the solution
+    (plan, keyframes, trajectories) is the one of the serial run."""
+    import ftamp.nlp.solver as S
+    from ftamp import api
+
+    calls = []
+    real = S.fork_map
+
+    def spy(fn, items, workers):
+        calls.append((len(items), workers))
+        return real(fn, items, workers)
+
+    monkeypatch.setattr(S, "fork_map", spy)
+    serial = api.solve("lab_1", seed=0, time_limit=60)
+    assert not calls
+    par = api.solve("lab_1", seed=0, time_limit=60, workers=2)
+    assert calls and all(n >= 2 and w == 2 for n, w in calls)
+    assert serial.solved and par.solved and serial.plan == par.plan
+    assert serial.keyframes and serial.trajectories
+    assert serial.keyframes == par.keyframes
+    assert serial.trajectories == par.trajectories
