@@ -47,12 +47,13 @@ def test_reformulation_equals_filtered_plans(seed):
     seqs = [random_sequence(task, rng) for _ in range(rng.randint(1, 2))]
     expected = {names for names, states in plans_up_to(task, BOUND)
                 if not any(contains_sequence(states, s) for s in seqs)}
-    ref = task
-    for s in seqs:
-        ref = forbid_sequence(ref, s)
-    ref.validate()  # compiled tasks skip validation at construction (SASTask.derived)
-    got = {names for names, _ in plans_up_to(ref, BOUND)}
-    assert got == expected, (task, seqs)
+    for shortcut in (True, False):  # preconditions where possible / always tracking variables
+        ref = task
+        for s in seqs:
+            ref = forbid_sequence(ref, s, shortcut=shortcut)
+        ref.validate()  # compiled tasks skip validation at construction (SASTask.derived)
+        got = {names for names, _ in plans_up_to(ref, BOUND)}
+        assert got == expected, (task, seqs, shortcut)
     # projections keep names and costs
     assert [o.name for o in ref.operators] == [o.name for o in task.operators]
     for names in got:
@@ -83,13 +84,13 @@ def _line_task() -> SASTask:
 
 def test_structure_of_reformulation_and_names():
     t = _line_task()
-    f = forbid_sequence(t, [{"pos": "p1"}, {"pos": "p2"}])
+    f = forbid_sequence(t, [{"pos": "p1"}, {"pos": "p2"}], shortcut=False)
     # pos has more than two values: its two facts get mirror variables, then b0, b1
     assert [v.name for v in f.variables[len(t.variables):]] == [
         "is[pos=p1]", "is[pos=p2]", "forbid0_b0", "forbid0_b1"]
     assert f.init == t.init + (0, 0, 0, 0)
     assert f.goal[-1] == (len(f.variables) - 1, 0)
-    f2 = forbid_sequence(f, [{"pos": "p2", "mode": "a"}])
+    f2 = forbid_sequence(f, [{"pos": "p2", "mode": "a"}], shortcut=False)
     assert f2.variables[-1].name == "forbid1_b0"
     assert len(f2.variables) == len(f.variables) + 1          # is[pos=p2] is reused
     # the mirrors follow their facts along every plan
@@ -105,7 +106,7 @@ def test_structure_of_reformulation_and_names():
     with pytest.raises(InputError):
         forbid_sequence(t, [{"pos": "p9"}])
     # a sequence already matched in the initial state (L = 0) leaves no plan
-    dead = forbid_sequence(t, [{"pos": "p0"}])
+    dead = forbid_sequence(t, [{"pos": "p0"}])  # (no shortcut: the initial state matches)
     assert dead.init[-1] == 1
     assert plans_up_to(dead, 4) == []
 
@@ -223,3 +224,34 @@ def test_repeat_reformulation_equals_filtered_plans(seed):
     ref.validate()
     got = {names for names, _ in plans_up_to(ref, BOUND + 1)}
     assert got == expected, (task, seq, anchored, other)
+
+
+def test_short_sequences_become_preconditions():
+    """⟨p0⟩ and ⟨p0, p1⟩ decided per operator: forbidden outright (forbid_never), a precondition
+    "v ≠ d" (binary variable or fact mirror), or untouched; no tracking variable."""
+    t = stacking_task(2, table_regions=1)
+    # "Q picks B from its initial spot": every such step is one operator
+    seq = [{"parent_B": "B_init"}, {"parent_B": "Q"}]
+    f = forbid_sequence(t, seq, repeat=True)
+    assert [v.name for v in f.variables[len(t.variables):]] == ["forbid_never"]
+    dead = [o.name for o in f.operators if (len(t.variables), 1) in o.pre]
+    assert dead and all(n.startswith("pick B Q") for n in dead)
+    assert [o.name for o in f.operators] == [o.name for o in t.operators]
+    ps = [f.partial_state(p) for p in seq]
+    r = run_fast_downward(f)
+    assert r.status is PlannerStatus.SOLVED
+    assert not contains_sequence(validate_plan(t, r.plan).states, ps, repeat=True)
+    # "B onto A while A is on the table": the step depends on A's parent -> is[parent_A=table] = 0
+    g = forbid_sequence(t, [{"parent_B": "Q"}, {"parent_B": "A", "parent_A": "table"}])
+    new = [v.name for v in g.variables[len(t.variables):]]
+    assert new == ["is[parent_A=table]"]
+    mirror = len(t.variables)
+    placing = [o for o in g.operators if o.name.startswith("place B Q A")]
+    assert placing and all((mirror, 0) in o.pre for o in placing)
+    # a sequence no operator can complete leaves the task as it is
+    assert forbid_sequence(t, [{"parent_B": "Q"}, {"parent_B": "B_init"}]) is t
+    # two facts left to exclude, or anchored: tracking variables as before
+    h = forbid_sequence(t, [{"parent_A": "table", "robot_W": "full"}, {"parent_B": "A"}])
+    assert any(v.name.endswith("_b1") for v in h.variables)
+    k = forbid_sequence(t, seq, anchored=True)
+    assert any(v.name.endswith("_b0") for v in k.variables)

@@ -177,9 +177,99 @@ def _condition_dnf(task: SASTask, op: Operator, p: PartialState, helpers: Mappin
     return true, false
 
 
+#: name of the binary variable (always 0) that operators forbidden outright require to be 1
+NEVER_VAR = "forbid_never"
+
+
+def _transition_shortcut(task: SASTask, seq: list[PartialState]) -> SASTask | None:
+    """``⟨p_0⟩`` or ``⟨p_0, p_1⟩`` (not anchored) as preconditions instead of tracking variables,
+    or None when that is not possible.
+
+    A plan contains ``⟨p_0, p_1⟩`` — with or without ``repeat`` — iff one of its steps goes from
+    a state ``s ⊇ p_0`` to a successor ``s' ⊇ p_1`` (for ``⟨p_0⟩``: reaches ``s' ⊇ p_0``, or
+    ``s_0 ⊇ p_0``). Whether operator ``a`` makes such a step is a conjunction ``C`` of facts on
+    ``s``: ``p_0``, plus the facts of the last partial state that ``a`` leaves untouched (a fact
+    ``a`` sets to another value, or a precondition that contradicts ``C``, rules the step out).
+    ``C`` empty: ``a`` is forbidden outright (it requires ``forbid_never = 1``, which no operator
+    sets); ``C`` one fact ``v = d``: ``a`` gets the precondition ``v ≠ d`` (the other value of a
+    binary ``v``, else ``is[v=d] = 0`` on a fact mirror). Otherwise — ``C`` with two or more
+    facts, an initial state that matches ``⟨p_0⟩``, conditional effects on a variable of the
+    sequence — None, and the caller compiles the tracking variables. The delete-relaxation
+    heuristics see preconditions but not a goal on a tracking variable (FF ignores that reaching
+    ``b_L = 1`` loses the goal ``b_L = 0``): pose conflicts of the Blocks problems,
+    e.g. ``⟨{parent_L1: L1_init}, {parent_L1: W}⟩`` (W cannot reach L1), are all of this form."""
+    if len(seq) > 2 or (len(seq) == 1 and holds(seq[0], task.init)):
+        return None
+    first, last = (seq[0], seq[-1]) if len(seq) == 2 else ((), seq[0])
+    last_vars = {v for v, _ in last}
+    plan: list = []          # per operator: None (keep), "dead", or the fact (v, d) to exclude
+    mirrored: set = set()
+    for op in task.operators:
+        if any(e.conditions and e.var in last_vars for e in op.effects):
+            return None
+        uncond = op.unconditional
+        need: dict[int, int] = dict(first)
+        action: object = "dead"
+        for v, d in last:
+            if v in uncond:
+                if uncond[v] != d:
+                    action = None
+                    break
+            elif need.setdefault(v, d) != d:
+                action = None
+                break
+        if action is not None:
+            pre = dict(op.pre)
+            rest = []
+            for v, d in need.items():
+                if v in pre:
+                    if pre[v] != d:
+                        action = None
+                        break
+                else:
+                    rest.append((v, d))
+            if action is not None:
+                if len(rest) > 1:
+                    return None
+                if rest:
+                    action = rest[0]
+                    if len(task.variables[rest[0][0]].values) > 2:
+                        mirrored.add(rest[0])
+        plan.append(action)
+    if all(a is None for a in plan):
+        return task  # no operator can make the step: no plan contains the sequence
+    base, helpers = with_fact_mirrors(task, mirrored) if mirrored else (task, {})
+    variables, init = base.variables, base.init
+    never = next((i for i, v in enumerate(variables) if v.name == NEVER_VAR), None)
+    ops = []
+    for op, action in zip(base.operators, plan):
+        if action is None:
+            ops.append(op)
+            continue
+        pre = dict(op.pre)
+        if action != "dead":
+            v, d = action
+            x, val = (helpers[(v, d)], 0) if (v, d) in helpers else (v, 1 - d)
+            if pre.get(x, val) == val:
+                if x not in pre:
+                    pre[x] = val
+                    ops.append(Operator(op.name, tuple(pre.items()), op.effects, op.cost))
+                else:
+                    ops.append(op)  # "v ≠ d" is required already
+                continue
+            # the operator requires v = d through a mirror precondition: the step always matches
+        if never is None:
+            never = len(variables)
+            variables = variables + (Variable(NEVER_VAR, ("0", "1")),)
+            init = init + (0,)
+        pre[never] = 1
+        ops.append(Operator(op.name, tuple(pre.items()), op.effects, op.cost))
+    return SASTask.derived(variables, tuple(ops), init, base.goal, base.name)
+
+
 def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
                     prefix: str | None = None, anchored: bool = False,
-                    repeat: bool = False) -> SASTask:
+                    repeat: bool = False, shortcut: bool = True) -> SASTask:
     """A task whose plans are the plans of ``task`` that never pass through ``sequence``.
 
     ``anchored``: forbid the sequence only at the start of a plan (p_l ⊆ s_l for l = 0..L):
@@ -196,12 +286,19 @@ def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,
     a sequence of ``(var, value)`` index facts. ``prefix``: name prefix of the new variables
     ``<prefix>b0 .. <prefix>b<L>`` (default: the first free ``forbid<n>_``). Operator names,
     order and costs are kept.
+
+    ``shortcut``: a sequence of one or two partial states (not anchored) becomes preconditions
+    where it can (:func:`_transition_shortcut`); False always compiles tracking variables.
     """
     if len(sequence) == 0:
         raise InputError("the sequence to forbid needs at least one partial state",
                          source=f"SASTask {task.name!r}", field="sequence", value=list(sequence))
     seq = [_as_partial(task, p, l) for l, p in enumerate(sequence)]
     L = len(seq) - 1
+    if shortcut and not anchored:
+        short = _transition_shortcut(task, seq)
+        if short is not None:
+            return short
     pre_name = prefix if prefix is not None else forbid_variable_prefix(task)
     task, helpers = with_fact_mirrors(task, {f for p in seq for f in p})
     n0 = len(task.variables)
