@@ -434,6 +434,10 @@ def _cmd_bench(args) -> int:
     total = len(problems) * len(solvers) * args.seeds
     if args.nlp_workers < 1:
         raise InputError("must be at least 1", field="--nlp-workers", value=args.nlp_workers)
+    if args.nlp_workers > 1 and args.ray:
+        # a Ray worker runs threads; forking it can leave a lock held in the child
+        raise InputError("forked NLP workers are not used inside Ray workers; use 1",
+                         field="--nlp-workers", value=args.nlp_workers)
 
     def progress(done, n, rec):
         if not args.quiet:

@@ -97,3 +97,19 @@ def test_trajectory_phases_in_workers_give_the_same_solution(monkeypatch):
     assert serial.keyframes and serial.trajectories
     assert serial.keyframes == par.keyframes
     assert serial.trajectories == par.trajectories
+
+
+@needs_fork
+def test_workers_write_through_their_own_stdio_objects():
+    """A thread of the parent may hold sys.stderr's lock at the fork (the CLI's status line):
+    workers get fresh stream objects, so a warning printed there cannot block on it."""
+    import sys
+
+    parent = (id(sys.stdout), id(sys.stderr))
+
+    def probe(i):
+        print("worker", i, file=sys.stderr)
+        return (id(sys.stdout), id(sys.stderr))
+
+    for ids in fork_map(probe, [0, 1], workers=2):
+        assert ids[0] != parent[0] and ids[1] != parent[1]

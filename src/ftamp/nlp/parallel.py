@@ -10,13 +10,16 @@ results travel back (plain values: status, arrays). Results are put back in inpu
 every piece keeps its own seed, so the outcome does not depend on the number of workers.
 
 Where ``fork`` is unavailable (not Linux/macOS) or inside a worker of this pool, the pieces run
-one by one in the calling process.
+one by one in the calling process. Forking a process whose other threads may hold a lock (a Ray
+worker, say) is unsafe in general; ``ftamp bench --ray`` therefore refuses ``--nlp-workers`` > 1.
+The planners' own processes (``ftamp solve``, the local benchmark pool) run no such threads.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -33,6 +36,14 @@ def fork_available() -> bool:
 def _init_worker() -> None:
     global _IN_WORKER
     _IN_WORKER = True
+    # another thread of the parent (the CLI's status line) may have held the lock of
+    # sys.stdout / sys.stderr at the fork: write through fresh objects (a warning printed by a
+    # worker would otherwise wait for that lock forever)
+    for name, fd in (("stdout", 1), ("stderr", 2)):
+        try:
+            setattr(sys, name, open(os.dup(fd), "w", buffering=1))
+        except OSError:
+            setattr(sys, name, open(os.devnull, "w"))
 
 
 def _run(i: int):
