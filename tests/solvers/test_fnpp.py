@@ -173,3 +173,25 @@ def test_trajectories_are_validated_and_refined_between_waypoints(field2):
     # deterministic for seed 0: rejected once at 20 waypoints, accepted at 40
     assert stats.trajectory_rejected == 1
     assert max(len(w) for ph in sol.trajectories for w in ph.values()) > SolverConfig().waypoints
+
+
+@pytest.mark.parametrize("on", [False, True])
+def test_conflict_preconditions_option_reaches_the_compilation(monkeypatch, on):
+    """``options={"conflict_preconditions": ...}`` decides forbid_sequence's shortcut (default
+    off for the FNPP); either way two_robot_stack is solved and validated."""
+    import ftamp.solvers.fnpp as fnpp
+    from ftamp import api
+
+    seen = []
+    real = fnpp.forbid_sequence
+
+    def spy(task, seq, **kw):
+        seen.append(kw.get("shortcut"))
+        return real(task, seq, **kw)
+
+    monkeypatch.setattr(fnpp, "forbid_sequence", spy)
+    opts = {"conflict_preconditions": True} if on else {}
+    sol = api.solve("two_robot_stack", solver="fnpp_trng", seed=0, time_limit=60,
+                    trajectory=False, options=opts)
+    assert sol.solved and seen and set(seen) == {on}
+    assert api.validate("two_robot_stack", sol).ok

@@ -99,7 +99,9 @@ class DiverseConfig:
     #: problems (1 seed, 100 s): lama-first instead of A* on FF solves 15 instead of 14 with
     #: pose patterns (Hanoi_1 gained, Push_4 3 s -> 33 s) and 10 instead of 11 with N=4 meta
     #: (Blocks_4 gained, Hanoi_0 and Push_4 lost): no clear winner, so the default is the
-    #: common one
+    #: common one. With pose patterns compiled as preconditions (``forbid_sequence``'s
+    #: shortcut), weighted A* on FF (``wastar-ff``, w = 3) solves 18 instead of 14: the
+    #: variant ``diverse_n4_meta_patterns`` uses it
     planner_search: str | None = None
 
     def __post_init__(self) -> None:
@@ -251,7 +253,9 @@ VARIANTS = {
     "diverse_n4_eager": DiverseConfig(n_plans=4, extraction="eager"),
     "diverse_n4_meta": DiverseConfig(n_plans=4, extraction="meta"),
     "diverse_n4_lazy_pose": DiverseConfig(n_plans=4, extraction="lazy_pose"),
-    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True),
+    # weighted A* (w = 3): 18 of the 20 ch. 4 problems against 14 with A* on FF (docs/benchmarks.md)
+    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True,
+                                              planner_search="wastar-ff"),
 }
 
 DESCRIPTIONS = {

@@ -64,6 +64,11 @@ class FactoredNLPPlanner:
         conflicts: list[dict] = []
         #: forbid stutter-invariant conflicts with interleaved unrelated actions too
         repeat_ok = bool(cfg.options.get("repeat_conflicts", True))
+        # short conflicts as operator preconditions (forbid_sequence's shortcut): off by
+        # default here. Same plan sets, but a better-informed FF lets A* return longer plans
+        # first: on the 15 Lab/Field/Work problems 360 s instead of 311 s (lab_2 solved with
+        # 4 actions instead of 3), on Blocks_2 17 s instead of 72 s (docs/benchmarks.md)
+        preconditions = bool(cfg.options.get("conflict_preconditions", False))
         soft = int(cfg.options.get("soft_conflicts", 0))
         seen_soft: dict = {}
 
@@ -131,7 +136,8 @@ class FactoredNLPPlanner:
                               "n_factors": len(conflict.factors) if conflict else len(graph.nlp),
                               "plan": plan})
             report("conflict", kind=kind, length=len(seq))
-            task = forbid_sequence(task, seq, anchored=bool(anchored), repeat=bool(repeat))
+            task = forbid_sequence(task, seq, anchored=bool(anchored), repeat=bool(repeat),
+                                   shortcut=preconditions)
         return done(SolveStatus.TIMEOUT, "no plan within the time limit")
 
 
