@@ -6,7 +6,7 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
    conflicts MC (infeasible prefixes) as prefixes and the found plans LP as whole plans into one
    prefix tree (exact variant, see that module);
 2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``DiverseConfig.planner_search``,
-   default ``SolverConfig.planner_search``; ``options={"planner_search": ...}``) plans, the
+   default weighted A* on FF, ``wastar-ff``; ``options={"planner_search": ...}``) plans, the
    plan joins the forbidden plans, plan again, N times; every
    plan is mapped back to the original operator names and validated against the original task
    (new, valid, starting with no conflict) — a plan failing that stops the run with ``error``;
@@ -98,11 +98,10 @@ class DiverseConfig:
     #: A* on FF); ``options={"planner_search": ...}`` overrides. Measured on the 20 ch. 4
     #: problems (1 seed, 100 s): lama-first instead of A* on FF solves 15 instead of 14 with
     #: pose patterns (Hanoi_1 gained, Push_4 3 s -> 33 s) and 10 instead of 11 with N=4 meta
-    #: (Blocks_4 gained, Hanoi_0 and Push_4 lost): no clear winner, so the default is the
-    #: common one. With pose patterns compiled as preconditions (``forbid_sequence``'s
-    #: shortcut), weighted A* on FF (``wastar-ff``, w = 3) solves 18 instead of 14: the
-    #: variant ``diverse_n4_meta_patterns`` uses it
-    planner_search: str | None = None
+    #: (Blocks_4 gained, Hanoi_0 and Push_4 lost). Weighted A* on FF (``wastar-ff``, w = 3):
+    #: 18 instead of 14 with pose patterns (compiled as preconditions), 13 instead of 11 with
+    #: N=4 meta (12 with N=4 eager): the default. docs/benchmarks.md §3b
+    planner_search: str | None = "wastar-ff"
 
     def __post_init__(self) -> None:
         if self.extraction not in EXTRACTIONS:
@@ -253,9 +252,7 @@ VARIANTS = {
     "diverse_n4_eager": DiverseConfig(n_plans=4, extraction="eager"),
     "diverse_n4_meta": DiverseConfig(n_plans=4, extraction="meta"),
     "diverse_n4_lazy_pose": DiverseConfig(n_plans=4, extraction="lazy_pose"),
-    # weighted A* (w = 3): 18 of the 20 ch. 4 problems against 14 with A* on FF (docs/benchmarks.md)
-    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True,
-                                              planner_search="wastar-ff"),
+    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True),
 }
 
 DESCRIPTIONS = {
