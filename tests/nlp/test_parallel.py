@@ -113,3 +113,17 @@ def test_workers_write_through_their_own_stdio_objects():
 
     for ids in fork_map(probe, [0, 1], workers=2):
         assert ids[0] != parent[0] and ids[1] != parent[1]
+
+
+@needs_fork
+def test_a_dying_worker_does_not_hang_the_solve():
+    """A worker killed mid-piece (OOM killer, a crash in native code) breaks the pool: the
+    pieces are computed in the calling process instead of being waited for forever."""
+    parent = os.getpid()
+
+    def fragile(i):
+        if os.getpid() != parent and i == 1:
+            os._exit(1)  # dies like a crashed worker
+        return i * 10
+
+    assert fork_map(fragile, [0, 1, 2], workers=2) == [0, 10, 20]

@@ -17,11 +17,16 @@ The planners' own processes (``ftamp solve``, the local benchmark pool) run no s
 
 from __future__ import annotations
 
+import logging
 import multiprocessing as mp
 import os
 import sys
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
+
+log = logging.getLogger(__name__)
 
 __all__ = ["fork_map", "fork_available"]
 
@@ -54,7 +59,9 @@ def _run(i: int):
 def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> list:
     """``[fn(i) for i in items]``, computed by up to ``workers`` forked processes (results in
     the order of ``items``; pieces handed out in that order, so put the longest first). ``fn``
-    may be a closure; its results must pickle. Exceptions raised by ``fn`` reach the caller."""
+    may be a closure; its results must pickle. Exceptions raised by ``fn`` reach the caller.
+    A worker that dies (killed, crashed) breaks the pool; the pieces are then computed here, one
+    by one, rather than waited for forever."""
     global _JOB
     items = list(items)
     n = min(int(workers), len(items), os.cpu_count() or 1)
@@ -62,7 +69,11 @@ def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> li
         return [fn(i) for i in items]
     _JOB = fn
     try:
-        with mp.get_context("fork").Pool(n, initializer=_init_worker) as pool:
-            return pool.map(_run, items, chunksize=1)
+        with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
+                                 initializer=_init_worker) as ex:
+            return list(ex.map(_run, items))
+    except BrokenProcessPool as exc:
+        log.warning("NLP worker pool broken (%s); solving the %d pieces here", exc, len(items))
+        return [fn(i) for i in items]
     finally:
         _JOB = None
