@@ -80,9 +80,10 @@ class Assembly:
                         cj = None
                 cols_f.append(cj)
                 colidx = np.arange(c0, c0 + d) if cj is None else c0 + cj
-                R, C = np.meshgrid(np.arange(r0, r0 + f.dim), colidx, indexing="ij")
-                rr.append(R.ravel())
-                cc.append(C.ravel())
+                # row-major block: each row index repeated over the columns (np.meshgrid's
+                # "ij" layout, without its per-call overhead on ~10⁵ blocks)
+                rr.append(np.arange(r0, r0 + f.dim).repeat(colidx.size))
+                cc.append(colidx[None, :].repeat(f.dim, axis=0).ravel())
                 width = d if cj is None else cj.size
                 blocks.append((pos, pos + f.dim * width, (f.dim, d)))
                 pos += f.dim * width
