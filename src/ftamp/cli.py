@@ -415,7 +415,8 @@ def _cmd_graph(args) -> int:
 
 def _cmd_bench(args) -> int:
     from ftamp.benchmarks import problem_path
-    from ftamp.benchmarks.harness import format_diverse_table, format_table, run_benchmark, summarize
+    from ftamp.benchmarks.harness import (format_diverse_table, format_table, run_benchmark,
+                                          run_tag, summarize)
     from ftamp.benchmarks.thesis import DIVERSE
     from ftamp.solvers import solver_names
 
@@ -459,9 +460,7 @@ def _cmd_bench(args) -> int:
                          workers=args.workers, ray=args.ray, progress=progress,
                          trajectory=not args.no_trajectory, options=options,
                          nlp_workers=args.nlp_workers)
-    tag = "".join(f"+{k}={v}" for k, v in sorted(options.items()))
-    if args.nlp_workers > 1:
-        tag += f"+nlp_workers={args.nlp_workers}"
+    tag = run_tag(options, args.nlp_workers)
     solvers = [s + tag for s in solvers]
     if problems and all(p in DIVERSE or p.startswith(("blocks_", "hanoi_", "push_")) for p in problems):
         # the Diverse-Planning problems: the thesis' ch. 4 table (time, Pose / Keyframes calls)

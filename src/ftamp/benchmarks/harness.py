@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ftamp.benchmarks.thesis import BASELINES_SOLVE, FNPP_TRNG, REAL_WORLD
 
-__all__ = ["run_one", "make_jobs", "run_benchmark", "summarize", "format_table"]
+__all__ = ["run_one", "run_tag", "make_jobs", "run_benchmark", "summarize", "format_table"]
 
 
 def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory: bool = True,
@@ -59,6 +59,13 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
             "pose_nlp_calls": st.get("pose_nlp_calls"), "keyframe_nlp_calls": st.get("keyframe_nlp_calls")}
 
 
+def run_tag(options: dict | None = None, nlp_workers: int = 1) -> str:
+    """The suffix that tells runs with other settings apart in job keys and table columns:
+    ``+key=value`` per option (sorted), ``+nlp_workers=N`` when N > 1 (it changes times)."""
+    tag = "".join(f"+{k}={v}" for k, v in sorted((options or {}).items()))
+    return tag + (f"+nlp_workers={int(nlp_workers)}" if nlp_workers > 1 else "")
+
+
 def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = True,
               options: dict | None = None, nlp_workers: int = 1):
     """Jobs keyed ``problem/solver[+options]/seed=S`` (options change the key, so runs with
@@ -66,9 +73,7 @@ def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = Tr
     from ftamp.runner import Job
 
     opt = dict(options or {})
-    tag = "".join(f"+{k}={v}" for k, v in sorted(opt.items()))
-    if nlp_workers > 1:
-        tag += f"+nlp_workers={int(nlp_workers)}"
+    tag = run_tag(opt, nlp_workers)
     jobs = []
     for p in problems:
         for s in solvers:
@@ -110,9 +115,7 @@ def _grouped(records) -> dict:
     groups = defaultdict(list)
     for r in records:
         kw = r["kwargs"]
-        s = kw["solver"] + "".join(f"+{k}={v}" for k, v in sorted((kw.get("options") or {}).items()))
-        if kw.get("nlp_workers", 1) > 1:
-            s += f"+nlp_workers={kw['nlp_workers']}"
+        s = kw["solver"] + run_tag(kw.get("options"), kw.get("nlp_workers", 1))
         groups[(kw["problem"], s)].append((r.get("result") or {}) if r.get("status") == "ok"
                                          else {"solved": False})
     return groups

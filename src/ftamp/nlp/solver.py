@@ -223,10 +223,11 @@ class AugmentedLagrangian:
         cost = 0.0
         rank = {NLPStatus.FEASIBLE: 0, NLPStatus.ITERATION_LIMIT: 1, NLPStatus.INFEASIBLE: 2,
                 NLPStatus.TIME_LIMIT: 3, NLPStatus.NUMERICAL_FAILURE: 4}
-        def sub(ci, comp):
+        def solve_one(ci):
+            comp = comps[ci]
             sub_init = None if init is None else {k: init[k] for k in comp.keys if k in init}
             sub_ref = None if x_ref is None else {k: x_ref[k] for k in comp.keys if k in x_ref}
-            return sub_init, sub_ref
+            return self._solve_connected(comp, sub_init or None, seed * 1009 + ci, sub_ref, deadline)
 
         pre: dict[int, NLPResult] = {}
         if self.config.workers > 1:
@@ -235,23 +236,22 @@ class AugmentedLagrangian:
                          key=lambda ci: -rows[ci])
             if len(big) >= 2:
                 def job(ci):
-                    si, sr = sub(ci, comps[ci])
-                    r = self._solve_connected(comps[ci], si or None, seed * 1009 + ci, sr, deadline)
+                    r = solve_one(ci)
                     r.factors = ()  # factors stay in the parent (they do not pickle)
                     return r
                 for ci, r in zip(big, fork_map(job, big, self.config.workers)):
                     r.factors = comps[ci].factors
                     pre[ci] = r
         for ci, comp in enumerate(comps):
-            sub_init, sub_ref = sub(ci, comp)
             if ci in pre:
                 r = pre[ci]
             elif time.perf_counter() > deadline:
                 r = None
             else:
-                r = self._solve_connected(comp, sub_init or None, seed * 1009 + ci, sub_ref, deadline)
+                r = solve_one(ci)
             if r is None:  # out of time before this component: sample values, flag the limit
-                vals = sample_values(comp, np.random.default_rng([int(seed), ci]), sub_init)
+                given = None if init is None else {k: init[k] for k in comp.keys if k in init}
+                vals = sample_values(comp, np.random.default_rng([int(seed), ci]), given)
                 values.update(vals)
                 status, message = NLPStatus.TIME_LIMIT, "time limit"
                 continue

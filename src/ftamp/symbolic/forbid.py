@@ -207,34 +207,20 @@ def _transition_shortcut(task: SASTask, seq: list[PartialState]) -> SASTask | No
     for op in task.operators:
         if any(e.conditions and e.var in last_vars for e in op.effects):
             return None
-        uncond = op.unconditional
-        need: dict[int, int] = dict(first)
-        action: object = "dead"
-        for v, d in last:
-            if v in uncond:
-                if uncond[v] != d:
-                    action = None
-                    break
-            elif need.setdefault(v, d) != d:
-                action = None
-                break
-        if action is not None:
+        # without conditional effects on its variables: p_last ⊆ s' ⇔ s ⊇ true[0] (or never)
+        true, _ = _condition_dnf(task, op, last)
+        action: object = None
+        if true:
+            need: dict[int, int] = dict(first)
             pre = dict(op.pre)
-            rest = []
-            for v, d in need.items():
-                if v in pre:
-                    if pre[v] != d:
-                        action = None
-                        break
-                else:
-                    rest.append((v, d))
-            if action is not None:
+            if (all(need.setdefault(v, d) == d for v, d in true[0])
+                    and all(pre.get(v, d) == d for v, d in need.items())):
+                rest = [(v, d) for v, d in need.items() if v not in pre]
                 if len(rest) > 1:
                     return None
-                if rest:
-                    action = rest[0]
-                    if len(task.variables[rest[0][0]].values) > 2:
-                        mirrored.add(rest[0])
+                action = rest[0] if rest else "dead"
+                if rest and len(task.variables[rest[0][0]].values) > 2:
+                    mirrored.add(rest[0])
         plan.append(action)
     if all(a is None for a in plan):
         return task  # no operator can make the step: no plan contains the sequence
