@@ -174,13 +174,14 @@ def validator_available() -> bool:
     return True
 
 
-def validate(problem, solution: Solution):
+def validate(problem, solution: Solution, *, workers: int = 1):
     """Run the independent validator; returns its report (``.ok``, ``.violations``).
+    ``workers`` > 1 checks the trajectory phases in forked processes (the same report).
     Raises :class:`ImportError` when :mod:`ftamp.validate` is not available."""
     from ftamp.validate import validate_solution
 
     return validate_solution(_domain(load(problem) if not hasattr(problem, "world") else problem),
-                             solution)
+                             solution, workers=workers)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -257,13 +257,13 @@ def _err(msg: str) -> None:
     sys.stderr.flush()
 
 
-def _validated(problem, sol):
+def _validated(problem, sol, workers: int = 1):
     """(validated: bool | None, report | None)"""
     from ftamp import api
 
     if not sol.keyframes or not api.validator_available():
         return None, None
-    rep = api.validate(problem, sol)
+    rep = api.validate(problem, sol, workers=workers)
     return bool(rep.ok), rep
 
 
@@ -290,7 +290,7 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
     with _Progress(sys.stderr, quiet=quiet, verbose=verbose, limit=time_limit) as prog:
         sol = api.solve(prob, solver=name, seed=seed, time_limit=time_limit,
                         trajectory=trajectory, progress=prog, workers=nlp_workers)
-    validated, rep = _validated(prob, sol)
+    validated, rep = _validated(prob, sol, nlp_workers)
     if out is not None:
         api.write_outputs(prob, sol, out, validated=validated)
     st = sol.stats or {}

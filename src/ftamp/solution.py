@@ -164,8 +164,8 @@ def solution_from_values(graph, values, *, problem: str, solver: str, seed: int,
         kfs.append({"robots": robots, "objects": {x: matrix_to_pose7(T) for x, T in poses.items()}})
     trajs = []
     if trajectory_values is not None:
-        W = graph.options.waypoints
         for k in range(1, len(graph.states)):
+            W = graph.options.waypoints_of(k)
             trajs.append({r: [np.asarray(trajectory_values[f"tau_{r}_{k}_{i}"]).tolist() for i in range(W)]
                           for r in w.robots})
     return Solution(problem=problem, solver=solver, seed=seed, status=SolveStatus.SOLVED,

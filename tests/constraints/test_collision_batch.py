@@ -159,3 +159,34 @@ def test_jacobian_matches_finite_differences(keyframe_graph):
             fd = (rp - rm) / (2 * h)
             ok = np.abs(fd - Js[j][:, c]) < 1e-4
             assert np.mean(ok) > 0.95
+
+
+def test_compaction_checks_fixed_collisions_without_compiling_batches(traj_graph, monkeypatch):
+    """Collision factors that lose every variable to Ref-fixed values are evaluated once, all
+    together, when the graph is compacted: the same constant violation as factor-by-factor
+    evaluation, and no CollisionBatch compiled (a trajectory graph with fixed waypoints has
+    thousands of them; compiling one batch each cost lab_5 seconds)."""
+    from ftamp.constraints import collision_batch
+    from ftamp.nlp import FactoredNLP, Ref
+
+    nlp = traj_graph.nlp
+    for seed in range(3):
+        vals = sample_values(nlp, np.random.default_rng(10 + seed))
+        fixed = FactoredNLP(nlp.variables, list(nlp.factors) + [Ref(k, vals[k]) for k in nlp.keys],
+                            nlp.name)
+        ctx = EvalContext(False)
+        expect = max(f.violation(np.asarray(f._evaluate_reference([vals[k] for k in f.keys],
+                                                                  False, ctx)[0]))
+                     for f in nlp.factors if isinstance(f, Collision))
+        built = []
+        real = collision_batch.CollisionBatch.__init__
+        monkeypatch.setattr(collision_batch.CollisionBatch, "__init__",
+                            lambda self, *a, **k: (built.append(1), real(self, *a, **k))[1])
+        c = compact(fixed)
+        monkeypatch.undo()
+        assert not built and len(c.nlp.variables) == 0
+        assert c.constant_violation >= expect - 1e-12  # other constant factors may be worse
+        assert expect > 0  # random waypoints collide somewhere: the check is not vacuous
+        only = FactoredNLP(nlp.variables, [f for f in nlp.factors if isinstance(f, Collision)]
+                           + [Ref(k, vals[k]) for k in nlp.keys], nlp.name)
+        assert compact(only).constant_violation == pytest.approx(expect, abs=1e-12)

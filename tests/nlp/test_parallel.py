@@ -7,7 +7,7 @@ import pytest
 
 from ftamp.errors import InvalidValueError
 from ftamp.nlp import ALConfig, AugmentedLagrangian, FactoredNLP, Ref, Variable, VarType
-from ftamp.nlp.parallel import fork_available, fork_map
+from ftamp.parallel import fork_available, fork_map
 
 from tests.nlp.test_nlp_core import Circle, Dist
 

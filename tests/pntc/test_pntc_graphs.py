@@ -156,3 +156,43 @@ def test_every_factor_is_regenerated_by_its_traced_partial_states(two_robot_doma
                                   g.nlp.variable(k).time) for k in f.keys))
         assert want in _shifted(m, off), f.name
         assert _shifted(m, off) <= full
+
+
+def test_phase_waypoints_change_one_phase_only(two_robot_domain):
+    """``BuildOptions.phase_waypoints``: phase k (keyframe k−1 → k) gets its own waypoint count;
+    its waypoint collisions, the interpolated initial motion and the solution follow it."""
+    from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
+    from ftamp.solution import solution_from_values
+
+    plan = PLANS["handover_plan_pick_handover_place"][1]
+    base = build_graph(two_robot_domain, plan, BuildOptions(trajectories=True, waypoints=5))
+    g = build_graph(two_robot_domain, plan, BuildOptions(trajectories=True, waypoints=5,
+                                                         phase_waypoints=((2, 9),)))
+    assert g.options.waypoints_of(2) == 9 and g.options.waypoints_of(1) == 5
+
+    def counts(graph):
+        out = {}
+        for v in graph.nlp.variables:
+            if v.vtype == VarType.TRAJECTORY:
+                out.setdefault((v.entity, v.time), set()).add(v.meta["waypoint"])
+        return out
+
+    def collisions(graph, phase):
+        return sum(1 for f in graph.nlp.factors if f.ftype == "Collision"
+                   and any(graph.nlp.variable(k).vtype == VarType.TRAJECTORY
+                           and graph.nlp.variable(k).time == phase for k in f.keys))
+
+    cb, cg = counts(base), counts(g)
+    for (r, k), wps in cg.items():
+        assert wps == set(range(9 if k == 2 else 5)), (r, k)
+        assert k == 2 or cb[r, k] == wps
+    assert collisions(g, 2) > collisions(base, 2) > 0
+    assert collisions(g, 1) == collisions(base, 1) and collisions(g, 3) == collisions(base, 3)
+    kf = solve(keyframes_nlp(g), seed=0, restarts=3)
+    assert kf.feasible
+    init = interpolate_trajectories(g, kf.values)
+    for r in two_robot_domain.world.robots:
+        np.testing.assert_allclose(init[f"tau_{r}_2_8"], kf.values[f"{r}_2"])
+        np.testing.assert_allclose(init[f"tau_{r}_2_4"], 0.5 * (kf.values[f"{r}_1"] + kf.values[f"{r}_2"]))
+    sol = solution_from_values(g, init, problem="p", solver="s", seed=0, trajectory_values=init)
+    assert [len(ph["Q"]) for ph in sol.trajectories] == [5, 9, 5]

@@ -3,6 +3,7 @@ of the Factored-NLP Planner, on the Field scene (a fixed Panda F, a mobile Panda
 
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from ftamp.benchmarks import problem_path
@@ -151,12 +152,12 @@ def test_graph_database_answers_from_isomorphic_subgraphs(field2, conflict):
     assert db.hits_feasible == 1 and db.hits_infeasible == 1
 
 
-def test_trajectories_are_validated_and_refined_between_waypoints(field2):
+def test_trajectories_are_validated_and_refined_between_waypoints(field2, monkeypatch):
     """M drives past the cart: at 20 waypoints per phase its base cuts the cart's corner
     between two waypoints (the validator checks there); the solver re-optimises the same
     keyframes with twice the waypoints and returns only a motion the validator accepts. Every
     body of a mobile robot is checked against tables (no 'mount' exclusions on the floor)."""
-    from ftamp.solvers.single_plan import finish_with_trajectory
+    import ftamp.solvers.single_plan as sp
     from ftamp.validate import validate_solution
 
     assert field2.world.robots["M"].mount_bodies == ()
@@ -165,14 +166,35 @@ def test_trajectories_are_validated_and_refined_between_waypoints(field2):
     kf = AugmentedLagrangian(replace(SolverConfig().nlp, restarts=3)).solve(keyframes_nlp(g), seed=0)
     assert kf.feasible
     stats = Stats()
-    sol = finish_with_trajectory(field2, PLAN_OK, kf.values, SolverConfig(), Deadline(120.0),
-                                 stats, problem="field_2", solver="test")
+    seen = []
+
+    def spy(domain, sol, **kw):
+        rep = validate_solution(domain, sol, **kw)
+        seen.append((sol, rep))
+        return rep
+
+    monkeypatch.setattr(sp, "validate_solution", spy)
+    sol = sp.finish_with_trajectory(field2, PLAN_OK, kf.values, SolverConfig(), Deadline(120.0),
+                                    stats, problem="field_2", solver="test")
     assert sol is not None
     assert validate_solution(field2, sol).ok
     assert stats.trajectory_validation_time > 0
     # deterministic for seed 0: rejected once at 20 waypoints, accepted at 40
-    assert stats.trajectory_rejected == 1
-    assert max(len(w) for ph in sol.trajectories for w in ph.values()) > SolverConfig().waypoints
+    assert stats.trajectory_rejected == 1 and len(seen) == 2
+    W = SolverConfig().waypoints
+    rejected, rep = seen[0]
+    bad = {v.step for v in rep.violations}
+    assert bad and all(v.kind == "collision" and v.waypoint is not None for v in rep.violations)
+    # only the phases that collided (phase k: to keyframe k) get twice the waypoints; the
+    # others keep the motion the validator accepted, not solved again
+    for k, (old, new) in enumerate(zip(rejected.trajectories, sol.trajectories), start=1):
+        for r in new:
+            if k in bad:
+                assert len(new[r]) == 2 * W
+            else:
+                assert len(new[r]) == W
+                np.testing.assert_allclose(new[r], old[r], atol=1e-12)
+    assert len(bad) < len(sol.trajectories)
 
 
 @pytest.mark.parametrize("on", [False, True])

@@ -263,3 +263,23 @@ def test_validator_shares_no_code_with_the_solvers():
             names = ([a.name for a in node.names] if isinstance(node, ast.Import)
                      else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
             assert not [n for n in names if n.startswith(forbidden)], (f.name, names)
+
+
+def test_phases_checked_in_workers_give_the_same_report(pp_domain, pp_solution):
+    """``workers=2``: the phases' geometric checks run in forked processes; violations (in
+    phase order), counts and metrics are those of the serial run."""
+    from ftamp.parallel import fork_available
+
+    wp = pp_solution.trajectories[1]["Q"]
+    q = list(wp[10])
+    q[1] += 0.6
+    q[3] += 0.6                                # phase 2: the hand hits the table
+    wp[10] = q
+    model = pp_domain.world.robots["Q"].model
+    pp_solution.trajectories[0]["Q"][5][0] = model.lower[0] - 0.1   # phase 1: a joint limit
+    serial = validate_solution(pp_domain, pp_solution)
+    par = validate_solution(pp_domain, pp_solution, workers=2)
+    assert not serial.ok and {v.kind for v in serial.violations} >= {"collision", "joint_limit"}
+    assert [str(v) for v in par.violations] == [str(v) for v in serial.violations]
+    assert par.checked == serial.checked and par.checked["trajectory_collision_configs"] > 0
+    assert par.metrics == serial.metrics

@@ -45,7 +45,7 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
         except ImportError:
             validated = None
         else:
-            rep = validate_solution(dom, sol)
+            rep = validate_solution(dom, sol, workers=int(nlp_workers))
             validated = bool(rep.ok)
             violations = [str(v) for v in rep.violations[:5]]
     st = sol.stats

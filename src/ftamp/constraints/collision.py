@@ -227,6 +227,15 @@ class Collision(Factor):
         batch, vals = batch_for(factors, xs_list)
         return batch.evaluate(vals, jac, ctx)
 
+    @staticmethod
+    def evaluate_once(factors, xs_list, jac, ctx):
+        """Like :meth:`evaluate_many` for a set of factors evaluated only once (e.g. collisions
+        between fixed bodies, checked when a graph is compacted): the same numbers, without
+        compiling (and caching) a batch for them."""
+        if not factors:
+            return []
+        return Collision._evaluate_many_reference(factors, xs_list, jac, ctx)
+
     def _evaluate_reference(self, xs, jac, ctx):
         """The per-factor evaluation (reference for tests and benchmarks)."""
         return Collision._evaluate_many_reference([self], [xs], jac, ctx)[0]

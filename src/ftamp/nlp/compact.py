@@ -187,18 +187,36 @@ def compact(nlp: FactoredNLP) -> CompactedNLP:
             new_vars.append(Variable(v0.key, v0.dim, v0.vtype, v0.entity, v0.time, lo, hi,
                                      v0.init_center, v0.init_scale, v0.rotvec_slices, dict(v0.meta)))
     out = FactoredNLP(new_vars, name=nlp.name)
-    ctx = EvalContext(False)
+    constants: dict[type, list[Factor]] = {}
     for f in nlp.factors:
         if isinstance(f, Equal) and find(f.keys[0]) == find(f.keys[1]):
             continue  # merged away (or both fixed: checked through ref_value)
         if isinstance(f, Ref) and f.idx is None:
             continue
         if all(k in fixed for k in f.keys):
-            r, _ = f.evaluate([fixed[k] for k in f.keys], False, ctx)
-            constant_violation = max(constant_violation, f.violation(np.asarray(r)))
+            constants.setdefault(type(f), []).append(f)
             continue
         if any(k in fixed or rep.get(k, k) != k for k in f.keys):
             out.add_factor(BoundFactor(f, rep, fixed))
         else:
             out.add_factor(f)
+    constant_violation = max(constant_violation, _constant_violation(constants, fixed))
     return CompactedNLP(nlp, out, fixed, rep, constant_violation)
+
+
+def _constant_violation(constants: dict[type, list[Factor]], fixed: Values) -> float:
+    """The largest violation of the factors that lost every variable, evaluated once at the
+    fixed values — per class through ``evaluate_once`` where it has one (e.g. collision factors
+    between fixed bodies: one vectorised pass, no compiled batch for a single evaluation)."""
+    ctx = EvalContext(False)
+    worst = 0.0
+    for cls, fs in constants.items():
+        xs_list = [[fixed[k] for k in f.keys] for f in fs]
+        once = getattr(cls, "evaluate_once", None)
+        if once is not None:
+            res = once(fs, xs_list, False, ctx)
+        else:
+            res = [f.evaluate(xs, False, ctx) for f, xs in zip(fs, xs_list)]
+        for f, (r, _) in zip(fs, res):
+            worst = max(worst, f.violation(np.asarray(r)))
+    return worst

@@ -31,7 +31,7 @@ from ftamp.nlp.assembly import Assembly
 from ftamp.nlp.compact import compact
 from ftamp.nlp.factor import Equal, Factor, Kind, QuadraticCost, Ref
 from ftamp.nlp.graph import FactoredNLP
-from ftamp.nlp.parallel import fork_map
+from ftamp.parallel import fork_map
 from ftamp.nlp.values import Values
 
 __all__ = ["NLPStatus", "ALConfig", "NLPResult", "AugmentedLagrangian", "solve", "sample_values"]

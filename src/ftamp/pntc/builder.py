@@ -74,6 +74,16 @@ class BuildOptions:
     smoothness_weight: float = 1.0
     #: waypoints at the start/end of a phase where the hand may touch the object it releases/picks
     contact_waypoints: int = 3
+    #: per-phase exceptions to ``waypoints``: ((phase, W), ...), phase k runs from keyframe
+    #: k−1 to k (e.g. one phase refined after the validator found a collision between waypoints)
+    phase_waypoints: tuple = ()
+
+    def waypoints_of(self, phase: int) -> int:
+        """Waypoints of the phase from keyframe ``phase − 1`` to keyframe ``phase``."""
+        for p, w in self.phase_waypoints:
+            if p == phase:
+                return int(w)
+        return self.waypoints
 
 
 @dataclass(frozen=True)
@@ -538,7 +548,7 @@ class _Builder:
         if waypoint is None:
             needs.append(k - 1)
         else:
-            c, W = self.opt.contact_waypoints, self.opt.waypoints
+            c, W = self.opt.contact_waypoints, self.opt.waypoints_of(k + 1)
             if waypoint < c:
                 needs.append(k - 1)
             if waypoint > W - 1 - c:   # the last c waypoints, as the first c above
@@ -639,7 +649,7 @@ class _Builder:
 
     def trajectory_rules(self, k: int) -> None:
         """Phase k+1: from keyframe k to k+1."""
-        W = self.opt.waypoints
+        W = self.opt.waypoints_of(k + 1)
         for r, ent in self.w.robots.items():
             n = ent.model.nq
             taus = [self.tau_robot(r, k + 1, w) for w in range(W)]
@@ -675,7 +685,7 @@ class _Builder:
         ps = self.push_start(x, k, base)
         if ps is None:
             return
-        for w in range(1, self.opt.waypoints - 1):
+        for w in range(1, self.opt.waypoints_of(k + 1) - 1):
             facts = _copy(base)
             ch = self.chain(x, k, facts, waypoint=w, tau_k=k + 1)
             if ch is None:

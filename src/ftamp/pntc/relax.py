@@ -100,7 +100,6 @@ def pose_nlp(graph: PNTCGraph, k: int) -> FactoredNLP:
 def interpolate_trajectories(graph: PNTCGraph, keyframes: Values) -> Values:
     """Initial trajectories: linear interpolation between the solved keyframes."""
     out = keyframes.copy()
-    W = graph.options.waypoints
     for v in graph.nlp.variables:
         if v.vtype != VarType.TRAJECTORY:
             continue
@@ -109,7 +108,7 @@ def interpolate_trajectories(graph: PNTCGraph, keyframes: Values) -> Values:
             a, b = keyframes[f"{ent}_{k - 1}"], keyframes[f"{ent}_{k}"]
         else:
             a = b = keyframes[f"{ent}_{k - 1}"]
-        s = w / (W - 1)
+        s = w / (graph.options.waypoints_of(k) - 1)
         out[v.key] = (1 - s) * a + s * b
     return out
 

@@ -13,6 +13,7 @@ import time
 
 from ftamp.nlp import FactoredNLP
 from ftamp.nlp.factor import Ref
+from ftamp.nlp.variable import VarType
 from ftamp.nlp.solver import AugmentedLagrangian
 from ftamp.pntc.builder import BuildOptions, build_graph
 from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
@@ -65,12 +66,13 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
         return solution_from_values(g, keyframe_values, problem=problem, solver=solver,
                                     seed=cfg.seed, plan=plan, stats=stats.to_dict())
     attempts = max(1, int(cfg.options.get("trajectory_attempts", 2)))
-    waypoints = cfg.waypoints
     refine = False
-    for attempt in range(attempts + 1):
-        if attempt >= attempts and not refine:
-            break
+    phase_w: dict[int, int] = {}   # phases refined after a collision between waypoints
+    prev = None                    # (graph, values, phases refined) of the rejected motion
+    attempt = 0
+    while attempt < attempts or refine:
         if attempt > 0 and not refine:
+            phase_w, prev = {}, None
             # other keyframes (another seed) before the plan is given up
             kf = AugmentedLagrangian(_nlp_cfg(cfg, deadline)).solve(
                 keyframes_nlp(build_graph(domain, states)), seed=cfg.seed + 7919 * attempt)
@@ -80,16 +82,25 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
             if not kf.feasible or deadline.expired:
                 return None
             keyframe_values = kf.values
-        g = build_graph(domain, states, BuildOptions(trajectories=True, waypoints=waypoints),
-                        reference=keyframe_values)
+        opts = BuildOptions(trajectories=True, waypoints=cfg.waypoints,
+                            phase_waypoints=tuple(sorted(phase_w.items())))
+        g = build_graph(domain, states, opts, reference=keyframe_values)
         init = interpolate_trajectories(g, keyframe_values)
+        kept: dict = {}
+        if prev is not None:
+            # the rejected motion, resampled, warm-starts the refined phases; the phases the
+            # validator accepted keep their motion (fixed below, not solved again)
+            init = _resampled(prev[0], prev[1], g, init)
+            kept = {v.key: init[v.key] for v in g.nlp.variables
+                    if v.vtype == VarType.TRAJECTORY and v.time not in prev[2]}
         al = AugmentedLagrangian(_nlp_cfg(cfg, deadline))
         # first with the keyframes fixed: the phases then are independent components, solved
         # one by one (bench/trajectory_fixed_keyframes.py: lab_1 0.7 s instead of 2.4 s); if that
         # fails, keyframes and trajectories jointly
         fixed = FactoredNLP(g.nlp.variables, list(g.nlp.factors) + [
             Ref(k, keyframe_values[k], name=f"Keyframe({k})")
-            for k in g.nlp.keys if k in keyframe_values], g.nlp.name)
+            for k in g.nlp.keys if k in keyframe_values] + [
+            Ref(k, v, name=f"Accepted({k})") for k, v in kept.items()], g.nlp.name)
         r = al.solve(fixed, init=init, seed=cfg.seed)
         stats.count_nlp(r, len(g.nlp.variables))
         if r.status is NLPStatus.NUMERICAL_FAILURE:
@@ -105,22 +116,58 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
                                        plan=plan, trajectory_values=r.values, stats=stats.to_dict())
             # the optimiser constrains the waypoints with capsules; the independent validator
             # checks the meshes between waypoints too: only a motion it accepts is returned
-            rep = validate_solution(domain, sol)
+            rep = validate_solution(domain, sol, workers=cfg.workers)
             stats.trajectory_validation_time += rep.time_s
             if rep.ok:
                 return sol
             stats.trajectory_rejected += 1
-            # a collision between waypoints (e.g. a mobile base cutting a table's corner):
-            # the same keyframes once more with twice the waypoints
-            refine = waypoints < 4 * cfg.waypoints and all(
-                v.kind == "collision" and v.waypoint is not None for v in rep.violations)
-            log.info("trajectory rejected by the validator (%s); %s", rep.violations[0],
-                     f"again with {2 * waypoints} waypoints" if refine else "next attempt")
+            # a collision between waypoints (e.g. a mobile base cutting a table's corner): the
+            # same keyframes once more, with twice the waypoints in the phases that collide
+            # (phase k: to keyframe k) and the other phases warm-started from this motion
+            bad = {v.step for v in rep.violations}
+            refine = all(v.kind == "collision" and v.waypoint is not None and v.step is not None
+                         for v in rep.violations) and all(
+                opts.waypoints_of(k) < 4 * cfg.waypoints for k in bad)
             if refine:
-                waypoints *= 2
+                phase_w = {**phase_w, **{k: 2 * opts.waypoints_of(k) for k in bad}}
+                prev = (g, r.values, bad)
+                # (the same keyframes unless the joint solve above moved them)
+                keyframe_values = type(keyframe_values)(
+                    {k: r.values.get(k, v) for k, v in keyframe_values.items()})
+            log.info("trajectory rejected by the validator (%s); %s", rep.violations[0],
+                     "again with " + ", ".join(f"{w} waypoints in phase {k}" for k, w in
+                                               sorted(phase_w.items()) if k in bad)
+                     if refine else "next attempt")
         if deadline.expired:
             return None
+        if not refine:
+            attempt += 1
     return None
+
+
+def _resampled(g_old, values, g_new, init):
+    """``init`` with every robot waypoint of ``g_new`` taken from the motion ``values`` of
+    ``g_old``: copied where a phase keeps its waypoint count, linearly resampled (in joint
+    space, the motion the validator checks) where it changed."""
+    import numpy as np
+
+    out = init.copy()
+    for v in g_new.nlp.variables:
+        w = v.meta.get("waypoint")
+        if w is None or v.entity not in g_new.domain.world.robots:
+            continue
+        k = v.time
+        n_old, n_new = g_old.options.waypoints_of(k), g_new.options.waypoints_of(k)
+        t = w * (n_old - 1) / (n_new - 1)
+        i = min(int(np.floor(t)), n_old - 2)
+        a = t - i
+        try:
+            qa = np.asarray(values[f"tau_{v.entity}_{k}_{i}"])
+            qb = np.asarray(values[f"tau_{v.entity}_{k}_{i + 1}"])
+        except KeyError:
+            continue
+        out[v.key] = (1 - a) * qa + a * qb
+    return out
 
 
 def _nlp_cfg(cfg: SolverConfig, deadline: Deadline):

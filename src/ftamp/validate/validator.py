@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ftamp.errors import InputError
+from ftamp.parallel import fork_map
 from ftamp.solution import Solution, SolveStatus, pose7_to_matrix
 from ftamp.symbolic import validate_plan
 from ftamp.geometry.shapes import Sphere
@@ -151,12 +152,14 @@ class ValidationReport:
                 f"kinds={sorted(self.kinds())})")
 
 
-def validate_solution(domain, solution: Solution, tol: ValidationTolerances = ValidationTolerances()
-                      ) -> ValidationReport:
+def validate_solution(domain, solution: Solution, tol: ValidationTolerances = ValidationTolerances(),
+                      *, workers: int = 1) -> ValidationReport:
     """Check ``solution`` against ``domain`` (see the module docstring); never raises on a bad
-    solution, only on misuse (:class:`InputError` naming the field)."""
+    solution, only on misuse (:class:`InputError` naming the field). ``workers`` > 1: the
+    trajectory phases' geometric checks in that many forked processes (the same report)."""
     t0 = time.perf_counter()
     v = _Validator(domain, solution, tol)
+    v.workers = max(1, int(workers))
     v.run()
     return ValidationReport(ok=not v.violations, violations=v.violations, checked=dict(v.checked),
                             metrics=v.metrics, time_s=time.perf_counter() - t0)
@@ -184,6 +187,7 @@ class _Validator:
         self.violations: list[Violation] = []
         self.checked: Counter = Counter()
         self.metrics: dict = {}
+        self.workers = 1
         self._check_names()
 
     # -- misuse -------------------------------------------------------------------------------
@@ -591,6 +595,7 @@ class _Validator:
         tol = self.tol
         max_step = 0.0
         dmin = math.inf
+        geometry = []
         for k in range(1, K):
             phase = tr[k - 1]
             W = {}
@@ -628,10 +633,33 @@ class _Validator:
                 if tol.max_joint_step is not None and steps[i] > tol.max_joint_step:
                     self.add("joint_step", k, (r,), steps[i] - tol.max_joint_step,
                              f"{r}: joint step {steps[i]:.4g} rad between waypoints {i} and {i + 1}", float(i))
-            self._phase_pushes(k, W, n)
-            dmin = min(dmin, self._phase_collisions(k, W, n))
+            geometry.append((k, W, n))
+        # the geometric checks of the phases (pushes, meshes between waypoints: most of the
+        # validator's time) are independent: forked workers may run them, merged in phase order
+        order = sorted(range(len(geometry)), key=lambda i: -geometry[i][2])  # longest first
+        res = dict(zip(order, fork_map(lambda i: self._phase_geometry(*geometry[i]), order,
+                                       self.workers)))
+        for i in range(len(geometry)):
+            viol, checked, d = res[i]
+            self.violations.extend(viol)
+            self.checked.update(checked)
+            dmin = min(dmin, d)
         self.metrics["max_joint_step"] = max_step
         self.metrics["min_distance_trajectories"] = float(dmin)
+
+    def _phase_geometry(self, k: int, W: dict[str, np.ndarray], n: int):
+        """(violations, check counts, smallest distance) of one phase's pushes and collisions,
+        leaving this validator's own lists as they were."""
+        n0, before = len(self.violations), self.checked.copy()
+        try:
+            self._phase_pushes(k, W, n)
+            d = self._phase_collisions(k, W, n)
+            checked = self.checked.copy()
+            checked.subtract(before)
+            return self.violations[n0:], +checked, d
+        finally:
+            del self.violations[n0:]
+            self.checked = before
 
     def _phase_pushes(self, k: int, W: dict[str, np.ndarray], n: int) -> None:
         """A pushed object slides on its support at every waypoint of the phase (the collision

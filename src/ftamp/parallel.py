@@ -1,8 +1,10 @@
-"""Independent pieces of work in forked worker processes (the components of one NLP).
+"""Independent pieces of work in forked worker processes.
 
 A factored NLP whose graph splits into connected components is solved component by component
 (F(G) = ∧_j F(G_j)); the trajectory NLP of a plan with its keyframes fixed is one component per
-phase, each taking seconds. :func:`fork_map` runs such pieces on several cores.
+phase, each taking seconds; the validator checks the phases of a motion one by one.
+:func:`fork_map` runs such pieces on several cores. It depends on the standard library alone,
+so both the solvers and the independent validator use it without sharing any other code.
 
 Why ``fork`` and not pickling: factors hold pinocchio models and coal geometries, which do not
 pickle. The workers are forked *after* the work list is set, so they inherit it; only the
@@ -73,7 +75,7 @@ def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> li
                                  initializer=_init_worker) as ex:
             return list(ex.map(_run, items))
     except BrokenProcessPool as exc:
-        log.warning("NLP worker pool broken (%s); solving the %d pieces here", exc, len(items))
+        log.warning("worker pool broken (%s); computing the %d pieces here", exc, len(items))
         return [fn(i) for i in items]
     finally:
         _JOB = None
