@@ -30,7 +30,7 @@ from typing import Any
 
 log = logging.getLogger(__name__)
 
-__all__ = ["fork_map", "fork_available"]
+__all__ = ["fork_map", "fork_speculate", "fork_available"]
 
 _JOB: Callable[[int], Any] | None = None
 _IN_WORKER = False
@@ -79,3 +79,68 @@ def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> li
         return [fn(i) for i in items]
     finally:
         _JOB = None
+
+
+def _child(fn, i, conn) -> None:
+    _init_worker()
+    try:
+        out = ("ok", fn(i))
+    except BaseException as exc:  # noqa: BLE001 - reported to the parent, which re-raises
+        out = ("error", exc)
+    try:
+        conn.send(out)
+    except Exception as exc:  # an unpicklable result or exception
+        conn.send(("error", RuntimeError(f"result of piece {i} could not be sent back: {exc!r}")))
+    finally:
+        conn.close()
+
+
+def fork_speculate(fn: Callable[[int], Any], items: Sequence[int],
+                   more: Callable[[Any], bool]) -> list:
+    """``fn(items[0])`` here while ``fn(items[1:])`` run speculatively in forked children; the
+    results are taken in order and after each ``more(result)`` decides whether the next one is
+    wanted. The first result that says no ends it: the children still running are killed (no
+    waiting for work that is thrown away) and the results so far are returned. Without fork
+    (or inside a worker) the pieces run here, one by one, with the same stopping rule — so the
+    results are the same either way. A child that dies is replaced by computing its piece here.
+    """
+    items = list(items)
+    if not items:
+        return []
+    if len(items) == 1 or not fork_available():
+        out = []
+        for i in items:
+            out.append(fn(i))
+            if not more(out[-1]):
+                break
+        return out
+    ctx = mp.get_context("fork")
+    kids = []
+    for i in items[1:]:
+        recv, send = ctx.Pipe(duplex=False)
+        p = ctx.Process(target=_child, args=(fn, i, send), daemon=True)
+        p.start()
+        send.close()
+        kids.append((i, p, recv))
+    out = []
+    try:
+        out.append(fn(items[0]))
+        if more(out[-1]):
+            for i, p, recv in kids:
+                try:
+                    status, val = recv.recv()
+                except (EOFError, OSError):
+                    log.warning("speculative worker for piece %s died; computing it here", i)
+                    status, val = "ok", fn(i)
+                if status == "error":
+                    raise val
+                out.append(val)
+                if not more(val):
+                    break
+        return out
+    finally:
+        for _, p, recv in kids:
+            if p.is_alive():
+                p.kill()
+            p.join()
+            recv.close()

@@ -190,3 +190,54 @@ def test_compaction_checks_fixed_collisions_without_compiling_batches(traj_graph
         only = FactoredNLP(nlp.variables, [f for f in nlp.factors if isinstance(f, Collision)]
                            + [Ref(k, vals[k]) for k in nlp.keys], nlp.name)
         assert compact(only).constant_violation == pytest.approx(expect, abs=1e-12)
+
+
+def test_box_bound_is_a_lower_bound_with_its_gradient():
+    """The broad phase's box bound: where positive (only there it can cull a pair), never above
+    the true (coal) distance of a box and a body inside its bounding sphere; its witness/normal
+    form is the bound's gradient."""
+    import pinocchio as pin
+
+    from ftamp.constraints._capsules import box_bounds
+    from ftamp.constraints.collision import _signed_distance_rt
+    from ftamp.geometry.shapes import Box, Capsule, bounding_radius
+
+    exp_so3 = pin.exp3
+
+    rng = np.random.default_rng(0)
+    box, cap = Box((0.8, 0.5, 0.1)), Capsule(0.2, 0.05)
+    N = 300
+    PA = rng.uniform(-0.5, 0.5, (N, 3))
+    PB = PA + rng.uniform(-1.0, 1.0, (N, 3))
+    RA = np.array([exp_so3(w) for w in rng.normal(size=(N, 3))])
+    RB = np.array([exp_so3(w) for w in rng.normal(size=(N, 3))])
+    h = np.tile(box.half_extents, (N, 1))
+    r_cap = bounding_radius(cap)
+    yes, no = np.ones(N, bool), np.zeros(N, bool)
+    for swap in (False, True):
+        args = ((PB, RB, h * 0, no, np.full(N, r_cap), PA, RA, h, yes, np.full(N, 0.0)) if swap else
+                (PA, RA, h, yes, np.full(N, 0.0), PB, RB, h * 0, no, np.full(N, r_cap)))
+        bnd, wa, wb, n = box_bounds(*args)
+        for i in range(N):
+            if swap:
+                d = _signed_distance_rt(cap.to_coal(), RB[i], PB[i], box.to_coal(), RA[i], PA[i])[0]
+            else:
+                d = _signed_distance_rt(box.to_coal(), RA[i], PA[i], cap.to_coal(), RB[i], PB[i])[0]
+            if bnd[i] > 0:  # where it can cull a pair (apart): below the true distance
+                assert bnd[i] <= d + 1e-9
+        assert np.sum(bnd > 0.06) > N // 4      # and it proves many pairs far
+        # gradient: moving side B along n grows the bound by |step| (outside the box)
+        out = bnd > 0.05
+        eps = 1e-6
+        moved = list(args)
+        moved[5] = args[5] + eps * n
+        b2 = box_bounds(*moved)[0]
+        np.testing.assert_allclose(((b2 - bnd) / eps)[out], 1.0, atol=1e-4)
+        # rotating side A about its origin: d bound / d omega = cross(wa - PA, n) . (-1)
+        w = rng.normal(size=3) * eps
+        rot = list(args)
+        rot[1] = np.einsum("ij,njk->nik", exp_so3(w), args[1])
+        b3 = box_bounds(*rot)[0]
+        P0 = args[0]
+        expect = -np.einsum("ni,i->n", np.cross(wa - P0, n), w) / eps
+        np.testing.assert_allclose(((b3 - bnd) / eps)[out], expect[out], atol=1e-4)

@@ -127,3 +127,74 @@ def test_a_dying_worker_does_not_hang_the_solve():
         return i * 10
 
     assert fork_map(fragile, [0, 1, 2], workers=2) == [0, 10, 20]
+
+
+def _ring(d):
+    """Points on the unit circle, consecutive ones at least ``d`` apart (infeasible for d > 2)."""
+    nlp = FactoredNLP(name="ring")
+    for i in range(6):
+        nlp.add_variable(Variable(f"x{i}", 2, VarType.GENERIC, entity="p", time=i, lower=-3, upper=3))
+        nlp.add_factor(Circle(f"x{i}", 1.0))
+    for i in range(5):
+        nlp.add_factor(Dist(f"x{i}", f"x{i+1}", d))
+    return nlp
+
+
+@needs_fork
+@pytest.mark.parametrize("d", [0.5, 2.5])
+def test_restarts_in_workers_give_the_serial_result(monkeypatch, d):
+    """Restarts of a large component: the next attempt runs speculatively in a forked process
+    beside this one; the result (the attempt that ends the loop, the attempts and evaluations
+    counted) is the serial one — for a feasible NLP (attempt 0 ends it: the speculative attempt
+    is killed) and an infeasible one (every attempt runs)."""
+    import ftamp.nlp.solver as solver_mod
+
+    rounds = []
+    real = solver_mod.fork_speculate
+
+    def spy(fn, items, more):
+        rounds.append(list(items))
+        return real(fn, items, more)
+
+    monkeypatch.setattr(solver_mod, "fork_speculate", spy)
+    nlp = _ring(d)
+    cfg = ALConfig(restarts=5, parallel_min_rows=1, split_components=False)
+    serial = AugmentedLagrangian(cfg).solve(nlp, seed=1)
+    assert all(len(r) == 1 for r in rounds)
+    rounds.clear()
+    par = AugmentedLagrangian(ALConfig(restarts=5, parallel_min_rows=1, split_components=False,
+                                       workers=2)).solve(nlp, seed=1)
+    assert serial.feasible == (d < 2) == par.feasible
+    assert rounds == ([[0, 1]] if d < 2 else [[0, 1], [2, 3], [4]])
+    assert (serial.status, serial.message, serial.attempts, serial.evaluations, serial.iterations) == \
+        (par.status, par.message, par.attempts, par.evaluations, par.iterations)
+    assert serial.attempts == (1 if d < 2 else 5)
+    for k in nlp.keys:
+        np.testing.assert_array_equal(serial.values[k], par.values[k])
+    np.testing.assert_array_equal(serial.violations, par.violations)
+    assert par.factors == nlp.factors
+
+
+@needs_fork
+def test_fork_speculate_stops_and_kills_the_rest():
+    """Results in order; the first ``more(result) is False`` ends it without waiting for the
+    speculative pieces still running (here: one that would sleep for a minute)."""
+    import time
+
+    from ftamp.parallel import fork_speculate
+
+    def piece(i):
+        if i == 2:
+            time.sleep(60)
+        return i * 10, os.getpid()
+
+    t = time.perf_counter()
+    out = fork_speculate(piece, [0, 1, 2], lambda r: r[0] < 10)
+    assert [v for v, _ in out] == [0, 10] and time.perf_counter() - t < 30
+    assert out[0][1] == os.getpid() and out[1][1] != os.getpid()
+    seen = []
+    out = fork_speculate(lambda i: i, [5, 6, 7], lambda r: seen.append(r) or True)
+    assert out == [5, 6, 7] and seen == [5, 6, 7]      # ``more`` sees every result once
+    with pytest.raises(InvalidValueError, match="bad piece"):
+        fork_speculate(lambda i: (_ for _ in ()).throw(InvalidValueError("bad piece", field="i", value=i))
+                       if i == 1 else i, [0, 1], lambda r: True)

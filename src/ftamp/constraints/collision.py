@@ -7,7 +7,10 @@ entities has one inequality row per pair of their bodies, ``margin − sd(A_i, B
 
 Broad phase: pairs whose bounding spheres are farther apart than ``margin + cull`` are not sent
 to coal; their row is the (negative) bounding-sphere lower bound of the distance, with that
-bound's exact gradient. For the optimizer such a row is an inactive inequality either way.
+bound's exact gradient. For a pair with a box (tables, blocks: a table's bounding sphere is
+metres wide) a second, tighter bound is tried first: the distance from the other body's origin
+to the box minus that body's bounding radius. For the optimizer such a row is an inactive
+inequality either way.
 """
 
 from __future__ import annotations
@@ -23,9 +26,9 @@ import math
 import coal
 
 from ftamp.geometry.distance import signed_distance
-from ftamp.constraints._capsules import capsule_pairs
+from ftamp.constraints._capsules import box_bounds, capsule_pairs
 from ftamp.constraints.collision_batch import batch_for
-from ftamp.geometry.shapes import Capsule, bounding_radius
+from ftamp.geometry.shapes import Box, Capsule, bounding_radius
 from ftamp.nlp.factor import EvalContext, Factor, Kind
 
 __all__ = ["Body", "Collision", "body_pose"]
@@ -137,7 +140,7 @@ class Collision(Factor):
 
     ftype = "Collision"
     __slots__ = ("bodies_a", "bodies_b", "pairs", "margin", "cull", "entities", "_radii", "_col", "_geo_a", "_geo_b", "_capsules",
-                 "_group_a", "_group_b", "_batch")
+                 "_group_a", "_group_b", "_batch", "_boxes")
 
     def __init__(self, bodies_a: Sequence[Body], bodies_b: Sequence[Body], margin: float = 0.0,
                  pairs: Sequence[tuple[int, int]] | None = None, cull: float = 0.05,
@@ -152,6 +155,12 @@ class Collision(Factor):
         self.entities = tuple(entities)
         self._radii = (np.array([b.radius for b in self.bodies_a]),
                        np.array([b.radius for b in self.bodies_b]))
+        #: per side: half extents (N×3, zero for other shapes) and which bodies are boxes
+        self._boxes = tuple(
+            (np.array([b.shape.half_extents if isinstance(b.shape, Box) else np.zeros(3)
+                       for b in bs]).reshape(-1, 3),
+             np.array([isinstance(b.shape, Box) for b in bs], dtype=bool))
+            for bs in (self.bodies_a, self.bodies_b))
         keys: list[str] = []
         for b in self.bodies_a + self.bodies_b:
             for k in chain_keys(b.chain):
@@ -247,6 +256,7 @@ class Collision(Factor):
         near pairs, per-factor Jacobian einsums."""
         sides = []
         rows_pa, rows_pb, rows_ra, rows_rb, rows_m = [], [], [], [], []
+        rows_Ra, rows_Rb, rows_box = [], [], [[] for _ in range(4)]
         for f, xs in zip(factors, xs_list):
             vals = dict(zip(f.keys, xs))
             A = f._side(f.bodies_a, f._group_a, vals, jac, ctx)
@@ -255,15 +265,21 @@ class Collision(Factor):
             I, J = f.pairs[:, 0], f.pairs[:, 1]
             rows_pa.append(A[0][I])
             rows_pb.append(B[0][J])
+            rows_Ra.append(A[1][I])
+            rows_Rb.append(B[1][J])
             rows_ra.append(f._radii[0][I])
             rows_rb.append(f._radii[1][J])
+            (ha, ba), (hb, bb) = f._boxes
+            for lst, v in zip(rows_box, (ha[I], ba[I], hb[J], bb[J])):
+                lst.append(v)
             rows_m.append(np.full(len(I), f.margin + f.cull))
         PA = np.concatenate(rows_pa)
         PB = np.concatenate(rows_pb)
         diff = PB - PA
         dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
-        lb = dist - np.concatenate(rows_ra) - np.concatenate(rows_rb)
-        near_all = lb <= np.concatenate(rows_m)
+        rad_a, rad_b, mc = np.concatenate(rows_ra), np.concatenate(rows_rb), np.concatenate(rows_m)
+        lb = dist - rad_a - rad_b
+        near_all = lb <= mc
         dsd = -lb  # negative signed-distance bound for far rows; replaced for near rows
         if jac:
             u = diff / np.maximum(dist, 1e-12)[:, None]
@@ -271,6 +287,25 @@ class Collision(Factor):
             gb = np.zeros((len(dist), 6))
             ga[:, :3] = u
             gb[:, :3] = u
+        # the tighter bound for rows with a box (see collision_batch)
+        ha, ba, hb, bb = (np.concatenate(v) for v in rows_box)
+        ba, bb = ba.astype(bool), bb.astype(bool)
+        rows = np.flatnonzero(near_all & (ba | bb))
+        if rows.size:
+            RA, RB = np.concatenate(rows_Ra), np.concatenate(rows_Rb)
+            bnd, wa, wb, n = box_bounds(PA[rows], RA[rows], ha[rows].reshape(-1, 3), ba[rows],
+                                        rad_a[rows], PB[rows], RB[rows], hb[rows].reshape(-1, 3),
+                                        bb[rows], rad_b[rows])
+            far = bnd > mc[rows]
+            fr = rows[far]
+            near_all[fr] = False
+            dsd[fr] = -bnd[far]
+            if jac and fr.size:
+                n = n[far]
+                ga[fr, :3] = n
+                gb[fr, :3] = n
+                ga[fr, 3:] = np.cross(wa[far] - PA[fr], n)
+                gb[fr, 3:] = np.cross(wb[far] - PB[fr], n)
         # near rows: capsule–capsule in one batch, others through coal
         cap_rows, cap_args = [], [[] for _ in range(8)]
         off = 0

@@ -31,7 +31,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-from ftamp.constraints._capsules import capsule_pairs
+from ftamp.constraints._capsules import box_bounds, capsule_pairs
 from ftamp.constraints.chain import Const, PoseVar, RobotFrame, evaluate_chain, robot_kinematics
 from ftamp.errors import NLPStructureError
 from ftamp.nlp.factor import EvalContext
@@ -182,6 +182,7 @@ class CollisionBatch:
 
         # -- rows, residual slices and Jacobian block layout
         ta, tb, ra, rb_, mc, marg, cap = [], [], [], [], [], [], []
+        hxa, hxb, bxa, bxb = [], [], [], []
         cLa, cra, cLb, crb = [], [], [], []
         self.geo_a: list = []
         self.geo_b: list = []
@@ -213,6 +214,8 @@ class CollisionBatch:
             tb.append(tB[J])
             ra.append(f._radii[0][I])
             rb_.append(f._radii[1][J])
+            (ha, ba), (hb, bb) = f._boxes
+            hxa.append(ha[I]); bxa.append(ba[I]); hxb.append(hb[J]); bxb.append(bb[J])
             mc.append(np.full(m, f.margin + f.cull))
             marg.append(np.full(m, f.margin))
             is_cap = f._capsules is not None
@@ -263,6 +266,10 @@ class CollisionBatch:
         self.rad_b = np.concatenate(rb_)
         self.mc = np.concatenate(mc)
         self.margin = np.concatenate(marg)
+        self.half_a = np.concatenate(hxa).reshape(-1, 3)
+        self.half_b = np.concatenate(hxb).reshape(-1, 3)
+        self.box_a = np.concatenate(bxa).astype(bool)
+        self.box_b = np.concatenate(bxb).astype(bool)
         capm = np.concatenate(cap).astype(bool)
         self.cap = capm
         self.noncap = ~capm
@@ -324,6 +331,27 @@ class CollisionBatch:
             gb = np.zeros((M, 6))
             ga[:, :3] = u
             gb[:, :3] = u
+        # a box's bounding sphere is loose (a table's is metres wide): for near rows with a box,
+        # the distance of the other body's origin to the box bounds again; rows it proves far
+        # keep that bound (and its gradient) instead of a coal call
+        rows = np.flatnonzero(near & (self.box_a | self.box_b))
+        if rows.size:
+            ia = ta[rows]
+            ib = tb[rows]
+            bnd, wa, wb, n = box_bounds(PA[rows], R[ia], self.half_a[rows], self.box_a[rows],
+                                        self.rad_a[rows], PB[rows], R[ib], self.half_b[rows],
+                                        self.box_b[rows], self.rad_b[rows])
+            far = bnd > self.mc[rows]
+            if np.any(far):
+                fr = rows[far]
+                near[fr] = False
+                dsd[fr] = -bnd[far]
+                if jac:
+                    n = n[far]
+                    ga[fr, :3] = n
+                    gb[fr, :3] = n
+                    ga[fr, 3:] = np.cross(wa[far] - PA[fr], n)
+                    gb[fr, 3:] = np.cross(wb[far] - PB[fr], n)
         rows = np.flatnonzero(near & self.noncap)
         if rows.size:
             ia = ta[rows]

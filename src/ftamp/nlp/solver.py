@@ -31,7 +31,7 @@ from ftamp.nlp.assembly import Assembly
 from ftamp.nlp.compact import compact
 from ftamp.nlp.factor import Equal, Factor, Kind, QuadraticCost, Ref
 from ftamp.nlp.graph import FactoredNLP
-from ftamp.parallel import fork_map
+from ftamp.parallel import fork_available, fork_map, fork_speculate
 from ftamp.nlp.values import Values
 
 __all__ = ["NLPStatus", "ALConfig", "NLPResult", "AugmentedLagrangian", "solve", "sample_values"]
@@ -87,9 +87,10 @@ class ALConfig:
     #: solve the compacted NLP (Ref-fixed variables substituted, Equal-tied ones merged) and
     #: expand the solution; violations are still reported on the original factors
     compact: bool = True
-    #: solve independent components in up to this many forked processes (1: in this process);
-    #: only components with at least ``parallel_min_rows`` residual rows go to the workers,
-    #: smaller ones are solved here after them (a fork costs ~10–50 ms)
+    #: solve independent components, and the restarts of one component, in up to this many
+    #: forked processes (1: in this process); only components with at least
+    #: ``parallel_min_rows`` residual rows go to the workers, smaller ones are solved here (a
+    #: fork costs ~10–50 ms). The result does not depend on it.
     workers: int = 1
     parallel_min_rows: int = 1500
 
@@ -282,8 +283,8 @@ class AugmentedLagrangian:
         best: NLPResult | None = None
         total_evals = 0
         attempts = 0
-        for attempt in range(max(1, cfg.restarts)):
-            attempts += 1
+
+        def start(attempt: int) -> np.ndarray:
             rng = np.random.default_rng([int(seed), attempt])
             if attempt == 0 and init is not None:
                 vals = sample_values(nlp, rng, init)
@@ -295,17 +296,34 @@ class AugmentedLagrangian:
                                                     field=k, value=a.tolist())
             else:
                 vals = sample_values(nlp, rng)
-            x0 = np.clip(asm.to_vector(vals), asm.lower, asm.upper)
-            res = self._solve_once(asm, x0, deadline)
+            return np.clip(asm.to_vector(vals), asm.lower, asm.upper)
+
+        # restarts of a large component: the next `workers − 1` attempts run speculatively in
+        # forked processes beside this one; results are taken in attempt order, and the first
+        # that ends the serial loop ends it here too (the speculative ones are killed): the same
+        # result as one at a time
+        n_att = max(1, cfg.restarts)
+        width = cfg.workers if (cfg.workers > 1 and n_att > 1 and asm.m >= cfg.parallel_min_rows
+                                and fork_available()) else 1
+        attempt, done = 0, False
+
+        def take(res: NLPResult) -> bool:
+            nonlocal best, attempts, total_evals, done
+            attempts += 1
             total_evals += res.evaluations
             res.violations = res.violations[:n_orig]
             res.factors = nlp.factors
             if best is None or _better(res, best):
                 best = res
-            if res.status in (NLPStatus.FEASIBLE, NLPStatus.TIME_LIMIT, NLPStatus.NUMERICAL_FAILURE):
-                break
-            if time.perf_counter() > deadline:
-                break
+            done = (res.status in (NLPStatus.FEASIBLE, NLPStatus.TIME_LIMIT, NLPStatus.NUMERICAL_FAILURE)
+                    or time.perf_counter() > deadline)
+            return not done
+
+        while attempt < n_att and not done:
+            batch = list(range(attempt, min(n_att, attempt + width)))
+            starts = {a: start(a) for a in batch}
+            fork_speculate(lambda a: self._solve_once(asm, starts[a], deadline), batch, take)
+            attempt = batch[-1] + 1
         assert best is not None
         best.attempts = attempts
         best.evaluations = total_evals
