@@ -192,52 +192,58 @@ def test_compaction_checks_fixed_collisions_without_compiling_batches(traj_graph
         assert compact(only).constant_violation == pytest.approx(expect, abs=1e-12)
 
 
-def test_box_bound_is_a_lower_bound_with_its_gradient():
-    """The broad phase's box bound: where positive (only there it can cull a pair), never above
-    the true (coal) distance of a box and a body inside its bounding sphere; its witness/normal
-    form is the bound's gradient."""
+def test_box_bound_is_a_lower_bound():
+    """The broad phase's box bound: where positive (only there it can prove a pair apart),
+    never above the true (coal) distance of a box and a body inside its bounding sphere; and it
+    proves many pairs apart that the bounding spheres do not."""
     import pinocchio as pin
 
     from ftamp.constraints._capsules import box_bounds
     from ftamp.constraints.collision import _signed_distance_rt
     from ftamp.geometry.shapes import Box, Capsule, bounding_radius
 
-    exp_so3 = pin.exp3
-
     rng = np.random.default_rng(0)
     box, cap = Box((0.8, 0.5, 0.1)), Capsule(0.2, 0.05)
     N = 300
     PA = rng.uniform(-0.5, 0.5, (N, 3))
     PB = PA + rng.uniform(-1.0, 1.0, (N, 3))
-    RA = np.array([exp_so3(w) for w in rng.normal(size=(N, 3))])
-    RB = np.array([exp_so3(w) for w in rng.normal(size=(N, 3))])
+    RA = np.array([pin.exp3(w) for w in rng.normal(size=(N, 3))])
+    RB = np.array([pin.exp3(w) for w in rng.normal(size=(N, 3))])
     h = np.tile(box.half_extents, (N, 1))
-    r_cap = bounding_radius(cap)
+    r_box, r_cap = bounding_radius(box), bounding_radius(cap)
     yes, no = np.ones(N, bool), np.zeros(N, bool)
+    sphere = np.linalg.norm(PB - PA, axis=1) - r_box - r_cap
     for swap in (False, True):
-        args = ((PB, RB, h * 0, no, np.full(N, r_cap), PA, RA, h, yes, np.full(N, 0.0)) if swap else
-                (PA, RA, h, yes, np.full(N, 0.0), PB, RB, h * 0, no, np.full(N, r_cap)))
-        bnd, wa, wb, n = box_bounds(*args)
+        if swap:  # the box on side B
+            bnd = box_bounds(PB, RB, h * 0, no, np.full(N, r_cap), PA, RA, h, yes, np.full(N, r_box))
+        else:
+            bnd = box_bounds(PA, RA, h, yes, np.full(N, r_box), PB, RB, h * 0, no, np.full(N, r_cap))
         for i in range(N):
-            if swap:
-                d = _signed_distance_rt(cap.to_coal(), RB[i], PB[i], box.to_coal(), RA[i], PA[i])[0]
-            else:
-                d = _signed_distance_rt(box.to_coal(), RA[i], PA[i], cap.to_coal(), RB[i], PB[i])[0]
-            if bnd[i] > 0:  # where it can cull a pair (apart): below the true distance
-                assert bnd[i] <= d + 1e-9
-        assert np.sum(bnd > 0.06) > N // 4      # and it proves many pairs far
-        # gradient: moving side B along n grows the bound by |step| (outside the box)
-        out = bnd > 0.05
-        eps = 1e-6
-        moved = list(args)
-        moved[5] = args[5] + eps * n
-        b2 = box_bounds(*moved)[0]
-        np.testing.assert_allclose(((b2 - bnd) / eps)[out], 1.0, atol=1e-4)
-        # rotating side A about its origin: d bound / d omega = cross(wa - PA, n) . (-1)
-        w = rng.normal(size=3) * eps
-        rot = list(args)
-        rot[1] = np.einsum("ij,njk->nik", exp_so3(w), args[1])
-        b3 = box_bounds(*rot)[0]
-        P0 = args[0]
-        expect = -np.einsum("ni,i->n", np.cross(wa - P0, n), w) / eps
-        np.testing.assert_allclose(((b3 - bnd) / eps)[out], expect[out], atol=1e-4)
+            args = ((cap.to_coal(), RB[i], PB[i], box.to_coal(), RA[i], PA[i]) if swap else
+                    (box.to_coal(), RA[i], PA[i], cap.to_coal(), RB[i], PB[i]))
+            if bnd[i] > 0:
+                assert bnd[i] <= _signed_distance_rt(*args)[0] + 1e-9
+        assert np.all(np.isfinite(bnd))
+        assert np.sum((bnd > 0.06) & (sphere <= 0.06)) > N // 20
+    both = box_bounds(PA, RA, h, yes, np.full(N, r_box), PB, RB, h, yes, np.full(N, r_box))
+    assert np.all(np.isfinite(both))
+    assert np.all(box_bounds(PA, RA, h, no, np.zeros(N), PB, RB, h, no, np.zeros(N)) == -np.inf)
+
+
+def test_rows_proved_apart_are_constant_without_jacobian(traj_graph):
+    """A pair proved apart by the broad phase has the row −cull and a zero Jacobian row; rows
+    evaluated exactly are ≤ −cull exactly when the pair is at least margin + cull apart."""
+    nlp = traj_graph.nlp
+    vals = sample_values(nlp, np.random.default_rng(2))
+    fs, xs = _collisions(nlp, vals)
+    n_far = 0
+    for f, x, (r, Js) in zip(fs, xs, Collision.evaluate_many(fs, xs, True, EvalContext(True))):
+        d = f.distances(dict(zip(f.keys, x)))
+        far = np.isclose(r, -f.cull, rtol=0, atol=1e-15) & (d > f.margin + f.cull)
+        n_far += int(far.sum())
+        for J in Js:
+            assert np.all(J[far] == 0.0)
+        exact = ~np.isclose(r, -f.cull, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(r[exact], f.margin - d[exact], atol=1e-6)
+        assert np.all(r[d > f.margin + f.cull] <= -f.cull + 1e-9)   # apart: inactive
+    assert n_far > 100

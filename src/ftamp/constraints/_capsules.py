@@ -52,33 +52,14 @@ def box_bounds(PA, RA, hA, boxA, rA, PB, RB, hB, boxB, rB):
     """Lower bounds of the distance of N body pairs where at least one body is a box: the
     distance from the other body's frame origin to the box, minus that body's bounding radius
     (every point of a body lies within its bounding sphere). ``h``: half extents (N×3, box
-    frame = body frame), ``box``: whether that side is a box (where both are, the larger bound).
-    Returns the bound (−inf where neither side is a box), the witness points (the closest point
-    on the box; the other body's origin) and the unit normal A→B — the exact gradient of the
-    bound, as for a signed distance."""
-    n_rows = len(PA)
-    bound = np.full(n_rows, -np.inf)
-    wa = PA.copy()
-    wb = PB.copy()
-    nrm = np.zeros((n_rows, 3))
-    for side in (0, 1):
-        P0, R0, h0, box0, P1, r1 = ((PA, RA, hA, boxA, PB, rB) if side == 0 else
-                                    (PB, RB, hB, boxB, PA, rA))
+    frame = body frame), ``box``: whether that side is a box (where both are, the larger bound;
+    −inf where neither is). Valid where positive, i.e. where it can prove a pair apart."""
+    bound = np.full(len(PA), -np.inf)
+    for P0, R0, h0, box0, P1, r1 in ((PA, RA, hA, boxA, PB, rB), (PB, RB, hB, boxB, PA, rA)):
         if not np.any(box0):
             continue
         q = np.einsum("nji,nj->ni", R0, P1 - P0)     # the other origin in the box frame
-        c = np.clip(q, -h0, h0)
-        dv = q - c
+        dv = q - np.clip(q, -h0, h0)
         dd = np.sqrt(np.einsum("ij,ij->i", dv, dv))
-        b = np.where(box0, dd - r1, -np.inf)
-        take = b > bound
-        if not np.any(take):
-            continue
-        u = np.einsum("nij,nj->ni", R0, dv / np.maximum(dd, 1e-12)[:, None])  # box → other
-        w = P0 + np.einsum("nij,nj->ni", R0, c)
-        bound = np.where(take, b, bound)
-        if side == 0:
-            wa[take], wb[take], nrm[take] = w[take], PB[take], u[take]
-        else:
-            wa[take], wb[take], nrm[take] = PA[take], w[take], -u[take]
-    return bound, wa, wb, nrm
+        bound = np.maximum(bound, np.where(box0, dd - r1, -np.inf))
+    return bound

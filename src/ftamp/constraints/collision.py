@@ -6,11 +6,11 @@ PoseVar(b_k))``; a static table: ``(Const(T),)``). A :class:`Collision` factor b
 entities has one inequality row per pair of their bodies, ``margin − sd(A_i, B_j) ≤ 0``.
 
 Broad phase: pairs whose bounding spheres are farther apart than ``margin + cull`` are not sent
-to coal; their row is the (negative) bounding-sphere lower bound of the distance, with that
-bound's exact gradient. For a pair with a box (tables, blocks: a table's bounding sphere is
-metres wide) a second, tighter bound is tried first: the distance from the other body's origin
-to the box minus that body's bounding radius. For the optimizer such a row is an inactive
-inequality either way.
+to coal. For a pair with a box (tables, blocks: a table's bounding sphere is metres wide) a
+second, tighter bound is tried: the distance from the other body's origin to the box minus that
+body's bounding radius. A pair proved apart gets the constant row ``−cull`` (the residual at
+which exact rows begin) and no Jacobian: an inactive inequality, which the optimizer's step
+ignores either way, without gathering and multiplying Jacobians for most rows.
 """
 
 from __future__ import annotations
@@ -280,32 +280,19 @@ class Collision(Factor):
         rad_a, rad_b, mc = np.concatenate(rows_ra), np.concatenate(rows_rb), np.concatenate(rows_m)
         lb = dist - rad_a - rad_b
         near_all = lb <= mc
-        dsd = -lb  # negative signed-distance bound for far rows; replaced for near rows
-        if jac:
-            u = diff / np.maximum(dist, 1e-12)[:, None]
-            ga = np.zeros((len(dist), 6))
-            gb = np.zeros((len(dist), 6))
-            ga[:, :3] = u
-            gb[:, :3] = u
         # the tighter bound for rows with a box (see collision_batch)
         ha, ba, hb, bb = (np.concatenate(v) for v in rows_box)
         ba, bb = ba.astype(bool), bb.astype(bool)
         rows = np.flatnonzero(near_all & (ba | bb))
         if rows.size:
             RA, RB = np.concatenate(rows_Ra), np.concatenate(rows_Rb)
-            bnd, wa, wb, n = box_bounds(PA[rows], RA[rows], ha[rows].reshape(-1, 3), ba[rows],
-                                        rad_a[rows], PB[rows], RB[rows], hb[rows].reshape(-1, 3),
-                                        bb[rows], rad_b[rows])
-            far = bnd > mc[rows]
-            fr = rows[far]
-            near_all[fr] = False
-            dsd[fr] = -bnd[far]
-            if jac and fr.size:
-                n = n[far]
-                ga[fr, :3] = n
-                gb[fr, :3] = n
-                ga[fr, 3:] = np.cross(wa[far] - PA[fr], n)
-                gb[fr, 3:] = np.cross(wb[far] - PB[fr], n)
+            bnd = box_bounds(PA[rows], RA[rows], ha[rows].reshape(-1, 3), ba[rows], rad_a[rows],
+                             PB[rows], RB[rows], hb[rows].reshape(-1, 3), bb[rows], rad_b[rows])
+            near_all[rows[bnd > mc[rows]]] = False
+        dsd = -mc.copy()  # rows proved apart: −cull, no Jacobian; replaced for near rows
+        if jac:
+            ga = np.zeros((len(dist), 6))
+            gb = np.zeros((len(dist), 6))
         # near rows: capsule–capsule in one batch, others through coal
         cap_rows, cap_args = [], [[] for _ in range(8)]
         off = 0

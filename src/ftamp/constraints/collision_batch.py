@@ -323,35 +323,23 @@ class CollisionBatch:
         dist = np.sqrt(np.einsum("ij,ij->i", diff, diff))
         lb = dist - self.rad_a - self.rad_b
         near = lb <= self.mc
-        dsd = -lb
-        if jac:
-            u = diff / np.maximum(dist, 1e-12)[:, None]
-            M = len(dist)
-            ga = np.zeros((M, 6))
-            gb = np.zeros((M, 6))
-            ga[:, :3] = u
-            gb[:, :3] = u
         # a box's bounding sphere is loose (a table's is metres wide): for near rows with a box,
-        # the distance of the other body's origin to the box bounds again; rows it proves far
-        # keep that bound (and its gradient) instead of a coal call
+        # the distance of the other body's origin to the box bounds again
         rows = np.flatnonzero(near & (self.box_a | self.box_b))
         if rows.size:
             ia = ta[rows]
             ib = tb[rows]
-            bnd, wa, wb, n = box_bounds(PA[rows], R[ia], self.half_a[rows], self.box_a[rows],
-                                        self.rad_a[rows], PB[rows], R[ib], self.half_b[rows],
-                                        self.box_b[rows], self.rad_b[rows])
-            far = bnd > self.mc[rows]
-            if np.any(far):
-                fr = rows[far]
-                near[fr] = False
-                dsd[fr] = -bnd[far]
-                if jac:
-                    n = n[far]
-                    ga[fr, :3] = n
-                    gb[fr, :3] = n
-                    ga[fr, 3:] = np.cross(wa[far] - PA[fr], n)
-                    gb[fr, 3:] = np.cross(wb[far] - PB[fr], n)
+            bnd = box_bounds(PA[rows], R[ia], self.half_a[rows], self.box_a[rows],
+                             self.rad_a[rows], PB[rows], R[ib], self.half_b[rows],
+                             self.box_b[rows], self.rad_b[rows])
+            near[rows[bnd > self.mc[rows]]] = False
+        # rows proved apart: an inactive inequality at −cull (the residual where exact rows
+        # start), constant, no Jacobian; near rows get exact distances and normals below
+        dsd = -self.mc.copy()
+        if jac:
+            M = len(dist)
+            ga = np.zeros((M, 6))
+            gb = np.zeros((M, 6))
         rows = np.flatnonzero(near & self.noncap)
         if rows.size:
             ia = ta[rows]
@@ -388,9 +376,11 @@ class CollisionBatch:
         buf = np.zeros(self.buf_size + 1)
         (rows_a, p_a, d_a), (rows_b, p_b, d_b) = self.contrib
         if rows_a.size:
-            buf[d_a] = np.einsum("ci,ciw->cw", ga[rows_a], JP[p_a])
+            k = near[rows_a]   # only near rows have non-zero Jacobian rows
+            buf[d_a[k]] = np.einsum("ci,ciw->cw", ga[rows_a[k]], JP[p_a[k]])
         if rows_b.size:
-            buf[d_b] -= np.einsum("ci,ciw->cw", gb[rows_b], JP[p_b])
+            k = near[rows_b]
+            buf[d_b[k]] -= np.einsum("ci,ciw->cw", gb[rows_b[k]], JP[p_b[k]])
         out = []
         for f, o, layout in zip(self.factors, offs, self.block_layout):
             out.append((r_all[o:o + f.dim], [buf[b:b + m * n].reshape(m, n) for b, m, n in layout]))
