@@ -23,6 +23,7 @@ import logging
 import multiprocessing as mp
 import os
 import sys
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -96,13 +97,15 @@ def _child(fn, i, conn) -> None:
 
 
 def fork_speculate(fn: Callable[[int], Any], items: Sequence[int],
-                   more: Callable[[Any], bool]) -> list:
+                   more: Callable[[Any], bool], wait_s: float | None = None) -> list:
     """``fn(items[0])`` here while ``fn(items[1:])`` run speculatively in forked children; the
     results are taken in order and after each ``more(result)`` decides whether the next one is
     wanted. The first result that says no ends it: the children still running are killed (no
     waiting for work that is thrown away) and the results so far are returned. Without fork
     (or inside a worker) the pieces run here, one by one, with the same stopping rule — so the
-    results are the same either way. A child that dies is replaced by computing its piece here.
+    results are the same either way. A child that dies is replaced by computing its piece here;
+    so is one whose result has not come ``wait_s`` seconds after this process finished its own
+    piece (a child stuck on a lock inherited at the fork must not hang the caller).
     """
     items = list(items)
     if not items:
@@ -125,12 +128,18 @@ def fork_speculate(fn: Callable[[int], Any], items: Sequence[int],
     out = []
     try:
         out.append(fn(items[0]))
+        t_end = None if wait_s is None else time.monotonic() + max(0.0, float(wait_s))
         if more(out[-1]):
             for i, p, recv in kids:
                 try:
+                    if t_end is not None and not recv.poll(max(0.0, t_end - time.monotonic())):
+                        log.warning("speculative worker for piece %s sent nothing in time; "
+                                    "computing it here", i)
+                        p.kill()
+                        raise EOFError
                     status, val = recv.recv()
                 except (EOFError, OSError):
-                    log.warning("speculative worker for piece %s died; computing it here", i)
+                    log.warning("speculative worker for piece %s gave no result; computing it here", i)
                     status, val = "ok", fn(i)
                 if status == "error":
                     raise val

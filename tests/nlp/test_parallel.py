@@ -152,9 +152,9 @@ def test_restarts_in_workers_give_the_serial_result(monkeypatch, d):
     rounds = []
     real = solver_mod.fork_speculate
 
-    def spy(fn, items, more):
+    def spy(fn, items, more, **kw):
         rounds.append(list(items))
-        return real(fn, items, more)
+        return real(fn, items, more, **kw)
 
     monkeypatch.setattr(solver_mod, "fork_speculate", spy)
     nlp = _ring(d)
@@ -198,3 +198,24 @@ def test_fork_speculate_stops_and_kills_the_rest():
     with pytest.raises(InvalidValueError, match="bad piece"):
         fork_speculate(lambda i: (_ for _ in ()).throw(InvalidValueError("bad piece", field="i", value=i))
                        if i == 1 else i, [0, 1], lambda r: True)
+
+
+@needs_fork
+def test_fork_speculate_does_not_wait_for_a_stuck_child():
+    """A child that sends nothing within ``wait_s`` after this process's own piece is killed and
+    its piece computed here (here: the child sleeps, the parent's copy does not)."""
+    import time
+
+    from ftamp.parallel import fork_speculate
+
+    parent = os.getpid()
+
+    def piece(i):
+        if os.getpid() != parent:
+            time.sleep(60)
+        return i, os.getpid()
+
+    t = time.perf_counter()
+    out = fork_speculate(piece, [0, 1], lambda r: True, wait_s=0.5)
+    assert [v for v, _ in out] == [0, 1] and all(pid == parent for _, pid in out)
+    assert time.perf_counter() - t < 30

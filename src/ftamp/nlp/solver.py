@@ -322,7 +322,9 @@ class AugmentedLagrangian:
         while attempt < n_att and not done:
             batch = list(range(attempt, min(n_att, attempt + width)))
             starts = {a: start(a) for a in batch}
-            fork_speculate(lambda a: self._solve_once(asm, starts[a], deadline), batch, take)
+            # a child runs to the same deadline; one silent 10 s past it is stuck: solved here
+            fork_speculate(lambda a: self._solve_once(asm, starts[a], deadline), batch, take,
+                           wait_s=max(0.0, deadline - time.perf_counter()) + 10.0)
             attempt = batch[-1] + 1
         assert best is not None
         best.attempts = attempts
