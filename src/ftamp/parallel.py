@@ -14,7 +14,10 @@ every piece keeps its own seed, so the outcome does not depend on the number of 
 Where ``fork`` is unavailable (not Linux/macOS) or inside a worker of this pool, the pieces run
 one by one in the calling process. Forking a process whose other threads may hold a lock (a Ray
 worker, say) is unsafe in general; ``ftamp bench --ray`` therefore refuses ``--nlp-workers`` > 1.
-The planners' own processes (``ftamp solve``, the local benchmark pool) run no such threads.
+The planners' own processes run only small helper threads (``ftamp solve``'s progress line,
+the local pool's parent watch); workers write through fresh stdio objects so that a lock on
+stdout/stderr held by such a thread at the fork cannot block them, and a speculative child that
+does not answer in time is killed (:func:`fork_speculate`'s ``wait_s``).
 """
 
 from __future__ import annotations
