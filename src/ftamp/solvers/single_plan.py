@@ -11,6 +11,8 @@ import dataclasses
 import logging
 import time
 
+import numpy as np
+
 from ftamp.nlp import FactoredNLP
 from ftamp.nlp.factor import Ref
 from ftamp.nlp.variable import VarType
@@ -68,7 +70,7 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
     attempts = max(1, int(cfg.options.get("trajectory_attempts", 2)))
     refine = False
     phase_w: dict[int, int] = {}   # phases refined after a collision between waypoints
-    prev = None                    # (graph, values, phases refined) of the rejected motion
+    prev = None                    # (build options, values, phases refined) of the rejected motion
     attempt = 0
     while attempt < attempts or refine:
         if attempt > 0 and not refine:
@@ -130,7 +132,7 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
                 opts.waypoints_of(k) < 4 * cfg.waypoints for k in bad)
             if refine:
                 phase_w = {**phase_w, **{k: 2 * opts.waypoints_of(k) for k in bad}}
-                prev = (g, r.values, bad)
+                prev = (opts, r.values, bad)
                 # (the same keyframes unless the joint solve above moved them)
                 keyframe_values = type(keyframe_values)(
                     {k: r.values.get(k, v) for k, v in keyframe_values.items()})
@@ -145,19 +147,17 @@ def finish_with_trajectory(domain, plan, keyframe_values, cfg: SolverConfig, dea
     return None
 
 
-def _resampled(g_old, values, g_new, init):
-    """``init`` with every robot waypoint of ``g_new`` taken from the motion ``values`` of
-    ``g_old``: copied where a phase keeps its waypoint count, linearly resampled (in joint
-    space, the motion the validator checks) where it changed."""
-    import numpy as np
-
+def _resampled(opts_old, values, g_new, init):
+    """``init`` with every robot waypoint of ``g_new`` taken from the motion ``values`` built
+    with ``opts_old``: copied where a phase keeps its waypoint count, linearly resampled (in
+    joint space, the motion the validator checks) where it changed."""
     out = init.copy()
     for v in g_new.nlp.variables:
         w = v.meta.get("waypoint")
         if w is None or v.entity not in g_new.domain.world.robots:
             continue
         k = v.time
-        n_old, n_new = g_old.options.waypoints_of(k), g_new.options.waypoints_of(k)
+        n_old, n_new = opts_old.waypoints_of(k), g_new.options.waypoints_of(k)
         t = w * (n_old - 1) / (n_new - 1)
         i = min(int(np.floor(t)), n_old - 2)
         a = t - i

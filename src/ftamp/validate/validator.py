@@ -158,8 +158,7 @@ def validate_solution(domain, solution: Solution, tol: ValidationTolerances = Va
     solution, only on misuse (:class:`InputError` naming the field). ``workers`` > 1: the
     trajectory phases' geometric checks in that many forked processes (the same report)."""
     t0 = time.perf_counter()
-    v = _Validator(domain, solution, tol)
-    v.workers = max(1, int(workers))
+    v = _Validator(domain, solution, tol, workers)
     v.run()
     return ValidationReport(ok=not v.violations, violations=v.violations, checked=dict(v.checked),
                             metrics=v.metrics, time_s=time.perf_counter() - t0)
@@ -174,7 +173,7 @@ def _finite(a) -> bool:
 
 
 class _Validator:
-    def __init__(self, domain, sol, tol: ValidationTolerances) -> None:
+    def __init__(self, domain, sol, tol: ValidationTolerances, workers: int = 1) -> None:
         if not hasattr(domain, "world") or not hasattr(domain, "task"):
             raise InputError("expected a ftamp.pntc.Domain", field="domain", value=type(domain).__name__)
         if not isinstance(sol, Solution):
@@ -187,7 +186,7 @@ class _Validator:
         self.violations: list[Violation] = []
         self.checked: Counter = Counter()
         self.metrics: dict = {}
-        self.workers = 1
+        self.workers = max(1, int(workers))
         self._check_names()
 
     # -- misuse -------------------------------------------------------------------------------
