@@ -8,7 +8,8 @@ import pytest
 
 from ftamp.benchmarks import problem_path
 from ftamp.nlp.solver import AugmentedLagrangian
-from ftamp.pntc.builder import build_graph, stutter_invariant, trace_back
+from ftamp.pntc.builder import (build_graph, build_partial_graph, merge_stutter, stutter_invariant,
+                                trace_back)
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.scene import load_problem
@@ -83,6 +84,54 @@ def test_stutter_invariant_conflict_forbids_interleaved_plans(field2, conflict):
     assert not validate_plan(loose, PLAN_INTERLEAVED).valid
     assert not validate_plan(loose, PLAN).valid
     assert validate_plan(loose, PLAN_OK).valid             # driving in between is still allowed
+
+
+def test_merged_stutter_conflict_forbids_the_plan_that_holds_the_state_once(field2, conflict):
+    """A conflict found in the interleaved plan repeats "M holds B1, parked" (F acts in
+    between); merged, it is the conflict of the plan without F's actions: it forbids that plan
+    too, and the graph its partial states generate is still infeasible."""
+    g2 = build_graph(field2, field2.state_sequence(PLAN_INTERLEAVED))
+    c2 = extract_conflict(g2, _oracle(), ExtractionConfig(), keyframes_nlp(g2))
+    assert c2 is not None and stutter_invariant(g2, c2.factors)
+    off, seq, _ = trace_back(g2, c2.factors)
+    merged = merge_stutter(g2, c2.factors, off, seq)
+    assert len(merged) < len(seq)
+    assert all(a != b for a, b in zip(merged, merged[1:]))
+    task = field2.task
+    raw = forbid_sequence(task, seq, repeat=True)
+    short = forbid_sequence(task, merged, repeat=True)
+    assert validate_plan(raw, PLAN).valid                  # the raw trace asks for the repeats
+    assert not validate_plan(short, PLAN).valid
+    assert not validate_plan(short, PLAN_INTERLEAVED).valid
+    assert validate_plan(short, PLAN_OK).valid             # driving in between is still allowed
+    m = build_partial_graph(field2, merged)
+    assert len(m.nlp) > 0 and not _feasible(keyframes_nlp(m))
+
+
+def test_merge_stutter_keeps_states_tied_by_other_rules():
+    """Equal consecutive partial states are merged only where equal / base_fixed alone span
+    both steps; any other rule whose facts cover both keeps them apart."""
+    from types import SimpleNamespace
+
+    from ftamp.pntc.builder import FactorOrigin
+
+    held = {"parent_B1": "M"}
+    seq = [{"parent_B1": "B1_init"}, held, held, {"parent_B1": "east_pad"}]
+
+    def graph(rule):
+        fs = [object(), object()]
+        origins = {id(fs[0]): FactorOrigin("kin", 1, ((1, (("parent_B1", "B1_init"),)),
+                                                     (2, (("parent_B1", "M"),)))),
+                   id(fs[1]): FactorOrigin(rule, 2, ((2, (("parent_B1", "M"),)),
+                                                    (3, (("parent_B1", "M"),))))}
+        return SimpleNamespace(origins=origins), fs
+
+    g, fs = graph("equal")
+    assert merge_stutter(g, fs, 1, seq) == [seq[0], held, seq[3]]
+    g, fs = graph("grasp")   # hypothetical: a non-tie rule reading both steps
+    assert merge_stutter(g, fs, 1, seq) == seq
+    g, fs = graph("equal")
+    assert merge_stutter(g, fs, 0, [{}, {}, held]) == [{}, held]   # empty states merge too
 
 
 def test_trajectory_factors_are_not_stutter_invariant_keyframe_rules_are(field2):

@@ -23,7 +23,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-from ftamp.pntc.builder import build_graph, stutter_invariant, trace_back
+from ftamp.pntc.builder import build_graph, merge_stutter, stutter_invariant, trace_back
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
 from ftamp.solvers.base import SolverConfig, Stats, planner_failure, run_guarded
@@ -64,6 +64,8 @@ class FactoredNLPPlanner:
         conflicts: list[dict] = []
         #: forbid stutter-invariant conflicts with interleaved unrelated actions too
         repeat_ok = bool(cfg.options.get("repeat_conflicts", True))
+        #: ... and with the runs of a repeated partial state held once (merge_stutter)
+        merge_runs = bool(cfg.options.get("merge_stutter", True))
         # short conflicts as operator preconditions (forbid_sequence's shortcut): off by
         # default here. Same plan sets, but a better-informed FF lets A* return longer plans
         # first: on the 15 Lab/Field/Work problems 360 s instead of 311 s (lab_2 solved with
@@ -120,6 +122,8 @@ class FactoredNLPPlanner:
                 offset, seq, anchored = trace_back(graph, conflict.factors)
                 kind = conflict.relaxation
                 repeat = repeat_ok and stutter_invariant(graph, conflict.factors)
+                if repeat and merge_runs:
+                    seq = merge_stutter(graph, conflict.factors, offset, seq)
                 key = _seq_key(seq)
                 if soft and seen_soft.get(key, 0) < soft:
                     # retry the conflict's subgraph with other seeds before forbidding it
