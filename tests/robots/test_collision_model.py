@@ -170,3 +170,29 @@ def test_capsules_are_conservative_against_meshes(arm):
                     assert dc <= dm + 1e-5
                 else:
                     assert dc < 1e-5
+
+
+def test_mesh_distances_bound_far_pairs_and_keep_near_ones_exact(arm):
+    """``exact_below``: entries the bounding spheres cannot rule out are coal's distances;
+    the rest are lower bounds of them, all at least ``exact_below``."""
+    from ftamp.geometry.shapes import Capsule
+
+    rng = np.random.default_rng(7)
+    hits = bounded = 0
+    for _ in range(6):
+        q = arm.random_configuration(rng)
+        shapes = [(Box(tuple(rng.uniform(0.05, 1.5, 3))),
+                   pose_vec_to_matrix(np.concatenate([rng.normal(scale=0.6, size=3) + [0.3, 0, 0.4],
+                                                      rng.normal(size=3)]))),
+                  (Sphere(0.05), pose_vec_to_matrix(np.r_[rng.normal(scale=0.5, size=3), 0, 0, 0])),
+                  (Capsule(0.02, 0.3), pose_vec_to_matrix(np.r_[rng.normal(scale=0.5, size=3),
+                                                                rng.normal(size=3)]))]
+        exact = arm.mesh_distances(q, shapes).d
+        fast = arm.mesh_distances(q, shapes, exact_below=0.05).d
+        near = exact < 0.05
+        assert np.allclose(fast[near], exact[near], atol=1e-9)
+        far = ~np.isclose(fast, exact, atol=1e-9)
+        assert np.all(fast[far] >= 0.05) and np.all(fast[far] <= exact[far] + 1e-9)
+        hits += int(near.sum())
+        bounded += int(far.sum())
+    assert hits > 0 and bounded > 0

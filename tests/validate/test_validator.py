@@ -283,3 +283,46 @@ def test_phases_checked_in_workers_give_the_same_report(pp_domain, pp_solution):
     assert [str(v) for v in par.violations] == [str(v) for v in serial.violations]
     assert par.checked == serial.checked and par.checked["trajectory_collision_configs"] > 0
     assert par.metrics == serial.metrics
+
+
+def test_far_pairs_bounded_give_the_report_of_exact_distances(pp_domain, pp_solution, monkeypatch):
+    """Pairs the bounding spheres prove ≥ ``EXACT_BELOW`` apart skip coal: the violations and
+    the (near) minimum distances are those of measuring every pair exactly."""
+    import ftamp.validate.validator as V
+
+    wp = pp_solution.trajectories[1]["Q"]
+    q = list(wp[10])
+    q[1] += 0.6
+    q[3] += 0.6                                # phase 2: the hand hits the table
+    wp[10] = q
+    limit = V.EXACT_BELOW
+    assert limit is not None and limit > 0
+    bounded = validate_solution(pp_domain, pp_solution)
+    monkeypatch.setattr(V, "EXACT_BELOW", None)
+    exact = validate_solution(pp_domain, pp_solution)
+    assert not exact.ok and [str(v) for v in bounded.violations] == [str(v) for v in exact.violations]
+    assert bounded.checked == exact.checked
+    for key in ("min_distance_keyframes", "min_distance_trajectories"):
+        assert exact.metrics[key] < limit            # contacts: the minima are near pairs
+        assert bounded.metrics[key] == pytest.approx(exact.metrics[key], abs=1e-12)
+
+
+def test_distance_bound_is_a_lower_bound_of_coal():
+    from ftamp.geometry.shapes import Box, Capsule, Sphere
+    from ftamp.validate.geometry_checks import shape_distance
+    from ftamp.validate.validator import _distance_bound
+
+    rng = np.random.default_rng(5)
+    shapes = [Box((0.6, 0.4, 0.05)), Box((0.05, 0.05, 0.05)), Sphere(0.03), Capsule(0.015, 0.4)]
+
+    def pose():
+        T = np.eye(4)
+        T[:3, :3] = pin.exp3(rng.normal(size=3))
+        T[:3, 3] = rng.normal(scale=0.4, size=3)
+        return T
+
+    for _ in range(300):
+        a, b = rng.choice(len(shapes), 2)
+        Ta, Tb = pose(), pose()
+        assert _distance_bound(shapes[a], Ta, shapes[b], Tb) <= \
+            shape_distance(shapes[a], Ta, shapes[b], Tb) + 1e-9

@@ -26,7 +26,7 @@ import pinocchio as pin
 
 from ftamp.errors import InvalidValueError, RobotModelError
 from ftamp.geometry.se3 import as_se3
-from ftamp.geometry.shapes import Shape
+from ftamp.geometry.shapes import Box, Shape
 from ftamp.robots.collision_model import CollisionBody, self_collision_pairs
 
 __all__ = ["Kinematics", "MeshDistances", "RobotModel"]
@@ -318,12 +318,39 @@ class RobotModel:
             self._geom_data = pin.GeometryData(self.collision_model)
         return self._convex
 
-    def mesh_distances(self, q, shapes_with_poses: Sequence[tuple[Shape, object]]) -> MeshDistances:
+    def mesh_bounding_spheres(self) -> tuple[np.ndarray, np.ndarray]:
+        """(G×3 centres in each geometry's frame, G radii): a sphere containing each collision
+        geometry's convex hull (the hull's vertices; a box's corners)."""
+        if getattr(self, "_spheres", None) is None:
+            cs, rs = [], []
+            for g in self._mesh_geometries():
+                if isinstance(g, coal.Box):
+                    c, r = np.zeros(3), float(np.linalg.norm(np.asarray(g.halfSide)))
+                elif isinstance(g, coal.Sphere):
+                    c, r = np.zeros(3), float(g.radius)
+                elif hasattr(g, "points"):
+                    V = np.asarray(g.points(), dtype=float).reshape(-1, 3)
+                    c = 0.5 * (V.min(axis=0) + V.max(axis=0))
+                    r = float(np.linalg.norm(V - c, axis=1).max())
+                else:  # unknown geometry: a sphere no distance can rule out
+                    c, r = np.zeros(3), np.inf
+                cs.append(c)
+                rs.append(r)
+            self._spheres = (np.array(cs).reshape(-1, 3), np.array(rs))
+        return self._spheres
+
+    def mesh_distances(self, q, shapes_with_poses: Sequence[tuple[Shape, object]], *,
+                       exact_below: float | None = None) -> MeshDistances:
         """Signed distances between the URDF collision meshes at ``q`` and shapes at world poses.
 
         Slow but exact up to one approximation: each mesh is taken as its convex hull (what coal
         needs for a signed distance; the Panda's collision meshes are convex hulls already).
         Meant for the independent validator, not the optimiser.
+
+        ``exact_below``: a pair whose distance a bounding-sphere bound proves to be at least
+        this gets that lower bound instead of coal's distance (entries below it are exact); for
+        a box, the bound is the distance from the geometry's sphere centre to the box minus the
+        sphere's radius (a table's own bounding sphere is metres wide).
         """
         geoms = self._mesh_geometries()
         q = np.asarray(q, dtype=float).reshape(-1)
@@ -333,17 +360,40 @@ class RobotModel:
         data = self.model.createData()
         pin.forwardKinematics(self.model, data, q)
         pin.updateGeometryPlacements(self.model, data, self.collision_model, self._geom_data)
-        tfs = [coal.Transform3s(M.rotation, M.translation) for M in self._geom_data.oMg]
-        others = []
-        for shape, pose in shapes_with_poses:
-            M = as_se3(pose)
-            others.append((shape.to_coal(), coal.Transform3s(M.rotation, M.translation)))
-        d = np.empty((len(geoms), len(others)))
+        oMg = self._geom_data.oMg
+        others = [as_se3(pose) for _, pose in shapes_with_poses]
+        G, K = len(geoms), len(others)
+        d = np.empty((G, K))
+        if exact_below is None:
+            need = np.ones((G, K), dtype=bool)
+        else:
+            c_loc, r = self.mesh_bounding_spheres()
+            C = np.array([M.rotation @ c + M.translation for M, c in zip(oMg, c_loc)]).reshape(G, 3)
+            lb = np.empty((G, K))
+            for k, ((shape, _), M) in enumerate(zip(shapes_with_poses, others)):
+                t = np.asarray(M.translation)
+                if isinstance(shape, Box):
+                    p = (C - t) @ np.asarray(M.rotation)          # centres in the box frame
+                    gap = np.maximum(np.abs(p) - shape.half_extents, 0.0)
+                    lb[:, k] = np.linalg.norm(gap, axis=1) - r
+                else:
+                    lb[:, k] = np.linalg.norm(C - t, axis=1) - r - shape.bounding_radius
+            need = ~(lb >= exact_below)
+            d[~need] = lb[~need]
         res = coal.DistanceResult()
-        for i, (g, T) in enumerate(zip(geoms, tfs)):
-            for k, (go, To) in enumerate(others):
-                res.clear()
-                d[i, k] = coal.distance(g, T, go, To, _REQ, res)
+        tfs: dict[int, coal.Transform3s] = {}
+        cgs: dict[int, tuple] = {}
+        for i, k in zip(*(ix.tolist() for ix in np.nonzero(need))):
+            T = tfs.get(i)
+            if T is None:
+                T = tfs[i] = coal.Transform3s(oMg[i].rotation, oMg[i].translation)
+            o = cgs.get(k)
+            if o is None:
+                M = others[k]
+                o = cgs[k] = (shapes_with_poses[k][0].to_coal(),
+                              coal.Transform3s(M.rotation, M.translation))
+            res.clear()
+            d[i, k] = coal.distance(geoms[i], T, o[0], o[1], _REQ, res)
         names = tuple(go.name for go in self.collision_model.geometryObjects)
         links = tuple(self.model.frames[go.parentFrame].name
                       for go in self.collision_model.geometryObjects)

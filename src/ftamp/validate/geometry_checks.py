@@ -210,12 +210,27 @@ class RobotMeshes:
         pin.updateGeometryPlacements(self.model, self.data, self.gmodel, self.gdata)
         return [coal.Transform3s(M.rotation, M.translation) for M in self.gdata.oMg]
 
-    def distances_to(self, tfs, other: "RobotMeshes", other_tfs) -> np.ndarray:
-        """(G_self × G_other) signed distances."""
+    def distances_to(self, tfs, other: "RobotMeshes", other_tfs, *,
+                     exact_below: float | None = None) -> np.ndarray:
+        """(G_self × G_other) signed distances; with ``exact_below``, a pair whose bounding
+        spheres are at least that far apart gets their distance (a lower bound) instead."""
         d = np.empty((len(self.geoms), len(other.geoms)))
+        if exact_below is None:
+            need = np.ones(d.shape, dtype=bool)
+        else:
+            C, r = self._centres(tfs)
+            D, s = other._centres(other_tfs)
+            lb = np.linalg.norm(C[:, None, :] - D[None, :, :], axis=2) - r[:, None] - s[None, :]
+            need = ~(lb >= exact_below)
+            d[~need] = lb[~need]
         res = coal.DistanceResult()
-        for i, (g, T) in enumerate(zip(self.geoms, tfs)):
-            for j, (h, U) in enumerate(zip(other.geoms, other_tfs)):
-                res.clear()
-                d[i, j] = coal.distance(g, T, h, U, _REQ, res)
+        for i, j in zip(*(ix.tolist() for ix in np.nonzero(need))):
+            res.clear()
+            d[i, j] = coal.distance(self.geoms[i], tfs[i], other.geoms[j], other_tfs[j], _REQ, res)
         return d
+
+    def _centres(self, tfs) -> tuple[np.ndarray, np.ndarray]:
+        c, r = self.robot.mesh_bounding_spheres()
+        C = np.array([np.asarray(T.getRotation()) @ ci + np.asarray(T.getTranslation())
+                      for T, ci in zip(tfs, c)]).reshape(-1, 3)
+        return C, r

@@ -40,6 +40,10 @@ Allowed contacts (not reported):
 * a robot's ``mount_bodies`` vs the surface it stands on (a surface whose top face is within
   2 cm of the mount link's origin and under it, at ``q_init``).
 Robot self-collision is not checked (the Panda meshes touch at the joints).
+
+Distances are exact (coal on the convex hulls) below ``EXACT_BELOW``; a pair whose bounding
+spheres (for a box: the box itself against the mesh's sphere) are farther apart is not sent to
+coal, and the reported minimum distances are exact only when under that value.
 """
 
 from __future__ import annotations
@@ -56,13 +60,28 @@ from ftamp.errors import InputError
 from ftamp.parallel import fork_map
 from ftamp.solution import Solution, SolveStatus, pose7_to_matrix
 from ftamp.symbolic import validate_plan
-from ftamp.geometry.shapes import Sphere
+from ftamp.geometry.shapes import Box, Sphere
 from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_placement, inv,
                                             pose_error, shape_distance)
 
 __all__ = ["ValidationTolerances", "Violation", "ValidationReport", "validate_solution", "KINDS"]
 
+#: pairs the bounding spheres prove at least this far apart [m] are not measured exactly
+EXACT_BELOW = 0.1
+
 log = logging.getLogger(__name__)
+
+
+def _distance_bound(sa, Ta: np.ndarray, sb, Tb: np.ndarray) -> float:
+    """A lower bound of the distance of two shapes at world 4×4 poses: bounding spheres, or a
+    box against the other's sphere."""
+    if isinstance(sb, Box):
+        sa, Ta, sb, Tb = sb, Tb, sa, Ta
+    c = Tb[:3, 3]
+    if isinstance(sa, Box):
+        p = Ta[:3, :3].T @ (c - Ta[:3, 3])
+        return float(np.linalg.norm(np.maximum(np.abs(p) - sa.half_extents, 0.0))) - sb.bounding_radius
+    return float(np.linalg.norm(c - Ta[:3, 3])) - sa.bounding_radius - sb.bounding_radius
 
 #: every violation kind the validator reports
 KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
@@ -534,7 +553,8 @@ class _Validator:
         objs = [(x, w.objects[x].shape, self.shape_pose(x, poses[x])) for x in w.objects]
         others = objs + self.static
         for r, q in qs.items():
-            md = w.robots[r].model.mesh_distances(q, [(s, T) for _, s, T in others])
+            md = w.robots[r].model.mesh_distances(q, [(s, T) for _, s, T in others],
+                                                  exact_below=EXACT_BELOW)
             for j, (name, _, _) in enumerate(others):
                 ex = links.get((r, name), set())
                 col = [i for i, ln in enumerate(md.links) if ln not in ex]
@@ -549,7 +569,8 @@ class _Validator:
             for a in range(len(rs)):
                 for b in range(a + 1, len(rs)):
                     ra, rb = rs[a], rs[b]
-                    d = self.meshes[ra].distances_to(tfs[ra], self.meshes[rb], tfs[rb])
+                    d = self.meshes[ra].distances_to(tfs[ra], self.meshes[rb], tfs[rb],
+                                                     exact_below=EXACT_BELOW)
                     i, j = np.unravel_index(np.argmin(d), d.shape)
                     self.checked["collision_pairs"] += 1
                     record((ra, rb), d[i, j], f"{self.meshes[ra].links[i]}/{self.meshes[rb].links[j]}")
@@ -558,7 +579,9 @@ class _Validator:
                 if frozenset((xa, xb)) in pairs:
                     continue
                 self.checked["collision_pairs"] += 1
-                record((xa, xb), shape_distance(sa, Ta, sb, Tb), "")
+                lb = -math.inf if EXACT_BELOW is None else _distance_bound(sa, Ta, sb, Tb)
+                far = EXACT_BELOW is not None and lb >= EXACT_BELOW
+                record((xa, xb), lb if far else shape_distance(sa, Ta, sb, Tb), "")
 
     def check_keyframe_collisions(self) -> None:
         pen = self.tol.penetration
