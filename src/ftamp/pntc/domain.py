@@ -19,6 +19,17 @@ stick and forbids placing or handing over a stick while it pushes.
 
 ``clear_Y`` is ternary (yes / no / held) so that nothing is placed on a block another robot is
 holding unless ``place_on_held``; surfaces with capacity 1 (Hanoi pegs) get a ``clear_S`` too.
+
+Holding a stack (``pick_stacks``; thesis ch. 4, Blocks): ``pick_stack X R P`` picks a block
+with others on it, which it carries (their parent stays X, so PNTC's kinematic chains move them
+along), and ``place_stack X R S`` puts it down. ``clear_X`` takes a fourth value ``stack``
+(held, something on it) so that nothing is taken off or put on a carried stack: ``pick`` sets
+``held`` from ``yes``, ``pick_stack`` ``stack`` from ``no``, the places map them back (no
+conditional effects, so A* on lmcut stays available), and taking Y off a block P asks for
+``clear_P = no`` (P not held); the top block of a carried stack is not held itself and may
+take another block (the chains carry it). An object that starts on a block Y sits at its initial world
+pose (``X_init``), not on Y's frame, until picked; ``moved_X ∈ {no, yes}`` records that first
+pick, and Y may be picked only after it.
 """
 
 from __future__ import annotations
@@ -50,6 +61,8 @@ class DomainOptions:
     place_targets: tuple[str, ...] | None = None
     #: allow placing an object on a block that a robot is holding
     place_on_held: bool = False
+    #: a robot may pick a block with others stacked on it, which move with it
+    pick_stacks: bool = False
     #: surfaces that hold at most one object directly (capacity 1)
     single_surfaces: tuple[str, ...] = ()
     #: mobile robots whose base moves only between start_move and end_move
@@ -99,7 +112,11 @@ class Domain:
             b.add_variable(f"parent_{x}", self.parent_values(x))
         for r in self.robots:
             b.add_variable(f"robot_{r}", ["free", "full"])
-        held_vals = [] if self.options.place_on_held else ["held"]
+        stacks = self.options.pick_stacks
+        if stacks and self.options.place_on_held:
+            raise InputError("pick_stacks cannot be combined with place_on_held",
+                             field="pick_stacks", value=True)
+        held_vals = [] if self.options.place_on_held else (["held", "stack"] if stacks else ["held"])
         for y in self.supports:
             b.add_variable(f"clear_{y}", ["yes", "no"] + held_vals)
         singles = list(self.options.single_surfaces)
@@ -114,12 +131,21 @@ class Domain:
             b.add_variable(f"base_{r}", ["parked", "moving"])
         for t in self.tools:
             b.add_variable(f"tool_{t}", ["idle", "busy"])
+        # holding stacks: an object that starts on a block keeps its initial (world) pose until
+        # picked, so that block is picked, with or without a stack, only after it left
+        on_block = {}
+        if stacks:
+            on_block = {x: w.objects[x].init_support for x in self.objects
+                        if w.objects[x].init_support in w.objects}
+            for x in on_block:
+                b.add_variable(f"moved_{x}", ["no", "yes"])
         init = {f"parent_{x}": f"{x}_init" for x in self.objects}
         init.update({f"robot_{r}": "free" for r in self.robots})
         covered = {w.objects[x].init_support for x in self.objects}
         init.update({f"clear_{y}": ("no" if y in covered else "yes") for y in self.supports + singles})
         init.update({f"base_{r}": "parked" for r in bases})
         init.update({f"tool_{t}": "idle" for t in self.tools})
+        init.update({f"moved_{x}": "no" for x in on_block})
         b.set_init(init)
         goal = {}
         for k, v in self.goal.items():
@@ -150,9 +176,18 @@ class Domain:
                             eff[f"clear_{x}"] = "held"
                         if p in limited:
                             eff[f"clear_{p}"] = "yes"
+                            if stacks and p in self.supports:
+                                pre[f"clear_{p}"] = "no"    # P rests: not a carried stack
                         if p == f"{x}_init" and w.objects[x].init_support in limited:
                             eff[f"clear_{w.objects[x].init_support}"] = "yes"
+                        if p == f"{x}_init" and x in on_block:
+                            eff[f"moved_{x}"] = "yes"
                         b.add_operator(f"pick {x} {r} {p}", pre=pre, eff=eff)
+                        if stacks and clear_x:   # X with the stack on it
+                            pre = {**pre, f"clear_{x}": "no",
+                                   **{f"moved_{o}": "yes" for o, y in on_block.items() if y == x}}
+                            b.add_operator(f"pick_stack {x} {r} {p}", pre=pre,
+                                           eff={**eff, f"clear_{x}": "stack"})
             if "place" in acts:
                 for r in (r for r in robots_x if allows("place", r, x)):
                     for s in self.surfaces + [y for y in self.supports if y != x]:
@@ -162,10 +197,16 @@ class Domain:
                         eff = {f"parent_{x}": s, f"robot_{r}": "free"}
                         if clear_x and not self.options.place_on_held:
                             eff[f"clear_{x}"] = "yes"
+                            if stacks:
+                                pre[f"clear_{x}"] = "held"
                         if s in limited:
                             pre[f"clear_{s}"] = "yes"
                             eff[f"clear_{s}"] = "no"
                         b.add_operator(f"place {x} {r} {s}", pre=pre, eff=eff)
+                        if stacks and clear_x:
+                            b.add_operator(f"place_stack {x} {r} {s}",
+                                           pre={**pre, f"clear_{x}": "stack"},
+                                           eff={**eff, f"clear_{x}": "no"})
             if "handover" in acts:
                 for r1 in robots_x:
                     for r2 in robots_x:

@@ -111,7 +111,9 @@ def domain_from_problem(problem, world: World | None = None) -> Domain:
     bases = ()
     if move is not None:
         bases = tuple(r for r, e in world.robots.items() if e.mobile and move.allows(r))
+    pick = acts.get("pick")
     opts = DomainOptions(actions=tuple(acts), allows=allows,
+                         pick_stacks=pick is not None and pick.stacks,
                          place_targets=None if place is None else place.targets,
                          single_surfaces=tuple(singles), moving_bases=bases,
                          push_pairs=push_pairs)

@@ -93,6 +93,9 @@ mapping ``name: {restrictions}`` (``name: {}`` or ``name: null`` for none). Name
     objects: [X, ...]            # pick/place/handover/push: the objects it may act on
     pairs: {R: [X, ...]}         # pick/place/handover/push: robot R may act only on these
     top_only: true|false = false # pick: only an object with nothing on it may be picked
+                                 # (also the behaviour without stacks)
+    stacks: true|false = false   # pick: a block may be picked with others stacked on it
+                                 # (the stack moves with it); not with top_only
     targets: [S, ...]            # place: the placeable surfaces / blocks one may place on
     capacity: {S: n}             # place: at most n (>= 1) objects directly on S
     tools: [stick, ...]          # push: the sticks that may push

@@ -64,7 +64,7 @@ PANDA_HOME_Q = (0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.78)
 TOUCH_TOLERANCE = 1e-3
 #: restriction fields that each action accepts (besides ``robots``)
 ACTION_FIELDS = {
-    "pick": ("robots", "objects", "pairs", "top_only"),
+    "pick": ("robots", "objects", "pairs", "top_only", "stacks"),
     "place": ("robots", "objects", "pairs", "targets", "capacity"),
     "handover": ("robots", "objects", "pairs"),
     "push": ("robots", "objects", "pairs", "tools"),
@@ -608,7 +608,10 @@ class ActionSpec:
     * ``objects``: objects it may act on (picked, placed, handed over, pushed).
     * ``pairs``: ``(robot, objects)`` pairs: a robot listed here may act only on these objects
       (robots not listed are not restricted by ``pairs``).
-    * ``top_only`` (pick): only an object with nothing on it may be picked (Tower of Hanoi).
+    * ``top_only`` (pick): only an object with nothing on it may be picked (Tower of Hanoi);
+      this is also what happens without ``stacks``.
+    * ``stacks`` (pick): a block with others stacked on it may be picked; the stack moves with
+      it (thesis ch. 4, Blocks: "robots can hold a stack of blocks"). Not with ``top_only``.
     * ``targets`` (place): the surfaces/blocks objects may be placed on.
     * ``capacity`` (place): ``(surface or block, n)``: at most ``n`` objects directly on it.
     * ``tools`` (push): the sticks that may be used to push.
@@ -621,6 +624,7 @@ class ActionSpec:
     objects: tuple[str, ...] | None = None
     pairs: tuple[tuple[str, tuple[str, ...]], ...] | None = None
     top_only: bool = False
+    stacks: bool = False
     targets: tuple[str, ...] | None = None
     capacity: tuple[tuple[str, int], ...] | None = None
     tools: tuple[str, ...] | None = None
@@ -630,7 +634,7 @@ class ActionSpec:
             raise spec_error(f"unknown action; one of {list(ACTION_NAMES)}{suggest(self.name, ACTION_NAMES)}",
                              "name", self.name)
         allowed = ACTION_FIELDS[self.name]
-        for f, default in (("objects", None), ("pairs", None), ("top_only", False),
+        for f, default in (("objects", None), ("pairs", None), ("top_only", False), ("stacks", False),
                            ("targets", None), ("capacity", None), ("tools", None)):
             v = getattr(self, f)
             if f not in allowed and not (v is default or v == default):
@@ -643,6 +647,11 @@ class ActionSpec:
         if not isinstance(self.top_only, (bool, np.bool_)):
             raise spec_error("must be true or false", "top_only", self.top_only)
         object.__setattr__(self, "top_only", bool(self.top_only))
+        if not isinstance(self.stacks, (bool, np.bool_)):
+            raise spec_error("must be true or false", "stacks", self.stacks)
+        object.__setattr__(self, "stacks", bool(self.stacks))
+        if self.top_only and self.stacks:
+            raise spec_error("a pick cannot be top_only and also take stacks", "stacks", True)
         if self.pairs is not None:
             pairs = tuple((r, _names(objs, f"pairs.{r}")) for r, objs in _pairs(self.pairs, "pairs"))
             object.__setattr__(self, "pairs", pairs)

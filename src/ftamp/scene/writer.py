@@ -65,6 +65,8 @@ def _action_to_data(a: ActionSpec) -> dict[str, Any]:
         out["capacity"] = {k: n for k, n in a.capacity}
     if a.top_only:
         out["top_only"] = True
+    if a.stacks:
+        out["stacks"] = True
     return out
 
 

@@ -58,7 +58,7 @@ from dataclasses import dataclass, replace
 
 from ftamp.errors import InputError
 from ftamp.nlp.solver import AugmentedLagrangian
-from ftamp.pntc.builder import build_graph, stutter_invariant, trace_back
+from ftamp.pntc.builder import build_graph, merge_stutter, stutter_invariant, trace_back
 from ftamp.pntc.relax import keyframes_nlp, pose_nlp
 from ftamp.solution import Solution, SolveStatus
 from ftamp.solvers.base import Deadline, SolverConfig, Stats
@@ -414,10 +414,13 @@ def _pose_pattern(checker: PrefixChecker, prefix: Seq):
             if not checker._solve(comp).feasible:
                 factors = comp.factors
                 break
-    _, seq, anchored = trace_back(g, factors)
+    off, seq, anchored = trace_back(g, factors)
     if anchored or not seq:
         return None
-    return seq, bool(stutter_invariant(g, factors))
+    repeat = bool(stutter_invariant(g, factors))
+    if repeat:  # a state held over several steps is asked for once (merge_stutter)
+        seq = merge_stutter(g, factors, off, seq)
+    return seq, repeat
 
 
 def find_conflict(plan: Seq, checker: PrefixChecker, dc: DiverseConfig) -> int:

@@ -5,10 +5,11 @@
 # hold a stack of blocks, move the boxes, and place several objects on top of other objects".
 # Six problems Blocks-0..5 that grow in goal size and number of objects; the thesis gives no
 # scene coordinates nor plan lengths (its table: time / pose / keyframe calls only).
-# Deviations (our discrete model, ftamp.pntc.domain): a robot picks only a clear block (the top
-# of a stack; pick top_only states it, clear_Y enforces it), so it never holds or moves a stack;
-# a block carries at most one block and nothing is placed on a held block; there are no boxes.
-# The instances therefore use initial stacks that must be taken apart instead.
+# Robots may hold a stack (pick stacks: a block is picked with the blocks built on it, which
+# move along). Deviations (our discrete model, ftamp.pntc.domain): a block that *starts* on
+# another sits at its initial world pose until it is picked, so an initial stack is taken apart
+# from the top; a block carries at most one block; nothing is taken off or put on a held block
+# (the top of a carried stack may take one); there are no boxes.
 # Only pick and place, as in the thesis (no handover).
 #
 # Scene (shared by Blocks-0..5): rai's pandasTable.g lab — Pandas Q (left) and W (right) at
@@ -116,5 +117,5 @@ goal:
   robots: {Q: free, W: free}
 
 actions:
-  pick: {top_only: true}
+  pick: {stacks: true}
   place: {}

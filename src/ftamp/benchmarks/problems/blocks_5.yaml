@@ -5,10 +5,11 @@
 # hold a stack of blocks, move the boxes, and place several objects on top of other objects".
 # Six problems Blocks-0..5 that grow in goal size and number of objects; the thesis gives no
 # scene coordinates nor plan lengths (its table: time / pose / keyframe calls only).
-# Deviations (our discrete model, ftamp.pntc.domain): a robot picks only a clear block (the top
-# of a stack; pick top_only states it, clear_Y enforces it), so it never holds or moves a stack;
-# a block carries at most one block and nothing is placed on a held block; there are no boxes.
-# The instances therefore use initial stacks that must be taken apart instead.
+# Robots may hold a stack (pick stacks: a block is picked with the blocks built on it, which
+# move along). Deviations (our discrete model, ftamp.pntc.domain): a block that *starts* on
+# another sits at its initial world pose until it is picked, so an initial stack is taken apart
+# from the top; a block carries at most one block; nothing is taken off or put on a held block
+# (the top of a carried stack may take one); there are no boxes.
 # Only pick and place, as in the thesis (no handover).
 #
 # Scene (shared by Blocks-0..5): rai's pandasTable.g lab — Pandas Q (left) and W (right) at
@@ -28,9 +29,11 @@
 # Built: 12 blocks (L1..L6, R1..R6); stacks L1 / L2 / L3 and R3 / R2 / R1 (top last); goal: the
 # six-block tower R1 / L1 / R2 / L2 / R3 / L3 on goal_left (top block centre 0.33 m above the
 # pad, 0.52 m from Q) and L4 / R4 / L5 on goal_right.
-# N0 = 20 (astar(lmcut()), ~2 s; astar-hmax: no plan within 120 s; lama-first: 24).
-# N = 32: R1, R2, R3, L4, L5 cross through the middle (+2 each) and L2, L3 must be set aside
-# (+2 each: both leave L1 before L1 moves, and their goals lie above L1).
+# N0 = 18 (astar(lmcut()), ~2 s; astar-hmax: no plan within 120 s; 20 without stacks: two
+# sub-towers L2 / R2 and L3 / R3 are built beside and moved as stacks).
+# N = 32 without stacks: R1, R2, R3, L4, L5 cross through the middle (+2 each) and L2, L3 must
+# be set aside (+2 each: both leave L1 before L1 moves, and their goals lie above L1); moving
+# stacks may shorten it (not measured).
 # Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
 format: ftamp-problem/1
 name: blocks_5
@@ -143,5 +146,5 @@ goal:
   robots: {Q: free, W: free}
 
 actions:
-  pick: {top_only: true}
+  pick: {stacks: true}
   place: {}
