@@ -111,3 +111,19 @@ def test_a_held_stack_moves_with_its_base_and_validates(dom):
     TA6, TB6 = sol.object_pose(6, "A"), sol.object_pose(6, "B")
     np.testing.assert_allclose(np.linalg.inv(TA4) @ TB4, np.linalg.inv(TA6) @ TB6, atol=1e-4)
     assert np.linalg.norm(TA6[:2, 3] - TA4[:2, 3]) > 0.1
+
+
+def test_the_carried_stack_moves_along_the_trajectories(dom):
+    """Trajectories with B riding on A (PNTC chains in every waypoint's collision rules), checked
+    by the validator, whose held objects follow the gripper through their parents."""
+    from ftamp.solvers.base import Deadline, SolverConfig, Stats
+    from ftamp.solvers.single_plan import finish_with_trajectory
+
+    g = build_graph(dom, STACK_PLAN)
+    r = solve(keyframes_nlp(g), seed=0, restarts=4)
+    sol = finish_with_trajectory(dom, STACK_PLAN, r.values, SolverConfig(time_limit=120.0),
+                                 Deadline(120.0), Stats(), problem="stacks", solver="test")
+    assert sol is not None
+    rep = validate_solution(dom, sol)
+    assert rep.ok, rep
+    assert rep.checked["trajectory_collision_configs"] > 0
