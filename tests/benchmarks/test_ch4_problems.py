@@ -24,7 +24,7 @@ LMCUT = FastDownwardConfig(search="astar(lmcut())")
 #: N0 per file and the optimal search that measures it (see each file's header)
 N0 = {
     "blocks_0": (4, HMAX), "blocks_1": (6, HMAX), "blocks_2": (8, LMCUT), "blocks_3": (12, LMCUT),
-    "blocks_4": (12, LMCUT), "blocks_5": (18, LMCUT),   # blocks_5: 20 without pick_stack
+    "blocks_4": (12, LMCUT), "blocks_5": (20, LMCUT),
     "hanoi_0": (4, HMAX), "hanoi_1": (8, HMAX), "hanoi_2": (12, HMAX),
 }
 

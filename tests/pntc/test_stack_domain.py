@@ -127,3 +127,19 @@ def test_the_carried_stack_moves_along_the_trajectories(dom):
     rep = validate_solution(dom, sol)
     assert rep.ok, rep
     assert rep.checked["trajectory_collision_configs"] > 0
+
+
+def test_a_stack_is_never_placed_on_its_own_top(dom):
+    """place_stack goes onto surfaces only: X carrying Y placed on Y would be a cycle of
+    parents, which the builder refuses by name."""
+    from ftamp.errors import InputError
+
+    held = STACK_PLAN[:5]                                   # Q holds A with B on it
+    assert not any(o.name.startswith("place_stack") and o.name.split()[-1] in ("A", "B", "C")
+                   for o in dom.task.operators)
+    assert not _applies(dom.task, held + ["place_stack A Q B"])
+    states = dom.state_sequence(STACK_PLAN)
+    bad = [dict(s) for s in states]
+    bad[-1]["parent_A"] = "B"                               # A on B on A
+    with pytest.raises(InputError, match="cycle"):
+        build_graph(dom, bad)

@@ -49,6 +49,7 @@ from ftamp.constraints.push import PushContact, PushDirection, WorldPlaceOn, too
 from ftamp.geometry.shapes import Capsule, Sphere
 from ftamp.geometry.shapes import Box
 from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
+from ftamp.errors import InputError
 from ftamp.pntc.domain import Domain, State
 
 #: collision margin between objects resting on each other (negative: touching is allowed)
@@ -232,6 +233,13 @@ class _Builder:
             key = self.qvar(parent, k) if waypoint is None else self.tau_robot(parent, tau_k, waypoint)
             return (RobotFrame(ent.model, key, ent.gripper_frame),)
         if parent in self.w.objects:
+            seen, p = {x}, parent
+            while p in self.w.objects:    # a cycle of parents would recurse forever
+                if p in seen:
+                    raise InputError(f"the parents of {sorted(seen)} form a cycle at step {k}",
+                                     field=f"states[{k}].parent_{x}", value=parent)
+                seen.add(p)
+                p = self.states[k].get(f"parent_{p}")
             return self.chain(parent, k, facts, waypoint, tau_k)
         raise KeyError(parent)
 

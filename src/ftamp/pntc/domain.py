@@ -22,7 +22,8 @@ holding unless ``place_on_held``; surfaces with capacity 1 (Hanoi pegs) get a ``
 
 Holding a stack (``pick_stacks``; thesis ch. 4, Blocks): ``pick_stack X R P`` picks a block
 with others on it, which it carries (their parent stays X, so PNTC's kinematic chains move them
-along), and ``place_stack X R S`` puts it down. ``clear_X`` takes a fourth value ``stack``
+along), and ``place_stack X R S`` puts it down on a surface S (on a block it could land on its
+own top, a cycle of parents). ``clear_X`` takes a fourth value ``stack``
 (held, something on it) so that nothing is taken off or put on a carried stack: ``pick`` sets
 ``held`` from ``yes``, ``pick_stack`` ``stack`` from ``no``, the places map them back (no
 conditional effects, so A* on lmcut stays available), and taking Y off a block P asks for
@@ -203,7 +204,9 @@ class Domain:
                             pre[f"clear_{s}"] = "yes"
                             eff[f"clear_{s}"] = "no"
                         b.add_operator(f"place {x} {r} {s}", pre=pre, eff=eff)
-                        if stacks and clear_x:
+                        if stacks and clear_x and s in self.surfaces:
+                            # a stack goes onto a surface only: on a block it could land on
+                            # its own top (X on Y on X), which no SAS+ fact here tells apart
                             b.add_operator(f"place_stack {x} {r} {s}",
                                            pre={**pre, f"clear_{x}": "stack"},
                                            eff={**eff, f"clear_{x}": "no"})

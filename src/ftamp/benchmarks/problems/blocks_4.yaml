@@ -6,7 +6,7 @@
 # Six problems Blocks-0..5 that grow in goal size and number of objects; the thesis gives no
 # scene coordinates nor plan lengths (its table: time / pose / keyframe calls only).
 # Robots may hold a stack (pick stacks: a block is picked with the blocks built on it, which
-# move along). Deviations (our discrete model, ftamp.pntc.domain): a block that *starts* on
+# move along, and put down on a surface). Deviations (our discrete model, ftamp.pntc.domain): a block that *starts* on
 # another sits at its initial world pose until it is picked, so an initial stack is taken apart
 # from the top; a block carries at most one block; nothing is taken off or put on a held block
 # (the top of a carried stack may take one); there are no boxes.

@@ -6,7 +6,7 @@
 # Six problems Blocks-0..5 that grow in goal size and number of objects; the thesis gives no
 # scene coordinates nor plan lengths (its table: time / pose / keyframe calls only).
 # Robots may hold a stack (pick stacks: a block is picked with the blocks built on it, which
-# move along). Deviations (our discrete model, ftamp.pntc.domain): a block that *starts* on
+# move along, and put down on a surface). Deviations (our discrete model, ftamp.pntc.domain): a block that *starts* on
 # another sits at its initial world pose until it is picked, so an initial stack is taken apart
 # from the top; a block carries at most one block; nothing is taken off or put on a held block
 # (the top of a carried stack may take one); there are no boxes.
@@ -29,11 +29,10 @@
 # Built: 12 blocks (L1..L6, R1..R6); stacks L1 / L2 / L3 and R3 / R2 / R1 (top last); goal: the
 # six-block tower R1 / L1 / R2 / L2 / R3 / L3 on goal_left (top block centre 0.33 m above the
 # pad, 0.52 m from Q) and L4 / R4 / L5 on goal_right.
-# N0 = 18 (astar(lmcut()), ~2 s; astar-hmax: no plan within 120 s; 20 without stacks: two
-# sub-towers L2 / R2 and L3 / R3 are built beside and moved as stacks).
+# N0 = 20 (astar(lmcut()), ~2 s; astar-hmax: no plan within 120 s; lama-first: 24) — with or
+# without moving stacks (pick_stack), since a stack is put down on surfaces only.
 # N = 32 without stacks: R1, R2, R3, L4, L5 cross through the middle (+2 each) and L2, L3 must
-# be set aside (+2 each: both leave L1 before L1 moves, and their goals lie above L1); moving
-# stacks may shorten it (not measured).
+# be set aside (+2 each: both leave L1 before L1 moves, and their goals lie above L1).
 # Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
 format: ftamp-problem/1
 name: blocks_5
