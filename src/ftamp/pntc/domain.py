@@ -23,14 +23,14 @@ holding unless ``place_on_held``; surfaces with capacity 1 (Hanoi pegs) get a ``
 Holding a stack (``pick_stacks``; thesis ch. 4, Blocks): ``pick_stack X R P`` picks a block
 with others on it, which it carries (their parent stays X, so PNTC's kinematic chains move them
 along), and ``place_stack X R S`` puts it down on a surface S (on a block it could land on its
-own top, a cycle of parents). ``clear_X`` takes a fourth value ``stack``
-(held, something on it) so that nothing is taken off or put on a carried stack: ``pick`` sets
-``held`` from ``yes``, ``pick_stack`` ``stack`` from ``no``, the places map them back (no
-conditional effects, so A* on lmcut stays available), and taking Y off a block P asks for
-``clear_P = no`` (P not held); the top block of a carried stack is not held itself and may
-take another block (the chains carry it). An object that starts on a block Y sits at its initial world
-pose (``X_init``), not on Y's frame, until picked; ``moved_X ∈ {no, yes}`` records that first
-pick, and Y may be picked only after it.
+own top, a cycle of parents). ``clear_X`` takes a fourth value ``stack`` (held, something on
+it) so that nothing is taken off or put on a carried stack: ``pick`` sets ``held`` from
+``yes``, ``pick_stack`` ``stack`` from ``no``, the places map them back (no conditional
+effects, so A* on lmcut stays available), and taking Y off a block P asks for ``clear_P = no``
+(P not held); the top block of a carried stack is not held itself and may take another block
+(the chains carry it). An object that starts on a block Y sits at its initial world pose
+(``X_init``), not in Y's frame, until picked; ``moved_X ∈ {no, yes}`` records that first pick,
+and Y may be picked with a stack only after it.
 """
 
 from __future__ import annotations
@@ -117,7 +117,7 @@ class Domain:
         if stacks and self.options.place_on_held:
             raise InputError("pick_stacks cannot be combined with place_on_held",
                              field="pick_stacks", value=True)
-        held_vals = [] if self.options.place_on_held else (["held", "stack"] if stacks else ["held"])
+        held_vals = [] if self.options.place_on_held else ["held"] + (["stack"] if stacks else [])
         for y in self.supports:
             b.add_variable(f"clear_{y}", ["yes", "no"] + held_vals)
         singles = list(self.options.single_surfaces)
