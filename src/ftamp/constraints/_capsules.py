@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ftamp.geometry.distance import point_box_distance
+
 
 def segment_closest_points(p1, q1, p2, q2):
     """Closest points of N segment pairs [p1,q1], [p2,q2] (arrays N×3); Ericson, RTCD 5.1.9."""
@@ -59,7 +61,5 @@ def box_bounds(PA, RA, hA, boxA, rA, PB, RB, hB, boxB, rB):
         if not np.any(box0):
             continue
         q = np.einsum("nji,nj->ni", R0, P1 - P0)     # the other origin in the box frame
-        dv = q - np.clip(q, -h0, h0)
-        dd = np.sqrt(np.einsum("ij,ij->i", dv, dv))
-        bound = np.maximum(bound, np.where(box0, dd - r1, -np.inf))
+        bound = np.maximum(bound, np.where(box0, point_box_distance(q, h0) - r1, -np.inf))
     return bound

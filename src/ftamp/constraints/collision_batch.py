@@ -215,7 +215,8 @@ class CollisionBatch:
             ra.append(f._radii[0][I])
             rb_.append(f._radii[1][J])
             (ha, ba), (hb, bb) = f._boxes
-            hxa.append(ha[I]); bxa.append(ba[I]); hxb.append(hb[J]); bxb.append(bb[J])
+            for lst, v in zip((hxa, bxa, hxb, bxb), (ha[I], ba[I], hb[J], bb[J])):
+                lst.append(v)
             mc.append(np.full(m, f.margin + f.cull))
             marg.append(np.full(m, f.margin))
             is_cap = f._capsules is not None

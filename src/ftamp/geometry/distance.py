@@ -33,6 +33,7 @@ __all__ = [
     "BatchDistances",
     "Distance",
     "capsule_box_distances",
+    "point_box_distance",
     "signed_distance",
     "sphere_box_distances",
     "sphere_sphere_distances",
@@ -147,6 +148,13 @@ def _point_box_sdf(p_local: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, n
     n = np.where(outside[:, None], n_out, n_in)
     surf = np.where(outside[:, None], q, q_in)
     return d, n, surf
+
+
+def point_box_distance(p_local: np.ndarray, half: np.ndarray) -> np.ndarray:
+    """Distance from points (…×3, in the box frame) to a box of half extents ``half``
+    (broadcasts), 0 inside: minus a body's bounding radius, a lower bound of its distance."""
+    q = np.maximum(np.abs(p_local) - half, 0.0)
+    return np.sqrt(np.einsum("...i,...i->...", q, q))
 
 
 def _point_box_sdf_value(p_local: np.ndarray, half: np.ndarray) -> np.ndarray:

@@ -46,6 +46,7 @@ import pinocchio as pin
 from ftamp.constraints import (Body, Boundary, Collision, Const, Kin, PartialEqual, PlaceOn, PoseVar, RobotFrame,
                                Smoothness, TopGrasp, TouchGrasp, TwoFingerGrasp, ZeroVelocity)
 from ftamp.constraints.push import PushContact, PushDirection, WorldPlaceOn, tool_axis
+from ftamp.geometry.distance import point_box_distance
 from ftamp.geometry.shapes import Capsule, Sphere
 from ftamp.geometry.shapes import Box
 from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
@@ -740,9 +741,7 @@ def _base_origin(model) -> np.ndarray:
 
 
 def _point_box_distance(p: np.ndarray, T: np.ndarray, size) -> float:
-    local = T[:3, :3].T @ (p - T[:3, 3])
-    q = np.abs(local) - np.asarray(size, float) / 2
-    return float(np.linalg.norm(np.maximum(q, 0.0)))
+    return float(point_box_distance(T[:3, :3].T @ (p - T[:3, 3]), np.asarray(size, float) / 2))
 
 
 def reach_bound(model) -> float:

@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from ftamp.errors import InvalidValueError, RobotModelError
+from ftamp.geometry.distance import point_box_distance
 from ftamp.geometry.se3 import as_se3
 from ftamp.geometry.shapes import Box, Shape
 from ftamp.robots.collision_model import CollisionBody, self_collision_pairs
@@ -374,8 +375,7 @@ class RobotModel:
                 t = np.asarray(M.translation)
                 if isinstance(shape, Box):
                     p = (C - t) @ np.asarray(M.rotation)          # centres in the box frame
-                    gap = np.maximum(np.abs(p) - shape.half_extents, 0.0)
-                    lb[:, k] = np.linalg.norm(gap, axis=1) - r
+                    lb[:, k] = point_box_distance(p, shape.half_extents) - r
                 else:
                     lb[:, k] = np.linalg.norm(C - t, axis=1) - r - shape.bounding_radius
             need = ~(lb >= exact_below)

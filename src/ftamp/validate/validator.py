@@ -60,6 +60,7 @@ from ftamp.errors import InputError
 from ftamp.parallel import fork_map
 from ftamp.solution import Solution, SolveStatus, pose7_to_matrix
 from ftamp.symbolic import validate_plan
+from ftamp.geometry.distance import point_box_distance
 from ftamp.geometry.shapes import Box, Sphere
 from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_placement, inv,
                                             pose_error, shape_distance)
@@ -80,7 +81,7 @@ def _distance_bound(sa, Ta: np.ndarray, sb, Tb: np.ndarray) -> float:
     c = Tb[:3, 3]
     if isinstance(sa, Box):
         p = Ta[:3, :3].T @ (c - Ta[:3, 3])
-        return float(np.linalg.norm(np.maximum(np.abs(p) - sa.half_extents, 0.0))) - sb.bounding_radius
+        return float(point_box_distance(p, sa.half_extents)) - sb.bounding_radius
     return float(np.linalg.norm(c - Ta[:3, 3])) - sa.bounding_radius - sb.bounding_radius
 
 #: every violation kind the validator reports
@@ -579,8 +580,8 @@ class _Validator:
                 if frozenset((xa, xb)) in pairs:
                     continue
                 self.checked["collision_pairs"] += 1
-                lb = -math.inf if EXACT_BELOW is None else _distance_bound(sa, Ta, sb, Tb)
-                far = EXACT_BELOW is not None and lb >= EXACT_BELOW
+                lb = None if EXACT_BELOW is None else _distance_bound(sa, Ta, sb, Tb)
+                far = lb is not None and lb >= EXACT_BELOW
                 record((xa, xb), lb if far else shape_distance(sa, Ta, sb, Tb), "")
 
     def check_keyframe_collisions(self) -> None:
