@@ -243,3 +243,25 @@ def test_generic_factor_jacobians(factor, dims):
     rng = np.random.default_rng(1)
     xs = [rng.normal(size=d) for d in dims]
     assert check_factor_jacobian(factor, xs).ok(1e-6)
+
+
+def test_damping_rules():
+    """Nielsen's gain-ratio rule: a perfect step divides the damping by 3, a step that gains
+    half of what the model predicted keeps it, a useless one doubles it; the threshold rule
+    jumps between ÷3 and ×2 at a ratio of 0.25. Both solve; an unknown rule is a typed error."""
+    from ftamp.nlp.solver import damping_after_accept
+
+    assert damping_after_accept(1.0, 1.0, "gain_ratio") == pytest.approx(1 / 3)
+    assert damping_after_accept(1.0, 3.0, "gain_ratio") == pytest.approx(1 / 3)
+    assert damping_after_accept(1.0, 0.5, "gain_ratio") == pytest.approx(1.0)
+    assert damping_after_accept(1.0, 0.0, "gain_ratio") == pytest.approx(2.0)
+    assert 1.0 < damping_after_accept(1.0, 0.3, "gain_ratio") < 2.0
+    assert damping_after_accept(1.0, 0.3, "threshold") == pytest.approx(1 / 3)
+    assert damping_after_accept(1.0, 0.2, "threshold") == pytest.approx(2.0)
+    assert damping_after_accept(1e-9, 1.0, "gain_ratio") == 1e-9
+    nlp = chain(5)
+    for rule in ("gain_ratio", "threshold"):
+        for seed in range(3):
+            assert solve(nlp, seed=seed, damping_update=rule).feasible
+    with pytest.raises(InvalidValueError, match="damping_update"):
+        ALConfig(damping_update="marquardt")

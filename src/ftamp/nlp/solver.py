@@ -72,6 +72,15 @@ class ALConfig:
     stall_floor: float = 5e-3
     damping0: float = 1e-3
     inner_rtol: float = 1e-6   #: stop an inner solve when a step gains less than this × L_A
+    #: Levenberg-Marquardt damping after an accepted step with gain ratio ϱ (actual / predicted
+    #: decrease): 'threshold' divides it by 3 when ϱ > 0.25 and doubles it otherwise;
+    #: 'gain_ratio' scales it by max(1/3, 1 − (2ϱ − 1)³) (Nielsen's rule: mediocre steps keep
+    #: it, poor ones raise it up to 2×). A rejected step multiplies it by 10 either way.
+    #: 'gain_ratio' rejects fewer trial steps (the 12-action tower keyframes at tol 1e-3 from 10
+    #: random starts: 463 evaluations against 863, as many solved) but was no better on the
+    #: peer benchmark at tol 1e-4 and flipped planner verdicts that cost the planner time
+    #: (docs/benchmarks.md §1, §3): not the default
+    damping_update: str = "threshold"
     regularization: float = 1e-6
     time_limit: float = 60.0
     restarts: int = 1
@@ -93,6 +102,11 @@ class ALConfig:
     #: fork costs ~10–50 ms). The result does not depend on it.
     workers: int = 1
     parallel_min_rows: int = 1500
+
+    def __post_init__(self) -> None:
+        if self.damping_update not in ("gain_ratio", "threshold"):
+            raise InvalidValueError("damping_update must be 'gain_ratio' or 'threshold'",
+                                    field="damping_update", value=self.damping_update)
 
 
 @dataclass
@@ -485,7 +499,7 @@ class AugmentedLagrangian:
                     lin = R + JR @ step
                     pred = phi - float(lin @ lin)
                     ratio = (phi - phi_new) / pred if pred > 0 else 1.0
-                    damping = max(damping / 3.0, 1e-9) if ratio > 0.25 else damping * 2.0
+                    damping = damping_after_accept(damping, ratio, cfg.damping_update)
                     accepted = True
                     state["inner"] += 1
                     small = float(np.max(np.abs(step))) < 1e-10 * (1.0 + float(np.max(np.abs(x))))
@@ -503,6 +517,16 @@ class AugmentedLagrangian:
                 state["converged"] = True
                 break
         return x, ev
+
+
+def damping_after_accept(damping: float, ratio: float, rule: str = "threshold") -> float:
+    """Levenberg-Marquardt damping after an accepted step whose gain ratio (actual over
+    predicted decrease of the merit) is ``ratio``; see :attr:`ALConfig.damping_update`."""
+    if rule == "gain_ratio":
+        damping *= max(1.0 / 3.0, 1.0 - (2.0 * min(ratio, 1.0) - 1.0) ** 3)
+    else:
+        damping = damping / 3.0 if ratio > 0.25 else damping * 2.0
+    return max(damping, 1e-9)
 
 
 def _better(a: NLPResult, b: NLPResult) -> bool:
