@@ -36,7 +36,10 @@ class Dist(Factor):
     def evaluate(self, xs, jac, ctx):
         diff = xs[0] - xs[1]
         n = np.linalg.norm(diff)
-        J = -(diff / n)[None, :]
+        # coincident points (a restart clipped both onto one bound): any unit direction is a
+        # subgradient
+        u = diff / n if n > 1e-12 else np.eye(diff.size)[0]
+        J = -u[None, :]
         return np.array([self.d - n]), ([J, -J] if jac else None)
 
 
