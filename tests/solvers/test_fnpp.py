@@ -199,6 +199,13 @@ def test_graph_database_answers_from_isomorphic_subgraphs(field2, conflict):
     db.add(sub, False)
     assert db.lookup(kf_bad) == (False, None)
     assert db.hits_feasible == 1 and db.hits_infeasible == 1
+    # past the solver's deadline the database answers "unknown" without matching
+    from ftamp.solvers.base import Deadline
+
+    assert db.lookup(kf_bad, Deadline(0.0)) == (None, None)
+    assert db.lookup(part, Deadline(0.0)) == (None, None)
+    assert db.lookup(kf_bad, Deadline(60.0)) == (False, None)
+    assert db.hits_feasible == 1 and db.hits_infeasible == 2
 
 
 def test_trajectories_are_validated_and_refined_between_waypoints(field2, monkeypatch):

@@ -98,7 +98,7 @@ class Oracle:
             return ok
         warm = None
         if self.db is not None:
-            known, warm = self.db.lookup(nlp)
+            known, warm = self.db.lookup(nlp, self.deadline)
             if known is False:
                 self._cache[key] = (False, None)
                 self._alive[key] = nlp.factors

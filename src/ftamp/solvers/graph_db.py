@@ -63,17 +63,25 @@ class GraphDatabase:
             return mapping  # first one: big node -> small node
         return None
 
-    def lookup(self, nlp: FactoredNLP) -> tuple[bool | None, Values | None]:
+    def lookup(self, nlp: FactoredNLP, deadline=None) -> tuple[bool | None, Values | None]:
         """(True, warm-start values) if known feasible, (False, None) if known infeasible,
-        (None, None) if unknown."""
+        (None, None) if unknown — also once ``deadline`` (anything with ``.expired``) has
+        passed: the entries are matched one subgraph isomorphism at a time, and on a large
+        database that work must not outlive the solver's time limit."""
         self.queries += 1
+        if deadline is not None and deadline.expired:
+            return None, None
         g = nlp.to_networkx()
         sig = _signature(g)
         for e in self.infeasible:
+            if deadline is not None and deadline.expired:
+                return None, None
             if self._contains(g, e.graph, sig, e.signature) is not None:
                 self.hits_infeasible += 1
                 return False, None
         for e in self.feasible:
+            if deadline is not None and deadline.expired:
+                return None, None
             m = self._contains(e.graph, g, e.signature, sig)
             if m is not None:
                 self.hits_feasible += 1
