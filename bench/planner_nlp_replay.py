@@ -22,7 +22,13 @@ def _parse(items):
     out = {}
     for it in items:
         k, v = it.split("=", 1)
-        out[k] = float(v) if any(c in v for c in ".e") else int(v)
+        try:
+            out[k] = int(v)
+        except ValueError:
+            try:
+                out[k] = float(v)
+            except ValueError:
+                out[k] = v          # e.g. damping_update=gain_ratio
     return out
 
 

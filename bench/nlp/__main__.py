@@ -12,6 +12,7 @@ pick-and-place keyframes (:mod:`bench.nlp.komo_pick_place`).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import platform
 import sys
@@ -21,14 +22,20 @@ from pathlib import Path
 import numpy as np
 
 from bench.nlp.problems import PROBLEMS
-from ftamp.nlp import Assembly, sample_values, solve
+from ftamp.nlp import ALConfig, Assembly, sample_values, solve
 from ftamp.nlp.peers import PEERS, available_peers
 
 SUCCESS_TOL = 1e-3
 
 
-def _ours(nlp, init, tol, time_limit):
-    r = solve(nlp, init, seed=0, tol=tol, time_limit=time_limit)
+def _ours(options):
+    def run(nlp, init, tol, time_limit):
+        r = solve(nlp, init, seed=0, tol=tol, time_limit=time_limit, **options)
+        return _record(r)
+    return run
+
+
+def _record(r):
     return {"status": r.status.value, "max_violation": r.max_violation, "time_s": r.time_s,
             "evaluations": r.evaluations, "message": r.message}
 
@@ -37,9 +44,7 @@ def _peer(name):
     f = PEERS[name]
 
     def run(nlp, init, tol, time_limit):
-        r = f(nlp, init, tol=tol, time_limit=time_limit)
-        return {"status": r.status.value, "max_violation": r.max_violation, "time_s": r.time_s,
-                "evaluations": r.evaluations, "message": r.message}
+        return _record(f(nlp, init, tol=tol, time_limit=time_limit))
     return run
 
 
@@ -58,16 +63,27 @@ def main(argv=None) -> int:
     ap.add_argument("--problems", default=",".join(PROBLEMS))
     ap.add_argument("--tol", type=float, default=1e-4)
     ap.add_argument("--time-limit", type=float, default=30.0, help="per solve, seconds")
+    ap.add_argument("--ours-option", action="append", default=[], metavar="FIELD=VALUE",
+                    help="ALConfig field for our solver, e.g. damping_update=gain_ratio (repeatable)")
     ap.add_argument("--komo", action="store_true", help="also time rai's KOMO on pick_place")
     ap.add_argument("--out", default="out/bench_nlp.json")
     args = ap.parse_args(argv)
 
+    ours_options = {}
+    for item in args.ours_option:
+        k, _, v = item.partition("=")
+        if k not in {f.name for f in dataclasses.fields(ALConfig)}:
+            ap.error(f"--ours-option {item!r}: ALConfig has no field {k!r}")
+        try:
+            ours_options[k] = json.loads(v)
+        except ValueError:
+            ours_options[k] = v
     avail = available_peers()
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()]
     runners = {}
     for s in solvers:
         if s == "ours":
-            runners[s] = _ours
+            runners[s] = _ours(ours_options)
         elif s in PEERS:
             if avail.get(s):
                 print(f"skipping {s}: {avail[s]}", file=sys.stderr)
@@ -104,7 +120,7 @@ def main(argv=None) -> int:
         komo = run_komo(seeds=args.seeds)
 
     lines = [f"| problem | n / m | solver | success | median time [ms] | median time, successes [ms] "
-             f"| ratio to ours |", "|---|---|---|---|---|---|---|"]
+             f"| ratio to ours | evaluations (sum) |", "|---|---|---|---|---|---|---|---|"]
     for p in probs:
         a = Assembly(PROBLEMS[p]())
         med = {}
@@ -117,12 +133,12 @@ def main(argv=None) -> int:
             mo = float(np.median([r["time_s"] for r in ok])) * 1e3 if ok else float("nan")
             ratio = med[s] / med["ours"] if "ours" in med and med["ours"] > 0 else float("nan")
             lines.append(f"| {p} | {a.n} / {a.m} | {s} | {len(ok)}/{len(rs)} | {med[s] * 1e3:.1f} "
-                         f"| {mo:.1f} | {ratio:.2f} |")
+                         f"| {mo:.1f} | {ratio:.2f} | {sum(r['evaluations'] or 0 for r in rs)} |")
     if komo is not None:
         lines.append(f"| pick_place (KOMO's own model) | {komo['n']} / – | rai KOMO | "
                      f"{komo['success']}/{komo['runs']} | {komo['median_time_s'] * 1e3:.1f} | "
                      f"{komo['median_time_success_s'] * 1e3:.1f} | solve() alone: "
-                     f"{komo['median_solve_time_s'] * 1e3:.1f} ms |")
+                     f"{komo['median_solve_time_s'] * 1e3:.1f} ms | – |")
     print("\n".join(lines))
     print(f"\nsuccess = max violation ≤ {SUCCESS_TOL:g} by our assembly; tol={args.tol:g}, "
           f"time limit {args.time_limit:g} s per solve (timeout = failure); "

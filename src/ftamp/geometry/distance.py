@@ -150,18 +150,22 @@ def _point_box_sdf(p_local: np.ndarray, half: np.ndarray) -> tuple[np.ndarray, n
     return d, n, surf
 
 
+def _outside_norm(q: np.ndarray) -> np.ndarray:
+    """‖max(q, 0)‖ over the last axis, q = |p| − h: the distance outside a box."""
+    m = np.maximum(q, 0.0)
+    return np.sqrt(np.einsum("...i,...i->...", m, m))
+
+
 def point_box_distance(p_local: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Distance from points (…×3, in the box frame) to a box of half extents ``half``
     (broadcasts), 0 inside: minus a body's bounding radius, a lower bound of its distance."""
-    q = np.maximum(np.abs(p_local) - half, 0.0)
-    return np.sqrt(np.einsum("...i,...i->...", q, q))
+    return _outside_norm(np.abs(p_local) - half)
 
 
 def _point_box_sdf_value(p_local: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Signed distance only (cheap): |max(|p|-h, 0)| + min(max_k(|p_k|-h_k), 0)."""
     q = np.abs(p_local) - half
-    out = np.sqrt(np.einsum("ni,ni->n", np.maximum(q, 0.0), np.maximum(q, 0.0)))
-    return out + np.minimum(q.max(axis=1), 0.0)
+    return _outside_norm(q) + np.minimum(q.max(axis=-1), 0.0)
 
 
 def _bcast(a, shape) -> np.ndarray:

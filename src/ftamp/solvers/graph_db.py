@@ -69,18 +69,22 @@ class GraphDatabase:
         passed: the entries are matched one subgraph isomorphism at a time, and on a large
         database that work must not outlive the solver's time limit."""
         self.queries += 1
-        if deadline is not None and deadline.expired:
+
+        def expired() -> bool:
+            return deadline is not None and deadline.expired
+
+        if expired():
             return None, None
         g = nlp.to_networkx()
         sig = _signature(g)
         for e in self.infeasible:
-            if deadline is not None and deadline.expired:
+            if expired():
                 return None, None
             if self._contains(g, e.graph, sig, e.signature) is not None:
                 self.hits_infeasible += 1
                 return False, None
         for e in self.feasible:
-            if deadline is not None and deadline.expired:
+            if expired():
                 return None, None
             m = self._contains(e.graph, g, e.signature, sig)
             if m is not None:
