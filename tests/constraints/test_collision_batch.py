@@ -112,22 +112,31 @@ def test_single_factor_evaluate_and_distances(traj_graph):
         np.testing.assert_allclose((f.margin - r)[near], d[near], atol=1e-6)
 
 
-def _assembly_matches(nlp, seed):
-    asm = Assembly(nlp)
+def _assembly_matches(nlp, seed, dense=None):
+    """The assembly's compiled batches scatter the same numbers as factor-by-factor evaluation
+    through the per-factor reference."""
+    asm = Assembly(nlp, dense=dense)
+    assert asm._direct, "collision factors go through a compiled batch"
     x = asm.to_vector(sample_values(nlp, np.random.default_rng(seed)))
     ev = asm.evaluate(x, True)
     J_new = ev.J.copy() if asm.dense else ev.J.toarray()
     r_new = ev.r.copy()
+    np.testing.assert_array_equal(asm.evaluate(x, False).r, r_new)
+    ref_asm = Assembly(nlp, dense=dense, batched=False)
+    assert not ref_asm._direct and not ref_asm._batched and not ref_asm._unwrapped
+    if any(isinstance(f, BoundFactor) for f in nlp.factors):
+        assert asm._unwrapped  # compaction wrappers of other factor types are called through
     saved = Collision.__dict__["evaluate_many"]
     try:
         Collision.evaluate_many = Collision.__dict__["_evaluate_many_reference"]
-        ev = asm.evaluate(x, True)
+        ev = ref_asm.evaluate(x, True)
         J_ref = ev.J.copy() if asm.dense else ev.J.toarray()
         r_ref = ev.r.copy()
     finally:
         Collision.evaluate_many = saved
     np.testing.assert_allclose(r_new, r_ref, rtol=0, atol=TOL)
     np.testing.assert_allclose(J_new, J_ref, rtol=0, atol=TOL)
+    assert np.count_nonzero(J_new) > 0.5 * np.count_nonzero(J_ref)  # not vacuous
 
 
 @pytest.mark.parametrize("graph", ["keyframe_graph", "traj_graph"])
@@ -137,6 +146,34 @@ def test_assembly_plain_and_compacted(request, graph):
     c = compact(nlp).nlp
     assert any(isinstance(f, BoundFactor) and isinstance(f.inner, Collision) for f in c.factors)
     _assembly_matches(c, 1)
+    _assembly_matches(c, 2, dense=True)
+    _assembly_matches(c, 3, dense=False)
+
+
+def test_assembly_batch_takes_one_to_one_wrappers_only(keyframe_graph):
+    """A compaction wrapper that merges two of a collision factor's variables (its Jacobian
+    blocks summed) is evaluated on its own; the rest go through the compiled batch."""
+    nlp = keyframe_graph.nlp
+    f = next(f for f in nlp.factors if isinstance(f, Collision) and len(f.keys) >= 2
+             and nlp.variable(f.keys[0]).dim == nlp.variable(f.keys[1]).dim)
+    a, b = f.keys[:2]
+    col = [f] + [g for g in nlp.factors if isinstance(g, Collision) and g is not f
+                 and b not in g.keys]
+    merged = BoundFactor(f, {b: a}, {})
+    assert not merged._injective
+    from ftamp.nlp import FactoredNLP
+    g = FactoredNLP([v for v in nlp.variables if v.key != b], [merged] + col[1:], "merged")
+    asm = Assembly(g)
+    direct = {i for grp in asm._direct for i in grp.factors}
+    assert 0 not in direct and direct == set(range(1, len(col)))
+    vals = sample_values(g, np.random.default_rng(0))
+    x = asm.to_vector(vals)
+    ev = asm.evaluate(x, True)
+    ref = Assembly(g, batched=False).evaluate(x, True)
+    np.testing.assert_allclose(ev.r, ref.r, rtol=0, atol=TOL)
+    Jn = ev.J.toarray() if hasattr(ev.J, "toarray") else ev.J
+    Jr = ref.J.toarray() if hasattr(ref.J, "toarray") else ref.J
+    np.testing.assert_allclose(Jn, Jr, rtol=0, atol=TOL)
 
 
 def test_jacobian_matches_finite_differences(keyframe_graph):

@@ -30,6 +30,50 @@ def test_chain_of_held_object_matches_fk(robot):
     np.testing.assert_allclose(ce.R, T.rotation, atol=1e-12)
 
 
+def test_chain_set_shares_prefixes_with_the_same_numbers(robot):
+    """ChainSet evaluates each distinct prefix once (equal constants and the same variables are
+    the same element) and returns exactly evaluate_chain's numbers, chain by chain; shared
+    prefixes are not modified by their continuations."""
+    from ftamp.constraints.chain import ChainSet
+
+    T = Const(np.eye(3), np.array([0.1, 0.0, 0.6]), "table")
+    T2 = Const(np.eye(3), np.array([0.1, 0.0, 0.6]), "same table")
+    tcp = RobotFrame(robot, "q", "panda_hand_tcp")
+    wp = RobotFrame(robot, "traj", "panda_hand_tcp", waypoint=2)
+    off = Const(pin.exp3(np.array([0.0, 0.3, 0.0])), np.array([0.0, 0.0, 0.02]), "offset")
+    chains = [
+        (T, PoseVar("a")),
+        (T2, PoseVar("a"), PoseVar("b")),            # shares (T, a) by value
+        (T, PoseVar("a"), PoseVar("b"), PoseVar("c")),
+        (T, PoseVar("a"), PoseVar("d")),             # a branch after (T, a)
+        (tcp, PoseVar("b")),
+        (tcp, PoseVar("b"), off),
+        (tcp,),
+        (wp, PoseVar("c")),
+        (PoseVar("a"),),
+        (T, PoseVar("a")),                           # a duplicate
+        (off,),
+    ]
+    rng = np.random.default_rng(5)
+    vals = {k: np.concatenate([rng.normal(size=3) * 0.2, rng.normal(size=3)]) for k in "abcd"}
+    vals["q"] = robot.home + 0.1
+    vals["traj"] = np.tile(robot.home, 4) + rng.normal(size=4 * robot.nq) * 0.1
+    cs = ChainSet(chains)
+    assert len(cs.nodes) < sum(len(c) for c in chains)
+    for jac in (False, True):
+        got = cs.evaluate(vals, jac, EvalContext(jac))
+        again = cs.evaluate(vals, jac, EvalContext(jac))
+        for c, g, g2 in zip(chains, got, again):
+            ref = evaluate_chain(c, vals, jac, EvalContext(jac))
+            for e in (g, g2):
+                np.testing.assert_array_equal(e.R, ref.R)
+                np.testing.assert_array_equal(e.p, ref.p)
+                assert set(e.J) == set(ref.J) == (set() if not jac else
+                                                  {x.key for x in c if hasattr(x, "key")})
+                for k in ref.J:
+                    np.testing.assert_array_equal(e.J[k], ref.J[k])
+
+
 def test_kin_with_robot_jacobian(robot):
     table = Const(np.eye(3), np.array([0.0, 0.0, 0.6]))
     f = Kin((table, PoseVar("b0")), (RobotFrame(robot, "q", "panda_hand_tcp"), PoseVar("b1")))

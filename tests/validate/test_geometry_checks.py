@@ -138,5 +138,10 @@ def test_robot_meshes_match_mesh_distances(two_domain):
     md = e.model.mesh_distances(e.q_init, [(BLOCK, _T(t=(0.0, 0.1, 0.9)))])
     # same geometries, same order
     assert m.links == md.links
-    tfs = m.transforms(e.q_init)
-    assert len(tfs) == md.d.shape[0]
+    posed = m.transforms(e.q_init)
+    assert len(posed.tfs) == md.d.shape[0] == len(posed.centres)
+    # the bounding spheres' centres are where the geometries are
+    c, r = e.model.mesh_bounding_spheres()
+    for g, (T, C) in enumerate(zip(posed.tfs, posed.centres)):
+        np.testing.assert_allclose(np.asarray(T.getRotation()) @ c[g] + np.asarray(T.getTranslation()),
+                                   C, atol=1e-12)

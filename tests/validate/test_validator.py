@@ -308,12 +308,18 @@ def test_far_pairs_bounded_give_the_report_of_exact_distances(pp_domain, pp_solu
 
 
 def test_distance_bound_is_a_lower_bound_of_coal():
+    """The validator's vectorised bounds (boxes against the other body's bounding sphere,
+    spheres otherwise) never exceed coal's distance where they are positive (they only prove
+    pairs apart), in either order of a pair."""
     from ftamp.geometry.shapes import Box, Capsule, Sphere
     from ftamp.validate.geometry_checks import shape_distance
-    from ftamp.validate.validator import _distance_bound
+    from ftamp.validate.validator import _distance_bounds
 
     rng = np.random.default_rng(5)
     shapes = [Box((0.6, 0.4, 0.05)), Box((0.05, 0.05, 0.05)), Sphere(0.03), Capsule(0.015, 0.4)]
+    geometry = (np.array([isinstance(s, Box) for s in shapes]),
+                np.array([s.half_extents if isinstance(s, Box) else np.zeros(3) for s in shapes]),
+                np.array([s.bounding_radius for s in shapes]))
 
     def pose():
         T = np.eye(4)
@@ -321,8 +327,13 @@ def test_distance_bound_is_a_lower_bound_of_coal():
         T[:3, 3] = rng.normal(scale=0.4, size=3)
         return T
 
-    for _ in range(300):
-        a, b = rng.choice(len(shapes), 2)
-        Ta, Tb = pose(), pose()
-        assert _distance_bound(shapes[a], Ta, shapes[b], Tb) <= \
-            shape_distance(shapes[a], Ta, shapes[b], Tb) + 1e-9
+    tight = 0
+    for _ in range(100):
+        T = np.array([pose() for _ in shapes])
+        ia, ib = np.array([(a, b) for a in range(4) for b in range(4) if a != b]).T
+        lb = _distance_bounds(geometry, T, ia, ib)
+        for n, (a, b) in enumerate(zip(ia, ib)):
+            d = shape_distance(shapes[a], T[a], shapes[b], T[b])
+            assert lb[n] <= max(d, 0.0) + 1e-9
+            tight += 0 < lb[n] and lb[n] > d - 0.05
+    assert tight > 50  # not vacuous: many positive bounds within 5 cm of the distance

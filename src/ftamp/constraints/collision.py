@@ -27,7 +27,7 @@ import coal
 
 from ftamp.geometry.distance import signed_distance
 from ftamp.constraints._capsules import box_bounds, capsule_pairs
-from ftamp.constraints.collision_batch import batch_for
+from ftamp.constraints.collision_batch import batch_for, compiled_batch
 from ftamp.geometry.shapes import Box, Capsule, bounding_radius
 from ftamp.nlp.factor import EvalContext, Factor, Kind
 
@@ -221,6 +221,10 @@ class Collision(Factor):
 
     def evaluate(self, xs, jac, ctx):
         return Collision.evaluate_many([self], [xs], jac, ctx)[0]
+
+    #: for :class:`~ftamp.nlp.assembly.Assembly`: a compiled batch of these factors for given
+    #: variable sizes, whose ``evaluate_flat`` it scatters straight into its own arrays
+    compile_batch = staticmethod(compiled_batch)
 
     @staticmethod
     def evaluate_many(factors, xs_list, jac, ctx):

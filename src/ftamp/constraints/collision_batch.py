@@ -32,11 +32,11 @@ from collections import OrderedDict
 import numpy as np
 
 from ftamp.constraints._capsules import box_bounds, capsule_pairs
-from ftamp.constraints.chain import Const, PoseVar, RobotFrame, evaluate_chain, robot_kinematics
+from ftamp.constraints.chain import ChainSet, Const, PoseVar, RobotFrame, evaluate_chain, robot_kinematics
 from ftamp.errors import NLPStructureError
 from ftamp.nlp.factor import EvalContext
 
-__all__ = ["CollisionBatch", "batch_for", "robot_bodies_raw"]
+__all__ = ["CollisionBatch", "batch_for", "compiled_batch", "robot_bodies_raw"]
 
 #: compiled batches of recently evaluated factor sets (keys: the factors' ids)
 _CACHE: OrderedDict = OrderedDict()
@@ -132,6 +132,7 @@ class CollisionBatch:
             table[id(b)] = off
             off += 1
         self.n_var = len(self.var_bodies)
+        self.var_chains = ChainSet([b.chain for b in self.var_bodies])
         self.const_bodies = list(const_bodies.values())
         for b in self.const_bodies:
             table[id(b)] = off
@@ -180,17 +181,92 @@ class CollisionBatch:
         self.width = max([c1 - c0 for _, c0, c1 in pieces], default=1)
         W = self.width
 
-        # -- rows, residual slices and Jacobian block layout
-        ta, tb, ra, rb_, mc, marg, cap = [], [], [], [], [], [], []
-        hxa, hxb, bxa, bxb = [], [], [], []
-        cLa, cra, cLb, crb = [], [], [], []
-        self.geo_a: list = []
-        self.geo_b: list = []
-        self.row_off = []
-        self.block_layout = []  # per factor: [(base, m, n)] per key
-        contrib = {0: ([], [], []), 1: ([], [], [])}  # side -> rows, pieces, dest (per factor)
+        # -- rows, residual slices and Jacobian block layout, for all factors at once: per
+        # side, the bodies of every factor in one list (``fa``/``fb``: each row's body in it)
+        facs = self.factors
+        F = len(facs)
+        ms = np.array([len(f.pairs) for f in facs], dtype=np.int64)
+        M = int(ms.sum())
+        row_off = np.zeros(F, dtype=np.int64)
+        if F:
+            row_off[1:] = np.cumsum(ms)[:-1]
+        self.row_off = row_off.tolist()
+        frow = np.repeat(np.arange(F, dtype=np.int64), ms)     # each row's factor
+
+        def side_rows(bodies_of, col):
+            nb = np.array([len(bodies_of(f)) for f in facs], dtype=np.int64)
+            off = np.zeros(F, dtype=np.int64)
+            if F:
+                off[1:] = np.cumsum(nb)[:-1]
+            local = (np.concatenate([f.pairs[:, col] for f in facs]) if F
+                     else np.zeros(0, np.int64))
+            return np.repeat(off, ms) + local
+
+        fa = side_rows(lambda f: f.bodies_a, 0)
+        fb = side_rows(lambda f: f.bodies_b, 1)
+
+        def per_body(get, width=None):
+            parts = [np.asarray(get(f)) for f in facs]
+            if not parts:
+                return np.zeros((0,) if width is None else (0, width))
+            out = np.concatenate(parts)
+            return out if width is None else out.reshape(-1, width)
+
+        self.ta = np.array([tindex(b) for f in facs for b in f.bodies_a], dtype=np.int64)[fa] \
+            if M else np.zeros(0, np.int64)
+        self.tb = np.array([tindex(b) for f in facs for b in f.bodies_b], dtype=np.int64)[fb] \
+            if M else np.zeros(0, np.int64)
+        self.rad_a = per_body(lambda f: f._radii[0])[fa]
+        self.rad_b = per_body(lambda f: f._radii[1])[fb]
+        self.half_a = per_body(lambda f: f._boxes[0][0], 3)[fa]
+        self.half_b = per_body(lambda f: f._boxes[1][0], 3)[fb]
+        self.box_a = per_body(lambda f: f._boxes[0][1]).astype(bool)[fa]
+        self.box_b = per_body(lambda f: f._boxes[1][1]).astype(bool)[fb]
+        self.mc = np.repeat(np.array([f.margin + f.cull for f in facs]), ms)
+        self.margin = np.repeat(np.array([f.margin for f in facs]), ms)
+        self.cap = np.repeat(np.array([f._capsules is not None for f in facs], dtype=bool), ms)
+        self.noncap = ~self.cap
+
+        def caps(side, j):
+            return per_body(lambda f: f._capsules[side][j] if f._capsules is not None
+                            else np.zeros(len(f.bodies_a if side == 0 else f.bodies_b)))
+
+        self.cap_La = caps(0, 0)[fa]
+        self.cap_ra = caps(0, 1)[fa]
+        self.cap_Lb = caps(1, 0)[fb]
+        self.cap_rb = caps(1, 1)[fb]
+        geo_a = [g for f in facs for g in f._geo_a]
+        geo_b = [g for f in facs for g in f._geo_b]
+        self.geo_a = [geo_a[i] for i in fa.tolist()]
+        self.geo_b = [geo_b[j] for j in fb.tolist()]
+
+        # per factor and key: the start of its (rows × size) block in the buffer
         keys_all = sorted({k for k, _, _ in pieces})
         key_id = {k: i for i, k in enumerate(keys_all)}
+        K = max(len(keys_all), 1)
+        self.block_layout = []
+        codes, kb0, kn = [], [], []
+        base = 0
+        for fi, f in enumerate(facs):
+            m = int(ms[fi])
+            layout = []
+            for k in f.keys:
+                n = self.sizes[k]
+                layout.append((base, m, n))
+                if k in key_id:
+                    codes.append(fi * K + key_id[k])
+                    kb0.append(base)
+                    kn.append(n)
+                base += m * n
+            self.block_layout.append(layout)
+        self.n_rows = M
+        self.buf_size = base
+        trash = base
+        codes = np.array(codes, dtype=np.int64)
+        order = np.argsort(codes, kind="stable")
+        codes_sorted = codes[order]
+        kb0 = np.array(kb0, dtype=np.int64)
+        kn = np.array(kn, dtype=np.int64)
         p_key = np.array([key_id[k] for k, _, _ in pieces], dtype=np.int64)
         p_c0 = np.array([c0 for _, c0, _ in pieces], dtype=np.int64)
         p_c1 = np.array([c1 for _, _, c1 in pieces], dtype=np.int64)
@@ -199,93 +275,27 @@ class CollisionBatch:
         for t, lst in body_pieces.items():
             p_count[t] = len(lst)
             p_start[t] = lst[0] if lst else 0
-        kb0 = np.zeros(len(keys_all), dtype=np.int64)
-        kn = np.zeros(len(keys_all), dtype=np.int64)
         arW = np.arange(W, dtype=np.int64)
-        row = 0
-        base = 0
-        for f in self.factors:
-            I, J = f.pairs[:, 0], f.pairs[:, 1]
-            m = len(I)
-            self.row_off.append(row)
-            tA = np.array([tindex(b) for b in f.bodies_a], dtype=np.int64)
-            tB = np.array([tindex(b) for b in f.bodies_b], dtype=np.int64)
-            ta.append(tA[I])
-            tb.append(tB[J])
-            ra.append(f._radii[0][I])
-            rb_.append(f._radii[1][J])
-            (ha, ba), (hb, bb) = f._boxes
-            for lst, v in zip((hxa, bxa, hxb, bxb), (ha[I], ba[I], hb[J], bb[J])):
-                lst.append(v)
-            mc.append(np.full(m, f.margin + f.cull))
-            marg.append(np.full(m, f.margin))
-            is_cap = f._capsules is not None
-            cap.append(np.full(m, is_cap))
-            if is_cap:
-                (La, rca), (Lb, rcb) = f._capsules
-                cLa.append(La[I]); cra.append(rca[I]); cLb.append(Lb[J]); crb.append(rcb[J])
-            else:
-                z = np.zeros(m)
-                cLa.append(z); cra.append(z); cLb.append(z); crb.append(z)
-            self.geo_a.extend(f._geo_a[i] for i in I.tolist())
-            self.geo_b.extend(f._geo_b[j] for j in J.tolist())
-            layout = []
-            kbase = {}
-            for k in f.keys:
-                n = self.sizes[k]
-                kbase[k] = (base, n)
-                layout.append((base, m, n))
-                base += m * n
-            self.block_layout.append(layout)
-            for k, (b0, n) in kbase.items():
-                if k not in key_id:
-                    continue
-                kb0[key_id[k]] = b0
-                kn[key_id[k]] = n
-            for side, T in ((0, tA[I]), (1, tB[J])):
-                cnt = p_count[T]
-                total = int(cnt.sum())
-                if not total:
-                    continue
-                loc = np.repeat(np.arange(m, dtype=np.int64), cnt)
-                within = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-                pc = np.repeat(p_start[T], cnt) + within
-                kid = p_key[pc]
-                cols = p_c0[pc][:, None] + arW
-                dest = np.where(cols < p_c1[pc][:, None],
-                                kb0[kid][:, None] + (loc * kn[kid])[:, None] + cols, -1)
-                contrib[side][0].append(row + loc)
-                contrib[side][1].append(pc)
-                contrib[side][2].append(dest)
-            row += m
-        self.n_rows = row
-        self.buf_size = base
-        trash = base
-        self.ta = np.concatenate(ta) if ta else np.zeros(0, np.int64)
-        self.tb = np.concatenate(tb) if tb else np.zeros(0, np.int64)
-        self.rad_a = np.concatenate(ra)
-        self.rad_b = np.concatenate(rb_)
-        self.mc = np.concatenate(mc)
-        self.margin = np.concatenate(marg)
-        self.half_a = np.concatenate(hxa).reshape(-1, 3)
-        self.half_b = np.concatenate(hxb).reshape(-1, 3)
-        self.box_a = np.concatenate(bxa).astype(bool)
-        self.box_b = np.concatenate(bxb).astype(bool)
-        capm = np.concatenate(cap).astype(bool)
-        self.cap = capm
-        self.noncap = ~capm
-        self.cap_La = np.concatenate(cLa)
-        self.cap_ra = np.concatenate(cra)
-        self.cap_Lb = np.concatenate(cLb)
-        self.cap_rb = np.concatenate(crb)
+        # per side, one entry per (row, Jacobian piece of that row's body): the row, the piece
+        # and the buffer positions of its W columns (``trash`` beyond the piece's width)
         self.contrib = []
-        for side in (0, 1):
-            rows_s, p_s, d_s = contrib[side]
-            rows_s = np.concatenate(rows_s) if rows_s else np.zeros(0, np.int64)
-            p_s = np.concatenate(p_s) if p_s else np.zeros(0, np.int64)
-            d_s = np.concatenate(d_s) if d_s else np.zeros((0, W), np.int64)
-            d_s[d_s < 0] = trash
-            self.contrib.append((rows_s, p_s, d_s))
+        for T in (self.ta, self.tb):
+            cnt = p_count[T]
+            total = int(cnt.sum())
+            if not total:
+                self.contrib.append((np.zeros(0, np.int64), np.zeros(0, np.int64),
+                                     np.zeros((0, W), np.int64)))
+                continue
+            loc = np.repeat(np.arange(M, dtype=np.int64), cnt)
+            within = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+            pc = np.repeat(p_start[T], cnt) + within
+            fr = frow[loc]
+            at = order[np.searchsorted(codes_sorted, fr * K + p_key[pc])]
+            lrow = loc - row_off[fr]
+            cols = p_c0[pc][:, None] + arW
+            dest = np.where(cols < p_c1[pc][:, None],
+                            kb0[at][:, None] + (lrow * kn[at])[:, None] + cols, trash)
+            self.contrib.append((loc, pc, dest))
 
     def __repr__(self) -> str:
         return (f"CollisionBatch({len(self.factors)} factors, {self.n_rows} rows, "
@@ -293,8 +303,22 @@ class CollisionBatch:
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, vals: dict, jac: bool, ctx: EvalContext):
-        """(r, Js) per factor, for the variable values ``vals`` (key → array)."""
-        from ftamp.constraints.collision import _signed_distance_rt, body_pose
+        """(r, Js) per factor, for the variable values ``vals`` (key → array): views into the
+        arrays of :meth:`evaluate_flat`."""
+        r_all, buf = self.evaluate_flat(vals, jac, ctx)
+        offs = self.row_off
+        if not jac:
+            return [(r_all[o:o + f.dim], None) for f, o in zip(self.factors, offs)]
+        out = []
+        for f, o, layout in zip(self.factors, offs, self.block_layout):
+            out.append((r_all[o:o + f.dim], [buf[b:b + m * n].reshape(m, n) for b, m, n in layout]))
+        return out
+
+    def evaluate_flat(self, vals: dict, jac: bool, ctx: EvalContext):
+        """The residuals of all rows (factor after factor, ``row_off``) and, if ``jac``, the
+        flat buffer of every factor's dense Jacobian blocks (``block_layout``: per factor and
+        key, (start, rows, columns), row-major; one extra entry at ``buf_size``, scratch)."""
+        from ftamp.constraints.collision import _signed_distance_rt
 
         W = self.width
         P_parts, R_parts = [], []
@@ -307,7 +331,7 @@ class CollisionBatch:
             if jac:
                 JP[o:o + nb, :, :J.shape[2]] = J
         if self.var_bodies:
-            ces = [body_pose(b, vals, jac, ctx) for b in self.var_bodies]
+            ces = self.var_chains.evaluate(vals, jac, ctx)
             P_parts.append(np.array([c.p for c in ces]).reshape(-1, 3))
             R_parts.append(np.array([c.R for c in ces]).reshape(-1, 3, 3))
             if jac:
@@ -371,9 +395,8 @@ class CollisionBatch:
                 ga[rows, 3:] = np.cross(wa - pa, n)
                 gb[rows, 3:] = np.cross(wb - pb, n)
         r_all = self.margin + dsd
-        offs = self.row_off
         if not jac:
-            return [(r_all[o:o + f.dim], None) for f, o in zip(self.factors, offs)]
+            return r_all, None
         buf = np.zeros(self.buf_size + 1)
         (rows_a, p_a, d_a), (rows_b, p_b, d_b) = self.contrib
         if rows_a.size:
@@ -382,10 +405,22 @@ class CollisionBatch:
         if rows_b.size:
             k = near[rows_b]
             buf[d_b[k]] -= np.einsum("ci,ciw->cw", gb[rows_b[k]], JP[p_b[k]])
-        out = []
-        for f, o, layout in zip(self.factors, offs, self.block_layout):
-            out.append((r_all[o:o + f.dim], [buf[b:b + m * n].reshape(m, n) for b, m, n in layout]))
-        return out
+        return r_all, buf
+
+
+def compiled_batch(factors, sizes: dict[str, int]) -> CollisionBatch:
+    """The compiled batch of ``factors`` for these variable sizes, from the cache when the same
+    factors were compiled before with the same sizes."""
+    ck = tuple(map(id, factors))
+    batch = _CACHE.get(ck)
+    if batch is not None and all(batch.sizes.get(k) == n for k, n in sizes.items()):
+        _CACHE.move_to_end(ck)
+        return batch
+    batch = CollisionBatch(factors, sizes)
+    _CACHE[ck] = batch
+    while len(_CACHE) > _CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return batch
 
 
 def batch_for(factors, xs_list) -> tuple[CollisionBatch, dict]:

@@ -32,7 +32,10 @@ class Evaluation:
 class Assembly:
     """Layout of a :class:`FactoredNLP` as one vector ``x`` and one residual ``r``."""
 
-    def __init__(self, nlp: FactoredNLP, dense: bool | None = None):
+    def __init__(self, nlp: FactoredNLP, dense: bool | None = None, batched: bool = True):
+        """``dense``: a dense Jacobian (default: for small problems); ``batched=False``: every
+        factor evaluated on its own (the reference for the compiled batches and
+        ``evaluate_many`` groups, which give the same numbers)."""
         self.nlp = nlp
         self.variables = nlp.variables
         self.factors = nlp.factors
@@ -118,12 +121,53 @@ class Assembly:
                 rot.append(self.offset[v.key] + a)
         self.rotvec_starts = np.array(rot, dtype=int)
         self.n_evaluations = 0
-        # factor classes that evaluate all their instances at once (``evaluate_many``)
+        #: index of each factor's first Jacobian block in ``_blocks``
+        self._block_start = np.cumsum([0] + [len(f.keys) for f in self.factors])[:-1].tolist()
+        # factor classes compiled into one batch (``compile_batch``) whose residuals and
+        # Jacobian entries are scattered straight into this assembly's arrays, then those
+        # that evaluate all their instances at once (``evaluate_many``), then the rest
+        self._direct = self._compile_direct() if batched else []
+        done = {i for g in self._direct for i in g.factors}
+        # one-to-one compaction wrappers of factors evaluated one by one: the wrapped factor is
+        # called directly (arguments: variable slices or the fixed constants; its blocks
+        # reordered), without the wrapper's argument and Jacobian mapping per call
+        from ftamp.nlp.compact import BoundFactor
+
+        self._unwrapped: dict[int, tuple] = {}
+        for i, f in enumerate(self.factors):
+            if (batched and i not in done and isinstance(f, BoundFactor) and f._injective
+                    and not hasattr(type(f.inner), "evaluate_many")):
+                spec = tuple(f._const[j] if p < 0 else self._slices[i][p]
+                             for j, p in enumerate(f._plan))
+                self._unwrapped[i] = (f.inner, spec, tuple(src[0] for src in f._src))
         groups: dict[type, list[int]] = {}
         for i, f in enumerate(self.factors):
-            if hasattr(type(f), "evaluate_many"):
+            if (batched and i not in done and i not in self._unwrapped
+                    and hasattr(type(f), "evaluate_many")):
                 groups.setdefault(type(f), []).append(i)
         self._batched = [(cls, idx) for cls, idx in groups.items() if len(idx) > 1]
+        self._rest = [i for i in range(len(self.factors)) if i not in done]
+
+    def _compile_direct(self) -> list:
+        """Groups of factors of a class with ``compile_batch`` (as themselves or wrapped one-to-one
+        by compaction), each with the destinations of its rows and Jacobian entries."""
+        from ftamp.nlp.compact import BoundFactor
+
+        groups: dict[type, list[int]] = {}
+        for i, f in enumerate(self.factors):
+            inner = f
+            if isinstance(f, BoundFactor):
+                if not f._injective:
+                    continue
+                inner = f.inner
+            if getattr(type(inner), "compile_batch", None) is not None:
+                groups.setdefault(type(inner), []).append(i)
+        out = []
+        for cls, idx in groups.items():
+            g = _DirectGroup.build(self, cls, idx)
+            if g is not None:
+                out.append(g)
+        return out
 
     # -- vectors <-> values ---------------------------------------------------------------------
     def to_vector(self, values: Values) -> np.ndarray:
@@ -155,23 +199,40 @@ class Assembly:
         r = np.empty(self.m)
         dense = self.dense
         if jac:
+            # one scratch entry at the end of either, for the direct groups' dropped entries
             if dense:
-                Jd = np.zeros((self.m, self.n))
+                Jflat = np.zeros(self.m * self.n + 1)
+                Jd = Jflat[:-1].reshape(self.m, self.n)
             else:
-                data = np.empty(self.nnz)
-        bi = 0
+                data = np.empty(self.nnz + 1)
         blocks = self._blocks
         row0 = self.row0
+        if self._direct:
+            target = (Jflat if dense else data) if jac else None
+            for g in self._direct:
+                g.evaluate(x, r, target, jac, ctx)
         pre: dict[int, tuple] = {}
         for cls, idx in self._batched:
             outs = cls.evaluate_many([self.factors[i] for i in idx],
                                      [[x[s] for s in self._slices[i]] for i in idx], jac, ctx)
             for i, o in zip(idx, outs):
                 pre[i] = o
-        for fi, f in enumerate(self.factors):
+        factors = self.factors
+        unwrapped = self._unwrapped
+        for fi in self._rest:
+            f = factors[fi]
             sl = self._slices[fi]
             colsub = self._cols[fi]
-            res, Js = pre[fi] if fi in pre else f.evaluate([x[s] for s in sl], jac, ctx)
+            u = unwrapped.get(fi)
+            if u is not None:
+                inner, spec, order = u
+                res, Jin = inner.evaluate([x[s] if s.__class__ is slice else s for s in spec],
+                                          jac, ctx)
+                Js = Jin if Jin is None or len(Jin) != len(spec) else [Jin[i] for i in order]
+            elif fi in pre:
+                res, Js = pre[fi]
+            else:
+                res, Js = f.evaluate([x[s] for s in sl], jac, ctx)
             r0 = row0[fi]
             try:
                 r[r0:r0 + f.dim] = res
@@ -183,6 +244,7 @@ class Assembly:
                     raise NLPStructureError(
                         f"factor {f.name}: returned {0 if Js is None else len(Js)} Jacobian blocks "
                         f"for {len(sl)} variables")
+                bi = self._block_start[fi]
                 for j, J in enumerate(Js):
                     a, b, shape = blocks[bi]
                     if np.shape(J) != shape:
@@ -206,7 +268,7 @@ class Assembly:
                 if bad < 0 and not np.all(np.isfinite(Jd)):
                     bad = self._first_bad_rows(~np.all(np.isfinite(Jd), axis=1))
             else:
-                if bad < 0 and not np.all(np.isfinite(data)):
+                if bad < 0 and not np.all(np.isfinite(data[:-1])):
                     for fi, (a, b) in enumerate(self._factor_data):
                         if not np.all(np.isfinite(data[a:b])):
                             bad = fi
@@ -235,3 +297,91 @@ class Assembly:
             if th > threshold:
                 k = np.floor((th + np.pi) / (2 * np.pi))
                 x[a:a + 3] = w * (1.0 - 2 * np.pi * k / th)
+
+
+class _DirectGroup:
+    """Factors of one class evaluated through its compiled batch (``compile_batch``), the rows and
+    Jacobian entries scattered into the assembly's arrays with destinations computed once.
+
+    A factor takes part as itself or wrapped by compaction (:class:`~ftamp.nlp.compact.
+    BoundFactor`) when the wrapper maps its arguments one to one (no Jacobians to sum): an inner
+    argument is then either a constant (a fixed variable; its Jacobian entries are dropped) or
+    one variable of this assembly."""
+
+    __slots__ = ("factors", "batch", "sources", "rows", "dest")
+
+    @staticmethod
+    def build(asm: "Assembly", cls: type, idx: list[int]) -> "_DirectGroup | None":
+        from ftamp.nlp.compact import BoundFactor
+
+        inner_factors = []
+        sources: dict[str, object] = {}   # inner key -> slice of x, or a constant array
+        sizes: dict[str, int] = {}
+        for fi in idx:
+            f = asm.factors[fi]
+            sl = asm._slices[fi]
+            if isinstance(f, BoundFactor):
+                inner = f.inner
+                srcs = [f._const[i] if p < 0 else sl[p] for i, p in enumerate(f._plan)]
+            else:
+                inner, srcs = f, sl
+            inner_factors.append(inner)
+            for k, src in zip(inner.keys, srcs):
+                size = (src.stop - src.start) if isinstance(src, slice) else int(np.size(src))
+                old = sources.get(k)
+                if old is None:
+                    sources[k] = src
+                    sizes[k] = size
+                elif isinstance(old, slice) != isinstance(src, slice) or (
+                        old != src if isinstance(src, slice) else not np.array_equal(old, src)):
+                    return None   # one inner key fed differently by two factors: not batched
+        batch = cls.compile_batch(inner_factors, sizes)
+        if batch.n_rows != sum(asm.factors[fi].dim for fi in idx):
+            raise NLPStructureError(f"{cls.__name__}: compiled batch has {batch.n_rows} rows, "
+                                    f"the factors declare {sum(asm.factors[fi].dim for fi in idx)}")
+        g = _DirectGroup()
+        g.factors = list(idx)
+        g.batch = batch
+        g.sources = [(k, src) for k, src in sources.items()]
+        rows = np.empty(batch.n_rows, dtype=np.int64)
+        dense = asm.dense
+        dest = np.full(batch.buf_size, asm.m * asm.n if dense else asm.nnz, dtype=np.int64)
+        for t, fi in enumerate(idx):
+            f = asm.factors[fi]
+            o = batch.row_off[t]
+            r0 = int(asm.row0[fi])
+            rows[o:o + f.dim] = np.arange(r0, r0 + f.dim)
+            plan = f._plan if isinstance(f, BoundFactor) else range(len(f.keys))
+            for (base, m, n), p in zip(batch.block_layout[t], plan):
+                if p < 0:
+                    continue   # a constant argument: no column
+                a, _, shape = asm._blocks[asm._block_start[fi] + p]
+                if shape != (m, n):
+                    raise NLPStructureError(f"factor {f.name}: compiled Jacobian block {(m, n)}, "
+                                            f"expected {shape}")
+                loc = np.arange(m * n, dtype=np.int64)
+                cs = asm._cols[fi][p]
+                if dense:
+                    i, c = np.divmod(loc, n)
+                    dest[base:base + m * n] = (r0 + i) * asm.n + asm._slices[fi][p].start + c
+                elif cs is None:
+                    dest[base:base + m * n] = a + loc
+                else:
+                    i, c = np.divmod(loc, n)
+                    where = np.full(n, -1, dtype=np.int64)
+                    where[cs] = np.arange(cs.size)
+                    w = where[c]
+                    dest[base:base + m * n] = np.where(w >= 0, a + i * cs.size + w, asm.nnz)
+        g.rows = rows
+        g.dest = dest
+        return g
+
+    def evaluate(self, x, r, target, jac: bool, ctx) -> None:
+        """Write the rows into ``r`` and, if ``jac``, the Jacobian entries into ``target``
+        (the dense Jacobian, flat, or the CSR data in block order; each with a scratch entry
+        at its end)."""
+        vals = {k: x[s] if isinstance(s, slice) else s for k, s in self.sources}
+        r_all, buf = self.batch.evaluate_flat(vals, jac, ctx)
+        r[self.rows] = r_all
+        if jac:
+            target[self.dest] = buf[:self.batch.buf_size]

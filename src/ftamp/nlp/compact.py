@@ -121,6 +121,38 @@ class CompactedNLP:
     fixed: Values
     rep: dict[str, str]
     constant_violation: float
+    #: per original factor: its index in ``nlp``, or −1 (merged away, a full Ref, or constant)
+    index: tuple[int, ...] = ()
+    #: per original factor that lost every variable: (violation, cost) at the fixed values
+    constants: dict[int, tuple[float, float]] | None = None
+
+    def violations(self, values: Mapping[str, np.ndarray], compact_violations) -> tuple[np.ndarray, float]:
+        """Per original factor, its violation at ``self.expand(values)``, and the total cost
+        there, given ``values`` of the compacted graph and its factors' violations at them (a
+        factor and its compacted form see the same arguments: the same numbers). Evaluated
+        here: the factors merged away (Equal), the full Refs and the cost factors, all cheap;
+        the others' violations are taken over — no evaluation of the whole original graph."""
+        full = None
+        out = np.zeros(len(self.index))
+        consts = self.constants or {}
+        ctx = EvalContext(False)
+        for i, (f, j) in enumerate(zip(self.original.factors, self.index)):
+            if j >= 0:
+                out[i] = compact_violations[j]
+            elif i in consts:
+                out[i] = consts[i][0]
+            else:
+                if full is None:
+                    full = self.expand(values)
+                r, _ = f.evaluate([full[k] for k in f.keys], False, ctx)
+                out[i] = f.violation(np.asarray(r))
+        cost = sum(c for _, c in consts.values())
+        for f in self.nlp.factors:
+            if f.kind is Kind.COST:
+                r, _ = f.evaluate([values[k] for k in f.keys], False, ctx)
+                r = np.asarray(r, dtype=float)
+                cost += float(r @ r)
+        return out, float(cost)
 
     def expand(self, values: Mapping[str, np.ndarray]) -> Values:
         """Values of every variable of the original graph from values of the compacted one."""
@@ -187,36 +219,44 @@ def compact(nlp: FactoredNLP) -> CompactedNLP:
             new_vars.append(Variable(v0.key, v0.dim, v0.vtype, v0.entity, v0.time, lo, hi,
                                      v0.init_center, v0.init_scale, v0.rotvec_slices, dict(v0.meta)))
     out = FactoredNLP(new_vars, name=nlp.name)
-    constants: dict[type, list[Factor]] = {}
-    for f in nlp.factors:
+    constants: dict[type, list[tuple[int, Factor]]] = {}
+    index: list[int] = []
+    for i, f in enumerate(nlp.factors):
+        index.append(-1)
         if isinstance(f, Equal) and find(f.keys[0]) == find(f.keys[1]):
             continue  # merged away (or both fixed: checked through ref_value)
         if isinstance(f, Ref) and f.idx is None:
             continue
         if all(k in fixed for k in f.keys):
-            constants.setdefault(type(f), []).append(f)
+            constants.setdefault(type(f), []).append((i, f))
             continue
+        index[-1] = len(out.factors)
         if any(k in fixed or rep.get(k, k) != k for k in f.keys):
             out.add_factor(BoundFactor(f, rep, fixed))
         else:
             out.add_factor(f)
-    constant_violation = max(constant_violation, _constant_violation(constants, fixed))
-    return CompactedNLP(nlp, out, fixed, rep, constant_violation)
+    const = _constant_factors(constants, fixed)
+    constant_violation = max([constant_violation] + [v for v, _ in const.values()])
+    return CompactedNLP(nlp, out, fixed, rep, constant_violation, tuple(index), const)
 
 
-def _constant_violation(constants: dict[type, list[Factor]], fixed: Values) -> float:
-    """The largest violation of the factors that lost every variable, evaluated once at the
-    fixed values — per class through ``evaluate_once`` where it has one (e.g. collision factors
+def _constant_factors(constants: dict[type, list[tuple[int, Factor]]],
+                      fixed: Values) -> dict[int, tuple[float, float]]:
+    """(violation, cost) of each factor that lost every variable, evaluated once at the fixed
+    values — per class through ``evaluate_once`` where it has one (e.g. collision factors
     between fixed bodies: one vectorised pass, no compiled batch for a single evaluation)."""
     ctx = EvalContext(False)
-    worst = 0.0
-    for cls, fs in constants.items():
+    out: dict[int, tuple[float, float]] = {}
+    for cls, items in constants.items():
+        fs = [f for _, f in items]
         xs_list = [[fixed[k] for k in f.keys] for f in fs]
         once = getattr(cls, "evaluate_once", None)
         if once is not None:
             res = once(fs, xs_list, False, ctx)
         else:
             res = [f.evaluate(xs, False, ctx) for f, xs in zip(fs, xs_list)]
-        for f, (r, _) in zip(fs, res):
-            worst = max(worst, f.violation(np.asarray(r)))
-    return worst
+        for (i, f), (r, _) in zip(items, res):
+            r = np.asarray(r, dtype=float)
+            cost = float(r @ r) if f.kind is Kind.COST else 0.0
+            out[i] = (f.violation(r), cost)
+    return out

@@ -198,9 +198,13 @@ class AugmentedLagrangian:
             inner = None
             vals = sample_values(c.nlp, np.random.default_rng([int(seed), 0]), rep_init)
         full = c.expand(vals)
-        asm = Assembly(nlp)
-        ev = asm.evaluate(asm.to_vector(full), jac=False)
-        viol = asm.factor_violations(ev.r) if np.all(np.isfinite(ev.r)) else np.full(len(nlp.factors), np.inf)
+        # the original factors' violations: the compacted ones' (the same numbers), the rest
+        # evaluated alone (a whole-graph evaluation cost seconds on trajectory graphs)
+        viol, cost = c.violations(vals, inner.violations if inner is not None
+                                  else np.zeros(len(c.nlp.factors)))
+        if not np.all(np.isfinite(viol)) or not np.isfinite(cost):
+            viol = np.full(len(nlp.factors), np.inf)
+            cost = 0.0
         mv = float(viol.max()) if viol.size else 0.0
         if inner is None:
             status = NLPStatus.FEASIBLE if mv <= self.config.tol else NLPStatus.INFEASIBLE
@@ -215,8 +219,6 @@ class AugmentedLagrangian:
                 f"contradictory fixed values (violation {c.constant_violation:.3g})")
         elif status is NLPStatus.FEASIBLE and mv > 10 * self.config.tol:  # pragma: no cover - guard
             status, message = NLPStatus.INFEASIBLE, "violation of the expanded solution"
-        co = asm.cost_rows
-        cost = float(ev.r[co] @ ev.r[co]) if co.size and np.all(np.isfinite(ev.r)) else 0.0
         return NLPResult(status, full, viol, mv, cost, iters, outer, evals,
                          time.perf_counter() - t0, attempts, message, nlp.factors)
 

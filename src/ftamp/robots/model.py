@@ -317,6 +317,11 @@ class RobotModel:
                 out.append(g)
             self._convex = out
             self._geom_data = pin.GeometryData(self.collision_model)
+            self._mesh_data = self.model.createData()   # its own: Kinematics caches share .data
+            self._mesh_names = (
+                tuple(go.name for go in self.collision_model.geometryObjects),
+                tuple(self.model.frames[go.parentFrame].name
+                      for go in self.collision_model.geometryObjects))
         return self._convex
 
     def mesh_bounding_spheres(self) -> tuple[np.ndarray, np.ndarray]:
@@ -358,28 +363,37 @@ class RobotModel:
         if q.shape != (self.nq,):
             raise InvalidValueError(f"configuration of robot '{self.name}' needs {self.nq} entries",
                                     field="q", value=q.shape)
-        data = self.model.createData()
+        data = self._mesh_data
         pin.forwardKinematics(self.model, data, q)
         pin.updateGeometryPlacements(self.model, data, self.collision_model, self._geom_data)
         oMg = self._geom_data.oMg
-        others = [as_se3(pose) for _, pose in shapes_with_poses]
-        G, K = len(geoms), len(others)
+        Ms = [(np.asarray(pose[:3, :3]), np.asarray(pose[:3, 3]))
+              if isinstance(pose, np.ndarray) and pose.shape == (4, 4)
+              else (lambda M: (np.asarray(M.rotation), np.asarray(M.translation)))(as_se3(pose))
+              for _, pose in shapes_with_poses]
+        G, K = len(geoms), len(Ms)
         d = np.empty((G, K))
         if exact_below is None:
             need = np.ones((G, K), dtype=bool)
-        else:
+        elif K:
             c_loc, r = self.mesh_bounding_spheres()
-            C = np.array([M.rotation @ c + M.translation for M, c in zip(oMg, c_loc)]).reshape(G, 3)
-            lb = np.empty((G, K))
-            for k, ((shape, _), M) in enumerate(zip(shapes_with_poses, others)):
-                t = np.asarray(M.translation)
-                if isinstance(shape, Box):
-                    p = (C - t) @ np.asarray(M.rotation)          # centres in the box frame
-                    lb[:, k] = point_box_distance(p, shape.half_extents) - r
-                else:
-                    lb[:, k] = np.linalg.norm(C - t, axis=1) - r - shape.bounding_radius
+            RG = np.array([M.rotation for M in oMg]).reshape(G, 3, 3)
+            C = np.einsum("gij,gj->gi", RG, c_loc) + np.array([M.translation for M in oMg]).reshape(G, 3)
+            R = np.array([R for R, _ in Ms]).reshape(K, 3, 3)
+            t = np.array([t for _, t in Ms]).reshape(K, 3)
+            box = np.array([isinstance(sh, Box) for sh, _ in shapes_with_poses])
+            half = np.array([sh.half_extents if b else np.zeros(3)
+                             for (sh, _), b in zip(shapes_with_poses, box)]).reshape(K, 3)
+            rad = np.array([0.0 if b else sh.bounding_radius
+                            for (sh, _), b in zip(shapes_with_poses, box)])
+            D = C[:, None, :] - t[None, :, :]                      # (G, K, 3)
+            p = np.einsum("gkj,kji->gki", D, R)                    # centres in each box frame
+            lb = np.where(box[None, :], point_box_distance(p, half[None, :, :]),
+                          np.sqrt(np.einsum("gki,gki->gk", D, D)) - rad[None, :]) - r[:, None]
             need = ~(lb >= exact_below)
             d[~need] = lb[~need]
+        else:
+            need = np.zeros((G, 0), dtype=bool)
         res = coal.DistanceResult()
         tfs: dict[int, coal.Transform3s] = {}
         cgs: dict[int, tuple] = {}
@@ -389,14 +403,12 @@ class RobotModel:
                 T = tfs[i] = coal.Transform3s(oMg[i].rotation, oMg[i].translation)
             o = cgs.get(k)
             if o is None:
-                M = others[k]
+                Rk, tk = Ms[k]
                 o = cgs[k] = (shapes_with_poses[k][0].to_coal(),
-                              coal.Transform3s(M.rotation, M.translation))
+                              coal.Transform3s(np.ascontiguousarray(Rk), np.ascontiguousarray(tk)))
             res.clear()
             d[i, k] = coal.distance(geoms[i], T, o[0], o[1], _REQ, res)
-        names = tuple(go.name for go in self.collision_model.geometryObjects)
-        links = tuple(self.model.frames[go.parentFrame].name
-                      for go in self.collision_model.geometryObjects)
+        names, links = self._mesh_names
         return MeshDistances(names, links, d)
 
     def mesh_vertices(self) -> dict[str, list[tuple[int, np.ndarray]]]:

@@ -9,6 +9,7 @@ of the robots' URDF collision meshes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import coal
 import numpy as np
@@ -16,7 +17,7 @@ import pinocchio as pin
 
 from ftamp.geometry.shapes import Box, Capsule, Cylinder, Sphere
 
-__all__ = ["GripperCheck", "RobotMeshes", "check_grasp", "check_placement", "inv", "pose_error",
+__all__ = ["GripperCheck", "PosedMeshes", "RobotMeshes", "check_grasp", "check_placement", "inv", "pose_error",
            "shape_distance", "shape_half_sizes", "shape_sdf"]
 
 _REQ = coal.DistanceRequest()
@@ -205,12 +206,18 @@ class RobotMeshes:
         self.geoms = geoms
         self.links = tuple(self.model.frames[go.parentFrame].name for go in self.gmodel.geometryObjects)
 
-    def transforms(self, q) -> list:
+    def transforms(self, q) -> "PosedMeshes":
+        """The geometries' coal transforms at ``q`` and their bounding spheres' world centres."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
         pin.updateGeometryPlacements(self.model, self.data, self.gmodel, self.gdata)
-        return [coal.Transform3s(M.rotation, M.translation) for M in self.gdata.oMg]
+        oMg = self.gdata.oMg
+        R = np.array([M.rotation for M in oMg]).reshape(-1, 3, 3)
+        t = np.array([M.translation for M in oMg]).reshape(-1, 3)
+        c, _ = self.robot.mesh_bounding_spheres()
+        tfs = [coal.Transform3s(Ri, ti) for Ri, ti in zip(R, t)]
+        return PosedMeshes(tfs, np.einsum("gij,gj->gi", R, c) + t)
 
-    def distances_to(self, tfs, other: "RobotMeshes", other_tfs, *,
+    def distances_to(self, posed: "PosedMeshes", other: "RobotMeshes", other_posed: "PosedMeshes", *,
                      exact_below: float | None = None) -> np.ndarray:
         """(G_self × G_other) signed distances; with ``exact_below``, a pair whose bounding
         spheres are at least that far apart gets their distance (a lower bound) instead."""
@@ -218,19 +225,23 @@ class RobotMeshes:
         if exact_below is None:
             need = np.ones(d.shape, dtype=bool)
         else:
-            C, r = self._centres(tfs)
-            D, s = other._centres(other_tfs)
-            lb = np.linalg.norm(C[:, None, :] - D[None, :, :], axis=2) - r[:, None] - s[None, :]
+            r = self.robot.mesh_bounding_spheres()[1]
+            s = other.robot.mesh_bounding_spheres()[1]
+            lb = (np.linalg.norm(posed.centres[:, None, :] - other_posed.centres[None, :, :], axis=2)
+                  - r[:, None] - s[None, :])
             need = ~(lb >= exact_below)
             d[~need] = lb[~need]
         res = coal.DistanceResult()
+        tfs, other_tfs = posed.tfs, other_posed.tfs
         for i, j in zip(*(ix.tolist() for ix in np.nonzero(need))):
             res.clear()
             d[i, j] = coal.distance(self.geoms[i], tfs[i], other.geoms[j], other_tfs[j], _REQ, res)
         return d
 
-    def _centres(self, tfs) -> tuple[np.ndarray, np.ndarray]:
-        c, r = self.robot.mesh_bounding_spheres()
-        C = np.array([np.asarray(T.getRotation()) @ ci + np.asarray(T.getTranslation())
-                      for T, ci in zip(tfs, c)]).reshape(-1, 3)
-        return C, r
+
+class PosedMeshes(NamedTuple):
+    """A robot's collision geometries at one configuration: coal transforms, and the world
+    centres of their bounding spheres (``RobotModel.mesh_bounding_spheres``)."""
+
+    tfs: list
+    centres: np.ndarray

@@ -73,16 +73,21 @@ EXACT_BELOW = 0.1
 log = logging.getLogger(__name__)
 
 
-def _distance_bound(sa, Ta: np.ndarray, sb, Tb: np.ndarray) -> float:
-    """A lower bound of the distance of two shapes at world 4×4 poses: bounding spheres, or a
-    box against the other's sphere."""
-    if isinstance(sb, Box):
-        sa, Ta, sb, Tb = sb, Tb, sa, Ta
-    c = Tb[:3, 3]
-    if isinstance(sa, Box):
-        p = Ta[:3, :3].T @ (c - Ta[:3, 3])
-        return float(point_box_distance(p, sa.half_extents)) - sb.bounding_radius
-    return float(np.linalg.norm(c - Ta[:3, 3])) - sa.bounding_radius - sb.bounding_radius
+def _distance_bounds(geometry, T: np.ndarray, ia: np.ndarray, ib: np.ndarray) -> np.ndarray:
+    """Lower bounds of the distances of the entity pairs (ia[n], ib[n]), entities of
+    ``geometry = (is box, half extents, bounding radius)`` at world poses ``T`` (N×4×4): a box
+    against the other's bounding sphere (the distance from its centre to the box minus its
+    radius), else the two bounding spheres."""
+    box, half, rad = geometry
+    use_b = box[ib]                         # B a box: B against A's sphere (as above)
+    bi = np.where(use_b, ib, ia)            # the box side (or A where neither is one)
+    oi = np.where(use_b, ia, ib)
+    t_b, c_o = T[bi, :3, 3], T[oi, :3, 3]
+    diff = c_o - t_b
+    p = np.einsum("nji,nj->ni", T[bi, :3, :3], diff)
+    boxed = point_box_distance(p, half[bi]) - rad[oi]
+    spheres = np.sqrt(np.einsum("ni,ni->n", diff, diff)) - rad[bi] - rad[oi]
+    return np.where(box[bi], boxed, spheres)
 
 #: every violation kind the validator reports
 KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
@@ -361,6 +366,7 @@ class _Validator:
         self.meshes = {r: RobotMeshes(e.model) for r, e in w.robots.items()} if len(w.robots) > 1 else {}
         self.static = [(s, surf.shape, surf.pose) for s, surf in w.surfaces.items()]
         self.static += [(o, ob.shape, ob.pose) for o, ob in w.obstacles.items()]
+        self._ent_geom = None
 
     def parent(self, k: int, x: str) -> str:
         return self.S[k][f"parent_{x}"]
@@ -566,7 +572,7 @@ class _Validator:
                 record((r, name), md.d[i, j], md.links[i])
         rs = list(qs)
         if len(rs) > 1:
-            tfs = {r: self.meshes[r].transforms(qs[r]) for r in rs}
+            tfs = {r: self.meshes[r].transforms(qs[r]) for r in rs}  # PosedMeshes
             for a in range(len(rs)):
                 for b in range(a + 1, len(rs)):
                     ra, rb = rs[a], rs[b]
@@ -575,14 +581,30 @@ class _Validator:
                     i, j = np.unravel_index(np.argmin(d), d.shape)
                     self.checked["collision_pairs"] += 1
                     record((ra, rb), d[i, j], f"{self.meshes[ra].links[i]}/{self.meshes[rb].links[j]}")
-        for a, (xa, sa, Ta) in enumerate(objs):
-            for (xb, sb, Tb) in others[a + 1:]:
-                if frozenset((xa, xb)) in pairs:
-                    continue
-                self.checked["collision_pairs"] += 1
-                lb = None if EXACT_BELOW is None else _distance_bound(sa, Ta, sb, Tb)
-                far = lb is not None and lb >= EXACT_BELOW
-                record((xa, xb), lb if far else shape_distance(sa, Ta, sb, Tb), "")
+        cand = [(a, b) for a, (xa, _, _) in enumerate(objs) for b in range(a + 1, len(others))
+                if frozenset((xa, others[b][0])) not in pairs]
+        if not cand:
+            return
+        lbs = (None if EXACT_BELOW is None else
+               _distance_bounds(self._entity_geometry(), np.array([T for _, _, T in others]),
+                                np.array([a for a, _ in cand]), np.array([b for _, b in cand])))
+        for n, (a, b) in enumerate(cand):
+            (xa, sa, Ta), (xb, sb, Tb) = objs[a], others[b]
+            self.checked["collision_pairs"] += 1
+            far = lbs is not None and lbs[n] >= EXACT_BELOW
+            record((xa, xb), float(lbs[n]) if far else shape_distance(sa, Ta, sb, Tb), "")
+
+    def _entity_geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(is a box, half extents, bounding radius) of the objects then the static bodies,
+        in the order ``_collide`` lists them."""
+        if self._ent_geom is None:
+            shapes = [self.w.objects[x].shape for x in self.w.objects] + [s for _, s, _ in self.static]
+            box = np.array([isinstance(s, Box) for s in shapes], dtype=bool)
+            half = np.array([s.half_extents if isinstance(s, Box) else np.zeros(3)
+                             for s in shapes]).reshape(-1, 3)
+            rad = np.array([s.bounding_radius for s in shapes])
+            self._ent_geom = (box, half, rad)
+        return self._ent_geom
 
     def check_keyframe_collisions(self) -> None:
         pen = self.tol.penetration
