@@ -214,8 +214,7 @@ class RobotMeshes:
         R = np.array([M.rotation for M in oMg]).reshape(-1, 3, 3)
         t = np.array([M.translation for M in oMg]).reshape(-1, 3)
         c, _ = self.robot.mesh_bounding_spheres()
-        tfs = [coal.Transform3s(Ri, ti) for Ri, ti in zip(R, t)]
-        return PosedMeshes(tfs, np.einsum("gij,gj->gi", R, c) + t)
+        return PosedMeshes(_Transforms(R, t), np.einsum("gij,gj->gi", R, c) + t)
 
     def distances_to(self, posed: "PosedMeshes", other: "RobotMeshes", other_posed: "PosedMeshes", *,
                      exact_below: float | None = None) -> np.ndarray:
@@ -239,9 +238,32 @@ class RobotMeshes:
         return d
 
 
+class _Transforms:
+    """coal transforms of posed geometries, built on first use (most pairs are proved apart
+    by their bounding spheres and never reach coal)."""
+
+    __slots__ = ("R", "t", "_tf")
+
+    def __init__(self, R: np.ndarray, t: np.ndarray) -> None:
+        self.R, self.t = R, t
+        self._tf: dict[int, coal.Transform3s] = {}
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def __getitem__(self, i: int) -> coal.Transform3s:
+        T = self._tf.get(i)
+        if T is None:
+            T = self._tf[i] = coal.Transform3s(self.R[i], self.t[i])
+        return T
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+
 class PosedMeshes(NamedTuple):
     """A robot's collision geometries at one configuration: coal transforms, and the world
     centres of their bounding spheres (``RobotModel.mesh_bounding_spheres``)."""
 
-    tfs: list
+    tfs: _Transforms   #: indexable: the coal transform of geometry i
     centres: np.ndarray
