@@ -4,9 +4,11 @@ its Kin factors, and the time to assemble a large trajectory NLP.
     OPENBLAS_NUM_THREADS=1 PYTHONPATH=. .venv/bin/python bench/nlp_eval.py [--repeat N]
 
 Prints: ms per ``Assembly.evaluate`` with and without Jacobians (best of 5 blocks of N), µs per
-Kin factor evaluation with Jacobians (forward kinematics cached, as within one evaluation), and
+Kin factor evaluation with Jacobians (forward kinematics cached, as within one evaluation),
 seconds to build the ``Assembly`` of lab_5's 15-action plan with 40-waypoint trajectories and
-its keyframes fixed (the fixed-keyframe trajectory NLP of ``finish_with_trajectory``).
+its keyframes fixed (the fixed-keyframe trajectory NLP of ``finish_with_trajectory``), and for
+that graph compacted (keyframes free): the Assembly with its first evaluation (the collision
+batches are compiled there) and ms per evaluation with Jacobians.
 """
 
 from __future__ import annotations
@@ -84,6 +86,15 @@ def main() -> None:
     big = Assembly(fixed)
     print(f"lab_5, 40 waypoints, keyframes fixed ({big.n} variables, {big.m} rows, {big.nnz} "
           f"Jacobian entries): Assembly built in {time.perf_counter() - t:.2f} s")
+    cg = compact(g.nlp).nlp
+    t = time.perf_counter()
+    asm = Assembly(cg)
+    xb = asm.to_vector(sample_values(cg, np.random.default_rng(0)))
+    asm.evaluate(xb)
+    first = time.perf_counter() - t
+    ms = _best(lambda: asm.evaluate(xb), max(1, a.repeat // 10)) * 1e3
+    print(f"lab_5, 40 waypoints, compacted ({asm.n} variables, {asm.m} rows): Assembly and first "
+          f"evaluation {first:.2f} s, evaluate jac=True {ms:.0f} ms")
 
 
 if __name__ == "__main__":

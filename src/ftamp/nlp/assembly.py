@@ -3,6 +3,12 @@
 The sparsity pattern is computed once per structure: each factor owns a contiguous block of rows,
 and each (factor, variable) pair a dense block whose entries are written into a fixed slice of
 the CSR data array. Refilling the Jacobian is one copy per block, no index arithmetic.
+
+Factor classes with a compiled batch (``compile_batch``: collisions) are evaluated all at once,
+their rows and Jacobian entries scattered with destinations computed when the assembly is built;
+compaction wrappers (:class:`~ftamp.nlp.compact.BoundFactor`) that map arguments one to one are
+looked through, so a compacted graph costs what the original does. ``batched=False`` evaluates
+every factor on its own (the reference: the same numbers).
 """
 
 from __future__ import annotations
@@ -228,7 +234,11 @@ class Assembly:
                 inner, spec, order = u
                 res, Jin = inner.evaluate([x[s] if s.__class__ is slice else s for s in spec],
                                           jac, ctx)
-                Js = Jin if Jin is None or len(Jin) != len(spec) else [Jin[i] for i in order]
+                if Jin is not None and len(Jin) != len(spec):
+                    raise NLPStructureError(
+                        f"factor {inner.name}: returned {len(Jin)} Jacobian blocks for "
+                        f"{len(spec)} variables")
+                Js = None if Jin is None else [Jin[i] for i in order]
             elif fi in pre:
                 res, Js = pre[fi]
             else:
