@@ -443,13 +443,19 @@ class AugmentedLagrangian:
             if time.perf_counter() > deadline:
                 raise _Stop(NLPStatus.TIME_LIMIT, "time limit")
             if dense:
+                Ra = R
                 JR = ev.J * w[:, None]
-                grad = JR.T @ R
+                grad = JR.T @ Ra
                 H = JR.T @ JR
             else:
-                J = ev.J
-                JR = sp.csr_matrix((J.data * w[asm.csr_rows], J.indices, J.indptr), shape=J.shape)
-                grad = JR.T @ R
+                # rows of weight 0 (inactive inequalities: most collision rows of a large graph)
+                # add nothing to the Gauss-Newton system: only the others are multiplied
+                act = np.flatnonzero(w)
+                Ra = R[act]
+                Ja = ev.J[act]
+                JR = sp.csr_matrix((Ja.data * np.repeat(w[act], np.diff(Ja.indptr)), Ja.indices,
+                                    Ja.indptr), shape=Ja.shape)
+                grad = JR.T @ Ra
                 H = (JR.T @ JR).tocsc()
             # Bounds: freeze variables at a bound whose gradient points outwards.
             free = ~(((x <= lo) & (grad > 0)) | ((x >= hi) & (grad < 0)))
@@ -498,7 +504,7 @@ class AugmentedLagrangian:
                 w_new, R_new = self._residual(asm, ev_new.r, lam, mu, rho)
                 phi_new = float(R_new @ R_new)
                 if phi_new < phi:
-                    lin = R + JR @ step
+                    lin = Ra + JR @ step
                     pred = phi - float(lin @ lin)
                     ratio = (phi - phi_new) / pred if pred > 0 else 1.0
                     damping = damping_after_accept(damping, ratio, cfg.damping_update)
