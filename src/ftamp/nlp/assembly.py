@@ -114,8 +114,6 @@ class Assembly:
         self._indices = pattern.indices.copy()
         self._indptr = pattern.indptr.copy()
         self._perm = (pattern.data - 1).astype(np.int64)
-        #: row index of every CSR entry (to scale rows without building a diagonal matrix)
-        self.csr_rows = np.repeat(np.arange(m), np.diff(self._indptr))
         #: dense Jacobians for small problems: numpy/BLAS beats scipy.sparse's per-call overhead
         self.dense = dense if dense is not None else (self.n <= 400 and m * self.n <= 400_000)
         # Bounds and rotation-vector entries.
