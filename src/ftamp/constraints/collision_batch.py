@@ -447,11 +447,8 @@ def batch_for(factors, xs_list) -> tuple[CollisionBatch, dict]:
             if k not in vals:
                 vals[k] = x
                 sizes[k] = int(np.size(x))
-    batch = CollisionBatch(factors, sizes)
     if single:
-        factors[0]._batch = batch
+        batch = factors[0]._batch = CollisionBatch(factors, sizes)
     else:
-        _CACHE[ck] = batch
-        while len(_CACHE) > _CACHE_SIZE:
-            _CACHE.popitem(last=False)
+        batch = compiled_batch(factors, sizes)
     return batch, vals

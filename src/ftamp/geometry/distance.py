@@ -35,6 +35,7 @@ __all__ = [
     "capsule_box_distances",
     "point_box_distance",
     "signed_distance",
+    "sphere_bound",
     "sphere_box_distances",
     "sphere_sphere_distances",
 ]
@@ -160,6 +161,18 @@ def point_box_distance(p_local: np.ndarray, half: np.ndarray) -> np.ndarray:
     """Distance from points (…×3, in the box frame) to a box of half extents ``half``
     (broadcasts), 0 inside: minus a body's bounding radius, a lower bound of its distance."""
     return _outside_norm(np.abs(p_local) - half)
+
+
+def sphere_bound(c: np.ndarray, r, R: np.ndarray, t: np.ndarray, half: np.ndarray, is_box,
+                 rad) -> np.ndarray:
+    """Lower bounds of the distance between spheres (centres ``c`` …×3, radii ``r``) and shapes at
+    world rotations ``R`` (…×3×3) and origins ``t``: a box (``is_box``, half extents ``half``) by
+    the centre's distance to it, any other shape by its bounding sphere (radius ``rad``). All
+    arguments broadcast; valid where positive (it proves pairs apart)."""
+    d = c - t
+    boxed = point_box_distance(np.einsum("...ji,...j->...i", R, d), half)
+    spheres = np.sqrt(np.einsum("...i,...i->...", d, d)) - rad
+    return np.where(is_box, boxed, spheres) - r
 
 
 def _point_box_sdf_value(p_local: np.ndarray, half: np.ndarray) -> np.ndarray:

@@ -139,11 +139,12 @@ class Assembly:
 
         self._unwrapped: dict[int, tuple] = {}
         for i, f in enumerate(self.factors):
-            if (batched and i not in done and isinstance(f, BoundFactor) and f._injective
+            if (batched and i not in done and isinstance(f, BoundFactor)
                     and not hasattr(type(f.inner), "evaluate_many")):
-                spec = tuple(f._const[j] if p < 0 else self._slices[i][p]
-                             for j, p in enumerate(f._plan))
-                self._unwrapped[i] = (f.inner, spec, tuple(src[0] for src in f._src))
+                got = self._wrapped_args(i)
+                if got is not None:
+                    inner, spec = got
+                    self._unwrapped[i] = (inner, tuple(spec), tuple(src[0] for src in f._src))
         groups: dict[type, list[int]] = {}
         for i, f in enumerate(self.factors):
             if (batched and i not in done and i not in self._unwrapped
@@ -152,20 +153,28 @@ class Assembly:
         self._batched = [(cls, idx) for cls, idx in groups.items() if len(idx) > 1]
         self._rest = [i for i in range(len(self.factors)) if i not in done]
 
+    def _wrapped_args(self, i: int) -> tuple | None:
+        """(the factor that computes factor i, its argument sources: a slice of ``x`` or a fixed
+        constant each), looking through a compaction wrapper that maps arguments one to one;
+        None for a wrapper that merges arguments (its Jacobian blocks are summed)."""
+        from ftamp.nlp.compact import BoundFactor
+
+        f = self.factors[i]
+        sl = self._slices[i]
+        if not isinstance(f, BoundFactor):
+            return f, list(sl)
+        if not f._injective:
+            return None
+        return f.inner, [f._const[j] if p < 0 else sl[p] for j, p in enumerate(f._plan)]
+
     def _compile_direct(self) -> list:
         """Groups of factors of a class with ``compile_batch`` (as themselves or wrapped one-to-one
         by compaction), each with the destinations of its rows and Jacobian entries."""
-        from ftamp.nlp.compact import BoundFactor
-
         groups: dict[type, list[int]] = {}
-        for i, f in enumerate(self.factors):
-            inner = f
-            if isinstance(f, BoundFactor):
-                if not f._injective:
-                    continue
-                inner = f.inner
-            if getattr(type(inner), "compile_batch", None) is not None:
-                groups.setdefault(type(inner), []).append(i)
+        for i in range(len(self.factors)):
+            got = self._wrapped_args(i)
+            if got is not None and getattr(type(got[0]), "compile_batch", None) is not None:
+                groups.setdefault(type(got[0]), []).append(i)
         out = []
         for cls, idx in groups.items():
             g = _DirectGroup.build(self, cls, idx)
@@ -326,13 +335,7 @@ class _DirectGroup:
         sources: dict[str, object] = {}   # inner key -> slice of x, or a constant array
         sizes: dict[str, int] = {}
         for fi in idx:
-            f = asm.factors[fi]
-            sl = asm._slices[fi]
-            if isinstance(f, BoundFactor):
-                inner = f.inner
-                srcs = [f._const[i] if p < 0 else sl[p] for i, p in enumerate(f._plan)]
-            else:
-                inner, srcs = f, sl
+            inner, srcs = asm._wrapped_args(fi)
             inner_factors.append(inner)
             for k, src in zip(inner.keys, srcs):
                 size = (src.stop - src.start) if isinstance(src, slice) else int(np.size(src))

@@ -25,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from ftamp.errors import InvalidValueError, RobotModelError
-from ftamp.geometry.distance import point_box_distance
+from ftamp.geometry.distance import sphere_bound
 from ftamp.geometry.se3 import as_se3
 from ftamp.geometry.shapes import Box, Shape
 from ftamp.robots.collision_model import CollisionBody, self_collision_pairs
@@ -386,10 +386,8 @@ class RobotModel:
                              for (sh, _), b in zip(shapes_with_poses, box)]).reshape(K, 3)
             rad = np.array([0.0 if b else sh.bounding_radius
                             for (sh, _), b in zip(shapes_with_poses, box)])
-            D = C[:, None, :] - t[None, :, :]                      # (G, K, 3)
-            p = np.einsum("gkj,kji->gki", D, R)                    # centres in each box frame
-            lb = np.where(box[None, :], point_box_distance(p, half[None, :, :]),
-                          np.sqrt(np.einsum("gki,gki->gk", D, D)) - rad[None, :]) - r[:, None]
+            lb = sphere_bound(C[:, None, :], r[:, None], R[None], t[None], half[None], box[None],
+                              rad[None])                         # (G, K)
             need = ~(lb >= exact_below)
             d[~need] = lb[~need]
         else:

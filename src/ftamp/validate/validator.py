@@ -60,7 +60,7 @@ from ftamp.errors import InputError
 from ftamp.parallel import fork_map
 from ftamp.solution import Solution, SolveStatus, pose7_to_matrix
 from ftamp.symbolic import validate_plan
-from ftamp.geometry.distance import point_box_distance
+from ftamp.geometry.distance import sphere_bound
 from ftamp.geometry.shapes import Box, Sphere
 from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_placement, inv,
                                             pose_error, shape_distance)
@@ -79,15 +79,10 @@ def _distance_bounds(geometry, T: np.ndarray, ia: np.ndarray, ib: np.ndarray) ->
     against the other's bounding sphere (the distance from its centre to the box minus its
     radius), else the two bounding spheres."""
     box, half, rad = geometry
-    use_b = box[ib]                         # B a box: B against A's sphere (as above)
-    bi = np.where(use_b, ib, ia)            # the box side (or A where neither is one)
-    oi = np.where(use_b, ia, ib)
-    t_b, c_o = T[bi, :3, 3], T[oi, :3, 3]
-    diff = c_o - t_b
-    p = np.einsum("nji,nj->ni", T[bi, :3, :3], diff)
-    boxed = point_box_distance(p, half[bi]) - rad[oi]
-    spheres = np.sqrt(np.einsum("ni,ni->n", diff, diff)) - rad[bi] - rad[oi]
-    return np.where(box[bi], boxed, spheres)
+    bi = np.where(box[ib], ib, ia)          # the box side (B if a box, else A)
+    oi = np.where(box[ib], ia, ib)          # ... against the other's bounding sphere
+    return sphere_bound(T[oi, :3, 3], rad[oi], T[bi, :3, :3], T[bi, :3, 3], half[bi], box[bi],
+                        rad[bi])
 
 #: every violation kind the validator reports
 KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
