@@ -19,8 +19,9 @@ for p in $P; do
     d=${vs[$(( (i + j) % n ))]}
     OPENBLAS_NUM_THREADS=1 PYTHONPATH="$d/src" .venv/bin/ftamp bench --problems "$p" \
       --solvers fnpp_trng --seeds "${SEEDS:-2}" --time-limit "${LIMIT:-100}" --workers 1 \
-      --nlp-workers 2 --store "out/bench/${tag}_$(basename "$d").jsonl" -q > /dev/null
-    echo "$p $(basename "$d") done $(date +%T)"
+      --nlp-workers 2 --store "out/bench/${tag}_$(basename "$d").jsonl" -q > /dev/null \
+      && rc=0 || rc=$?   # non-zero when a run failed: an unsolved run is a result, go on
+    echo "$p $(basename "$d") done (exit $rc) $(date +%T)"
   done
   i=$((i + 1))
 done

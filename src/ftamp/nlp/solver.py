@@ -70,7 +70,15 @@ class ALConfig:
     #: the 12-action tower keyframes were declared infeasible at 2–3 mm from 4 of 10 random
     #: starts that converge (single-start success 4/10 → 8/10, docs/benchmarks.md)
     stall_floor: float = 5e-3
-    damping0: float = 1e-3
+    #: Levenberg-Marquardt damping at the start of every inner solve. A large one makes the
+    #: first steps short, gradient-like ones: from random starts the arm no longer jumps into
+    #: a folded configuration where a grasp, a Kin and a self-collision fight (local minima at
+    #: 1–6 cm). 1e-3 → 1 on the peer graphs from 50 random starts: pick 47 → 49, pick_place
+    #: 45 → 49, handover 45 → 49 solved, with fewer evaluations; the 6-block tower 20/20; the
+    #: Factored-NLP Planner's 15 problems, 4 seeds: 267 s (2 timeouts) → 142 s (none);
+    #: 3 and 10 cost the planner more (153 s, 164 s against 138 s, 2 seeds, one rotated run)
+    #: for a little more on the peer graphs (docs/benchmarks.md §1, §3)
+    damping0: float = 1.0
     inner_rtol: float = 1e-6   #: stop an inner solve when a step gains less than this × L_A
     #: Levenberg-Marquardt damping after an accepted step with gain ratio ϱ (actual / predicted
     #: decrease): 'threshold' divides it by 3 when ϱ > 0.25 and doubles it otherwise;
