@@ -48,9 +48,9 @@ def _script(tmp_path, kind: str, marker: str):
 
 
 def _solve(solver: str):
-    t0 = time.perf_counter()
-    sol = get_solver(solver).solve(domain("pick_place"),
-                                   SolverConfig(time_limit=LIMIT, trajectory=False),
+    d = domain("pick_place")   # loaded (and cached) outside the timed call: the first load
+    t0 = time.perf_counter()   # of the robot models under load can take a second or more
+    sol = get_solver(solver).solve(d, SolverConfig(time_limit=LIMIT, trajectory=False),
                                    problem_name="pick_place")
     return sol, time.perf_counter() - t0
 
