@@ -3,8 +3,9 @@
 From uniformly random configurations, undamped first Gauss-Newton steps throw the arm into
 folded configurations where a grasp, a Kin and a self-collision fight (local minima of the
 violation at 1–6 cm). The default initial Levenberg-Marquardt damping makes the first steps
-short; with the old 1e-3 the handover's random starts 1, 10 and 12 (and pick_place's 13)
-stalled there. Measured, seeds 0..19: pick_place 19 → 20, handover 17 → 19 of 20.
+short; with the old 1e-3 the handover's random starts 11 and 14 (and pick_place's 1)
+stall there. Measured, seeds 0..19 (held objects initialised at a valid grasp,
+tests/pntc/test_held_init.py): pick_place 19 → 20, handover 18 → 20 of 20.
 """
 
 import numpy as np
@@ -24,8 +25,8 @@ def _keyframes(problem: str, plan: list[str]):
 
 
 @pytest.mark.parametrize("problem, plan, need", [
-    ("pick_place", ["pick B Q B_init", "place B Q red_table"], 19),
-    ("two_robot_stack", ["pick B Q B_init", "handover B Q W", "place B W A"], 18),
+    ("pick_place", ["pick B Q B_init", "place B Q red_table"], 20),
+    ("two_robot_stack", ["pick B Q B_init", "handover B Q W", "place B W A"], 19),
 ])
 def test_random_starts_mostly_reach_feasibility(problem, plan, need):
     nlp = _keyframes(problem, plan)
@@ -40,12 +41,12 @@ def test_random_starts_mostly_reach_feasibility(problem, plan, need):
 
 
 def test_small_initial_damping_falls_into_the_folded_arm_minimum():
-    """The handover from random start 12: the old initial damping stalls at centimetres with
-    the pick keyframe's grasp / Kin / self-collision violated; the default converges."""
+    """The handover from random start 11: the old initial damping stalls at centimetres with
+    a collision, the Kin and the grasp of the pick violated; the default converges."""
     nlp = _keyframes("two_robot_stack", ["pick B Q B_init", "handover B Q W", "place B W A"])
-    init = sample_values(nlp, np.random.default_rng(12))
-    old = AugmentedLagrangian(ALConfig(damping0=1e-3)).solve(nlp, init=init, seed=12)
-    new = AugmentedLagrangian(ALConfig()).solve(nlp, init=init, seed=12)
+    init = sample_values(nlp, np.random.default_rng(11))
+    old = AugmentedLagrangian(ALConfig(damping0=1e-3)).solve(nlp, init=init, seed=11)
+    new = AugmentedLagrangian(ALConfig()).solve(nlp, init=init, seed=11)
     assert not old.feasible and old.max_violation > 1e-2
     worst = {nlp.factors[i].ftype for i in np.argsort(-old.violations)[:3]}
     assert worst & {"TwoFingerGrasp", "Kin"}, worst

@@ -219,7 +219,9 @@ def test_trajectories_are_validated_and_refined_between_waypoints(field2, monkey
     assert field2.world.robots["M"].mount_bodies == ()
     assert field2.world.robots["F"].mount_bodies != ()
     g = build_graph(field2, field2.state_sequence(PLAN_OK))
-    kf = AugmentedLagrangian(replace(SolverConfig().nlp, restarts=3)).solve(keyframes_nlp(g), seed=0)
+    # keyframes from seed 1: a base pose from which the straight drive cuts the corner (6 of
+    # seeds 0..7 give one; seed 0's keyframes need no refinement)
+    kf = AugmentedLagrangian(replace(SolverConfig().nlp, restarts=3)).solve(keyframes_nlp(g), seed=1)
     assert kf.feasible
     stats = Stats()
     seen = []
@@ -235,7 +237,7 @@ def test_trajectories_are_validated_and_refined_between_waypoints(field2, monkey
     assert sol is not None
     assert validate_solution(field2, sol).ok
     assert stats.trajectory_validation_time > 0
-    # deterministic for seed 0: rejected once at 20 waypoints, accepted at 40
+    # deterministic for these keyframes: rejected once at 20 waypoints, accepted at 40
     assert stats.trajectory_rejected == 1 and len(seen) == 2
     W = SolverConfig().waypoints
     rejected, rep = seen[0]

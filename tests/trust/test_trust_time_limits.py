@@ -1,4 +1,5 @@
-"""Every solver given a tiny time limit on a hard problem (lab_5) stops: it returns within
+"""Every solver given a tiny time limit on a hard problem (lab_5; blocks_5 for single_plan, whose
+one plan of lab_5 is refuted within the limit) stops: it returns within
 ``LIMIT + MARGIN`` seconds with status ``timeout``, the counters of the work done so far, and no
 child process left behind.
 
@@ -29,14 +30,19 @@ def test_every_registered_solver_is_covered():
                                                   "diverse_n4_lazy_pose"}
 
 
+#: single_plan tries one plan: lab_5's first plan is refuted in ~0.9 s, blocks_5's in ~3 s
+PROBLEM = {"single_plan": "blocks_5"}
+
+
 @pytest.mark.parametrize("solver", SOLVERS)
 def test_tiny_time_limit_stops_with_timeout_and_stats(solver):
-    dom = domain("lab_5")
+    problem = PROBLEM.get(solver, "lab_5")
+    dom = domain(problem)
     before = set(live_children())
     events = []
     t0 = time.perf_counter()
     sol = get_solver(solver).solve(dom, SolverConfig(time_limit=LIMIT, seed=0, trajectory=False),
-                                   progress=events.append, problem_name="lab_5")
+                                   progress=events.append, problem_name=problem)
     wall = time.perf_counter() - t0
     assert wall < LIMIT + MARGIN, f"{solver} ran {wall:.1f} s on a {LIMIT} s limit"
     assert sol.status == SolveStatus.TIMEOUT, (sol.status, sol.message)

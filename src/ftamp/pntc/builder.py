@@ -182,7 +182,8 @@ class _Builder:
             T = obj.init_pose
             return np.concatenate([T[:3, 3], pin.log3(T[:3, :3])]), np.full(6, 0.05)
         if parent in self.w.robots:
-            return np.array([0, 0, 0.0, np.pi, 0, 0]), np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3])
+            return (np.concatenate([np.zeros(3), self._held_rotvec(x, parent)]),
+                    np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3]))
         if self.d.is_push(x, parent):  # next to the stick's axis
             o, a, h, rs = tool_axis(self.w.objects[parent].shape, self.w.objects[parent].shape_offset)
             return (np.concatenate([o + np.array([0.0, 0.0, 0.0]), np.zeros(3)]),
@@ -368,18 +369,46 @@ class _Builder:
                                  name=f"Pose({x}_{k} on {p})"), "pose", k, facts)
         self.collision_rules(k)
 
+    def _grasp_model(self, x: str) -> tuple[str, int]:
+        """The grasp model of object x and its axis (top: the slide axis; two-finger: the axis
+        the fingers close along; touch: -1). The most general allowed model: two-finger grasps
+        include top grasps."""
+        obj = self.w.objects[x]
+        size = self.osize(x)
+        g = next((m for m in ("two_finger", "top", "touch") if m in obj.grasps), "top")
+        if g == "top":
+            return g, 0 if size[0] >= size[1] else 1
+        if g == "two_finger":
+            return g, int(np.argmin(size))
+        return g, -1
+
+    def _held_rotvec(self, x: str, robot: str) -> np.ndarray:
+        """Centre of the random initial rotation of x held by ``robot`` (relative to the
+        gripper): a valid orientation of x's grasp model, of the two that differ by a half
+        turn of the gripper about its approach axis the one whose gripper, with x at its
+        initial world orientation, is nearer the robot's initial gripper orientation. Between
+        the two (the old centre, 90° from both for blocks grasped across x) random starts
+        chose a side by chance, and the wrong side can be a local minimum: the 6-block tower
+        keyframes from 20 starts, median 560 → 228 ms (docs/benchmarks.md §1)."""
+        R_rel = pin.exp3(_held_rotvec(*self._grasp_model(x)))
+        flip = np.diag([-1.0, -1.0, 1.0]) @ R_rel        # the gripper turned by π about its z
+        ent = self.w.robots[robot]
+        R_home = ent.model.frame_pose(ent.q_init, ent.gripper_frame).rotation
+        R_obj = self.w.objects[x].init_pose[:3, :3]
+        # gripper orientation in the world for each candidate: R_obj · R_relᵀ
+        best = max((R_rel, flip), key=lambda R: float(np.trace(R_home.T @ R_obj @ R.T)))
+        return pin.log3(best)
+
     def _grasp(self, x: str, k: int) -> Factor:
         obj = self.w.objects[x]
         key = self.xvar(x, k)
         size = self.osize(x)
-        # the most general allowed model: two-finger grasps include top grasps
-        g = next((m for m in ("two_finger", "top", "touch") if m in obj.grasps), "top")
+        g, axis = self._grasp_model(x)
         name = f"Grasp({key})"
         if g == "top":
-            return TopGrasp(key, size, axis="x" if size[0] >= size[1] else "y",
-                            entity=x, name=name)
+            return TopGrasp(key, size, axis=axis, entity=x, name=name)
         if g == "two_finger":
-            return TwoFingerGrasp(key, size, axis=int(np.argmin(size)), entity=x, name=name)
+            return TwoFingerGrasp(key, size, axis=axis, entity=x, name=name)
         radius = obj.shape.radius if isinstance(obj.shape, Sphere) else None
         return TouchGrasp(key, size, entity=x, name=name, radius=radius)
 
@@ -701,6 +730,27 @@ class _Builder:
                 return
             self.add(self._sliding(x, ch, ps[1], f"WorldPose({x}@{k + 1}.{w} on {ps[1]})"),
                      "traj_push_support", k, facts)
+
+
+#: rotation vectors of a held object relative to the gripper, one per grasp model and axis,
+#: each satisfying its model's orientation rows: the object axis the fingers close along on
+#: gripper +y, for top grasps and two-finger grasps across x or y the object's z up (against
+#: gripper z), across z the object's y against gripper z (a side grasp)
+_HELD_ROTVEC = {
+    ("top", 0): np.array([np.pi, 0.0, 0.0]),                      # fingers along object y
+    ("top", 1): np.pi / np.sqrt(2.0) * np.array([1.0, 1.0, 0.0]),  # fingers along object x
+    ("two_finger", 0): np.pi / np.sqrt(2.0) * np.array([1.0, 1.0, 0.0]),
+    ("two_finger", 1): np.array([np.pi, 0.0, 0.0]),
+    ("two_finger", 2): np.array([np.pi / 2, 0.0, 0.0]),
+}
+
+
+def _held_rotvec(model: str, axis: int) -> np.ndarray:
+    """Initial rotation of a held object relative to the gripper (the centre of its random
+    initialisation): a valid orientation of its grasp model, so that a random start begins near
+    one of the model's grasps rather than between two of them (touch grasps: the object upright
+    under the gripper)."""
+    return _HELD_ROTVEC.get((model, axis), np.array([np.pi, 0.0, 0.0])).copy()
 
 
 def _copy(f: Facts) -> Facts:
