@@ -153,6 +153,7 @@ class _Builder:
         self.origins: dict[int, FactorOrigin] = {}
         self._vars: dict[str, Variable] = {}
         self._bodies: dict = {}
+        self._home_rot: dict[str, np.ndarray] = {}   # robot -> initial gripper rotation
 
     # -- variables ------------------------------------------------------------------------------
     def qvar(self, r: str, k: int) -> str:
@@ -392,8 +393,10 @@ class _Builder:
         keyframes from 20 starts, median 560 → 228 ms (docs/benchmarks.md §1)."""
         R_rel = pin.exp3(_held_rotvec(*self._grasp_model(x)))
         flip = np.diag([-1.0, -1.0, 1.0]) @ R_rel        # the gripper turned by π about its z
-        ent = self.w.robots[robot]
-        R_home = ent.model.frame_pose(ent.q_init, ent.gripper_frame).rotation
+        R_home = self._home_rot.get(robot)
+        if R_home is None:
+            ent = self.w.robots[robot]
+            R_home = self._home_rot[robot] = ent.model.frame_pose(ent.q_init, ent.gripper_frame).rotation
         R_obj = self.w.objects[x].init_pose[:3, :3]
         # gripper orientation in the world for each candidate: R_obj · R_relᵀ
         best = max((R_rel, flip), key=lambda R: float(np.trace(R_home.T @ R_obj @ R.T)))
