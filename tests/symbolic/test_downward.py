@@ -32,6 +32,7 @@ def test_binary_is_found():
 
 
 @pytest.mark.parametrize("search", ["lama-first", "gbfs-ff", "lazy-gbfs-ff", "astar-blind",
+                                    "wastar-ff", "lazy-wastar-ff", "astar-ff",
                                     "eager_greedy([ff()])"])
 def test_configs_find_valid_plans(search):
     t = stacking_task(3, table_regions=2)

@@ -252,7 +252,12 @@ VARIANTS = {
     "diverse_n4_eager": DiverseConfig(n_plans=4, extraction="eager"),
     "diverse_n4_meta": DiverseConfig(n_plans=4, extraction="meta"),
     "diverse_n4_lazy_pose": DiverseConfig(n_plans=4, extraction="lazy_pose"),
-    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True),
+    #: lazy weighted A*: the 2nd–4th plans of an iteration on Blocks_4 in milliseconds instead
+    #: of 2–6 s; 20 of the 20 ch. 4 problems within 100 s instead of 18 (Blocks_4 and Blocks_5
+    #: gained). The thesis' variants keep eager weighted A*: with the lazy one N=4 meta lost
+    #: Hanoi_0, Push_4, Push_5 and Push_9 (plan order) for Blocks_4 (docs/benchmarks.md §3b)
+    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True,
+                                              planner_search="lazy-wastar-ff"),
 }
 
 DESCRIPTIONS = {
