@@ -5,8 +5,9 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
 1. FORBID(Π, LP ∪ MC): :func:`~ftamp.symbolic.prefix_forbid.forbid_prefixes` compiles the
    conflicts MC (infeasible prefixes) as prefixes and the found plans LP as whole plans into one
    prefix tree (exact variant, see that module);
-2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``DiverseConfig.planner_search``,
-   default weighted A* on FF, ``wastar-ff``; ``options={"planner_search": ...}``) plans, the
+2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``DiverseConfig.planner_search``:
+   the thesis' variants eager weighted A* on FF, ``wastar-ff``, the pattern variant its lazy
+   form, ``lazy-wastar-ff``; ``options={"planner_search": ...}``) plans, the
    plan joins the forbidden plans, plan again, N times; every
    plan is mapped back to the original operator names and validated against the original task
    (new, valid, starting with no conflict) — a plan failing that stops the run with ``error``;
