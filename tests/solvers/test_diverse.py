@@ -289,21 +289,12 @@ def test_pose_pattern_is_general_and_forbids_the_pick_anywhere():
     ("diverse_n4_meta", {}, "wastar-ff"),
     ("diverse_n4_meta_patterns", {"planner_search": "wastar-ff"}, "wastar-ff"),
 ])
-def test_each_variant_plans_with_its_search(domains, monkeypatch, variant, options, expect):
+def test_each_variant_plans_with_its_search(domains, fd_searches, variant, options, expect):
     """The pattern variant's repeated forbidding uses lazy weighted A*, the thesis' variants
     eager weighted A*; ``options={"planner_search": ...}`` overrides either."""
     from dataclasses import replace
 
-    import ftamp.solvers.single_plan as sp
-
-    seen = []
-    real = sp.run_fast_downward
-
-    def spy(task, config=None, **kw):
-        seen.append(config.search)
-        return real(task, config, **kw)
-
-    monkeypatch.setattr(sp, "run_fast_downward", spy)
+    seen = fd_searches
     sol = get_solver(variant).solve(domains["two_robot_stack"], replace(FAST, options=options),
                                     problem_name="two_robot_stack")
     _check_solution(sol, domains["two_robot_stack"])

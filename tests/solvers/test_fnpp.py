@@ -278,21 +278,13 @@ def test_conflict_preconditions_option_reaches_the_compilation(monkeypatch, on):
 
 
 @pytest.mark.parametrize("search", [None, "lazy-wastar-ff"])
-def test_planner_search_option_reaches_fast_downward(monkeypatch, search):
+def test_planner_search_option_reaches_fast_downward(fd_searches, search):
     """``options={"planner_search": ...}`` picks the FNPP's Fast Downward search (default
     ``SolverConfig.planner_search``); either way two_robot_stack is solved and validated."""
-    import ftamp.solvers.single_plan as sp
     from ftamp import api
     from ftamp.solvers import SolverConfig
 
-    seen = []
-    real = sp.run_fast_downward
-
-    def spy(task, config=None, **kw):
-        seen.append(config.search)
-        return real(task, config, **kw)
-
-    monkeypatch.setattr(sp, "run_fast_downward", spy)
+    seen = fd_searches
     opts = {"planner_search": search} if search else {}
     sol = api.solve("two_robot_stack", solver="fnpp_trng", seed=0, time_limit=60,
                     trajectory=False, options=opts)
