@@ -391,7 +391,7 @@ class _Builder:
         the two (the old centre, 90° from both for blocks grasped across x) random starts
         chose a side by chance, and the wrong side can be a local minimum: the 6-block tower
         keyframes from 20 starts, median 560 → 228 ms (docs/benchmarks.md §1)."""
-        R_rel = pin.exp3(_held_rotvec(*self._grasp_model(x)))
+        R_rel = pin.exp3(_grasp_rotvec(*self._grasp_model(x)))
         flip = np.diag([-1.0, -1.0, 1.0]) @ R_rel        # the gripper turned by π about its z
         R_home = self._home_rot.get(robot)
         if R_home is None:
@@ -748,7 +748,7 @@ _HELD_ROTVEC = {
 }
 
 
-def _held_rotvec(model: str, axis: int) -> np.ndarray:
+def _grasp_rotvec(model: str, axis: int) -> np.ndarray:
     """Initial rotation of a held object relative to the gripper (the centre of its random
     initialisation): a valid orientation of its grasp model, so that a random start begins near
     one of the model's grasps rather than between two of them (touch grasps: the object upright

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from ftamp.nlp.solver import ALConfig
@@ -133,10 +133,13 @@ class Stats:
 def run_guarded(solver, domain, config: "SolverConfig | None", progress, problem_name: str):
     """The common frame of a solver's ``solve``: config defaults, the deadline and the counters,
     then ``solver._solve(domain, cfg, deadline, stats, progress, problem_name)``; numerical
-    trouble in an NLP becomes a Solution with status ``error`` (never "infeasible")."""
+    trouble in an NLP becomes a Solution with status ``error`` (never "infeasible").
+    ``options={"planner_search": ...}`` sets ``cfg.planner_search``."""
     from ftamp.solution import Solution, SolveStatus
 
     cfg = config or SolverConfig()
+    if cfg.options.get("planner_search"):
+        cfg = replace(cfg, planner_search=str(cfg.options["planner_search"]))
     dl = Deadline(cfg.time_limit)
     stats = Stats()
     try:

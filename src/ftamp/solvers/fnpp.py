@@ -58,8 +58,6 @@ class FactoredNLPPlanner:
         return run_guarded(self, domain, config, progress, problem_name)
 
     def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
-        if cfg.options.get("planner_search"):   # e.g. options={"planner_search": "lazy-wastar-ff"}
-            cfg = replace(cfg, planner_search=str(cfg.options["planner_search"]))
         db = GraphDatabase() if self.extraction.graph_database else None
         oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl, db)
         task = domain.task
