@@ -1,12 +1,14 @@
-"""The chapter-4 benchmark problem files (Diverse Planning for LGP): Blocks-0..5 and Hanoi-0..2.
+"""The chapter-4 benchmark problem files (Diverse Planning for LGP): Blocks-0..5 (and their
+reach-split variants), Hanoi-0..2.
 
 Each file loads, and its discrete plan length N0 (optimal, Fast Downward A*) is the value
-documented in the file's header. Push-1..11 need sticks, balls and the push action, which the
-discrete domain does not support yet, so they have no files.
+documented in the file's header. The Push problems are tested with the push model
+(tests/benchmarks/test_push_work_problems.py).
 """
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from ftamp.benchmarks import PROBLEM_DIR, builtin_problems
@@ -27,6 +29,10 @@ N0 = {
     "blocks_4": (12, LMCUT), "blocks_5": (20, LMCUT),
     "hanoi_0": (4, HMAX), "hanoi_1": (8, HMAX), "hanoi_2": (12, HMAX),
 }
+#: the reach-split variants are the same discrete problems (only the geometry differs)
+N0.update({f"blocks_split_{k}": N0[f"blocks_{k}"] for k in range(6)})
+BLOCKS = [f"blocks_{k}" for k in range(6)]
+SPLIT = [f"blocks_split_{k}" for k in range(6)]
 
 
 def _plan(problem, config):
@@ -54,7 +60,7 @@ def test_lmcut_agrees_with_hmax(name):
     assert len(_plan(p, LMCUT)) == N0[name][0]
 
 
-@pytest.mark.parametrize("name", [f"blocks_{k}" for k in range(6)])
+@pytest.mark.parametrize("name", BLOCKS + SPLIT)
 def test_blocks_sizes(name):
     p = load_problem(PROBLEM_DIR / f"{name}.yaml")
     assert 6 <= len(p.objects) <= 12                      # "up to 12 movable objects"
@@ -62,9 +68,41 @@ def test_blocks_sizes(name):
     assert sorted(a.name for a in p.actions) == ["pick", "place"]
 
 
-def test_blocks_grow():
-    sizes = [len(load_problem(PROBLEM_DIR / f"blocks_{k}.yaml").objects) for k in range(6)]
+@pytest.mark.parametrize("names", [BLOCKS, SPLIT])
+def test_blocks_grow(names):
+    sizes = [len(load_problem(PROBLEM_DIR / f"{n}.yaml").objects) for n in names]
     assert sizes == sorted(sizes) and sizes[-1] == 12
+
+
+def _base_distances(p):
+    """Horizontal distance of every cube's initial footprint and every pad from each robot's base."""
+    bases = {r.name: np.asarray(r.base.xyz[:2]) for r in p.robots}
+    pts = {o.name: np.asarray(_world_xy(p, o.name)) for o in p.objects}
+    pts.update({s.name: np.asarray(s.pose.xyz[:2]) for s in p.surfaces if s.name != "table"})
+    return {(n, r): float(np.linalg.norm(x - b)) for n, x in pts.items() for r, b in bases.items()}
+
+
+def _world_xy(p, name):
+    objs = {o.name: o for o in p.objects}
+    o, xy = objs[name], np.zeros(2)
+    while o is not None:
+        xy = xy + np.asarray(o.init_pose.xyz[:2])
+        o = objs.get(o.init_parent)
+    return xy
+
+
+@pytest.mark.parametrize("pair", list(zip(BLOCKS, SPLIT)))
+def test_blocks_share_the_workspace_and_split_does_not(pair):
+    """blocks_k: every cube and pad within 0.85 m of both bases, where both arms pick a cube (the
+    measured reach, see the files' header); blocks_split_k: every cube near one arm and >= 1.1 m
+    from the other; the same discrete problem."""
+    shared, split = (load_problem(PROBLEM_DIR / f"{n}.yaml") for n in pair)
+    assert max(_base_distances(shared).values()) <= 0.85
+    d = _base_distances(split)
+    for o in split.objects:
+        assert min(d[(o.name, "Q")], d[(o.name, "W")]) < 0.75 < 1.1 <= max(d[(o.name, "Q")], d[(o.name, "W")])
+    assert shared.goal == split.goal
+    assert {o.name: o.init_parent for o in shared.objects} == {o.name: o.init_parent for o in split.objects}
 
 
 @pytest.mark.parametrize("name", ["hanoi_0", "hanoi_1", "hanoi_2"])
@@ -99,3 +137,27 @@ def test_hanoi_held_cube_is_no_peg():
     d = domain_from_problem(load_problem(PROBLEM_DIR / "hanoi_0.yaml"))
     with pytest.raises(InputError):
         d.state_sequence(["pick B Q B_init", "pick A W A_init", "place B Q A"])
+
+
+def _pick_feasible(problem, cube, robot, seeds=3) -> bool:
+    from ftamp.nlp.solver import AugmentedLagrangian
+    from ftamp.pntc.builder import build_graph
+    from ftamp.pntc.relax import keyframes_nlp
+    from ftamp.solvers.base import SolverConfig
+
+    g = build_graph(domain_from_problem(problem), [f"pick {cube} {robot} {cube}_init"])
+    nlp = keyframes_nlp(g)
+    return any(AugmentedLagrangian(SolverConfig().nlp).solve(nlp, seed=s).feasible
+               for s in range(seeds))
+
+
+def test_far_arm_picks_in_the_shared_workspace_only():
+    """The farthest cube of the other arm's side: picked in blocks_3, out of reach in its split
+    variant (3 random starts each)."""
+    shared = load_problem(PROBLEM_DIR / "blocks_3.yaml")
+    split = load_problem(PROBLEM_DIR / "blocks_split_3.yaml")
+    d = _base_distances(shared)
+    far_l = max((o.name for o in shared.objects if o.name.startswith("L")), key=lambda n: d[(n, "W")])
+    far_r = max((o.name for o in shared.objects if o.name.startswith("R")), key=lambda n: d[(n, "Q")])
+    assert _pick_feasible(shared, far_l, "W") and _pick_feasible(shared, far_r, "Q")
+    assert not _pick_feasible(split, far_l, "W") and not _pick_feasible(split, far_r, "Q")

@@ -1,4 +1,4 @@
-"""Every solver given a tiny time limit on a hard problem (lab_5; blocks_5 for single_plan, whose
+"""Every solver given a tiny time limit on a hard problem (lab_5; blocks_split_5 for single_plan, whose
 one plan of lab_5 is refuted within the limit) stops: it returns within
 ``LIMIT + MARGIN`` seconds with status ``timeout``, the counters of the work done so far, and no
 child process left behind.
@@ -30,8 +30,8 @@ def test_every_registered_solver_is_covered():
                                                   "diverse_n4_lazy_pose"}
 
 
-#: single_plan tries one plan: lab_5's first plan is refuted in ~0.9 s, blocks_5's in ~3 s
-PROBLEM = {"single_plan": "blocks_5"}
+#: single_plan tries one plan: lab_5's first plan is refuted in ~0.9 s, blocks_split_5's in ~3 s
+PROBLEM = {"single_plan": "blocks_split_5"}
 
 
 @pytest.mark.parametrize("solver", SOLVERS)

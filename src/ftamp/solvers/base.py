@@ -49,9 +49,9 @@ class SolverConfig:
     #: if a ``planner_search`` call finds no plan within ``planner_primary_limit`` seconds, the
     #: same task goes to this (faster, greedier) search with the time left; None: no fallback.
     #: A* on FF must exhaust a plateau of length N before it returns a plan of length N + 1: on
-    #: Blocks_3 one such call took 45 s, the next one timed out. Lazy weighted A* on FF after
+    #: blocks_split_3 one such call took 45 s, the next one timed out. Lazy weighted A* on FF after
     #: 2 s (before: lama-first after 10 s): on the 15 Lab/Work/Field problems no call reaches
-    #: 2 s (the same NLP counts, seed 0), on Blocks_3 66 → 34 s (docs/benchmarks.md §3b)
+    #: 2 s (the same NLP counts, seed 0), on blocks_split_3 66 → 34 s (docs/benchmarks.md §3b)
     planner_fallback: str | None = "lazy-wastar-ff"
     planner_primary_limit: float = 2.0
     #: inner solves stop at a 1e-3 relative gain (ALConfig: 1e-6): 2.5× faster with the same

@@ -1,4 +1,4 @@
-# Blocks-0 (thesis ch. 4; solved by all methods, MBTS-0 19.4 s): the smallest instance.
+# Blocks-0 (thesis ch. 4; solved by all methods, MBTS-0 19.4 s): shared workspace.
 #
 # Thesis (ch. 4, "Benchmarks"): Blocks — two 7-DOF arms pick and place blocks to build a
 # specified tower, like Blocksworld but with motion plans; up to 12 movable objects; "robots can
@@ -14,28 +14,27 @@
 #
 # Scene (shared by Blocks-0..5): rai's pandasTable.g lab — Pandas Q (left) and W (right) at
 # (-0.4, -0.3) and (0.4, -0.3), turned 90 deg about z, on the 2.3 x 1.24 x 0.1 m table (top at
-# z = 0.6); cubes 0.06 m; goal pads 0.08 x 0.08 m (a block's centre must be over the pad):
-#   goal_mid (0, 0.05): 0.53 m from Q and W; goal_left (-0.9, -0.15): 0.52 m from Q, 1.31 m
-#   from W; goal_right (0.9, -0.15): 1.31 m from Q, 0.52 m from W.
-# Block spots: left L* blocks at x <= -0.6 (0.42..0.69 m from Q, >= 1.14 m from W: Q only),
-# right R* blocks mirrored (W only). The Panda reaches ~0.75 m reliably, so a block goes from the
-# left to the right half (or back) only through a relay placement on the middle of the table
-# (reached by both, e.g. (0, 0.2): 0.64 m): +2 actions. The discrete model does not know reach,
-# so optimal discrete plans (N0) use the wrong arm and are geometrically infeasible; N below is
-# the shortest plan that respects reach (argued per block: a cross block needs >= 4 actions, a
-# block that must be set aside >= 4, any other goal block >= 2; the bound is attained).
+# z = 0.6); cubes 0.06 m; goal pads 0.08 x 0.08 m (a block's centre must be over the pad).
+# A shared workspace: every block and pad lies between the arms, where both reach (measured
+# with the keyframes NLP of a pick: both arms pick a cube anywhere in x in [-0.3, 0.3] for
+# y <= 0.15, and in [-0.2, 0.2] at y = 0.3). Cubes at x = +-0.09, +-0.27 and y = -0.12, 0.02,
+# 0.16 (L* left of the middle, R* mirrored), pads goal_left (-0.15, 0.3), goal_mid (0, 0.3),
+# goal_right (0.15, 0.3). Why shared: the thesis' own counts say that its first or second
+# tested plan is geometrically feasible (N=4 meta: 1.3-2.8 Keyframes-NLP calls per run on
+# Blocks-0..4, 12.6-20.8 Pose-NLP calls); a layout where each arm reaches only its half makes
+# every optimal discrete plan infeasible (that harder variant is blocks_split_k). Geometry still
+# matters through the towers' height, held stacks and the two arms in one workspace.
 # N0: optimal, Fast Downward astar(lmcut()) — astar(hmax()) gives the same where it finishes.
+# N: the shortest geometrically feasible plan found (fnpp_trng, keyframes, seed 0).
 #
-# Built: 6 blocks (L1..L3 left, R1..R3 right); goal: the tower L1 / R1 on goal_mid.
-# N0 = 4 (astar-hmax and astar(lmcut())): <pick L1 Q, place L1 Q goal_mid, pick R1 Q, place R1 Q L1>
-# is optimal discretely but R1 is 1.19 m from Q; the equally short discrete plans that pick L1
-# with W (1.19 m) are infeasible too. N = 4: Q moves L1, W moves R1.
+# Built: 6 cubes (L1..L3, R1..R3); goal: the tower L1 / R1 on goal_mid.
+# N0 = 4; N = 4 (every arm reaches every block and pad, so an optimal discrete
+# plan is feasible unless the arms or a tower get in the way).
 # Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
 format: ftamp-problem/1
 name: blocks_0
 description: >-
-  Two Pandas, six cubes; build the two-block tower L1 / R1 on the middle pad (each arm
-  reaches only its half of the table and the middle).
+  Two Pandas, six cubes between them; build the two-block tower L1 / R1 on the middle pad.
 
 robots:
   - name: Q
@@ -52,15 +51,15 @@ surfaces:
     color: [0.8, 0.8, 0.8]
   - name: goal_mid
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [0.00, 0.05, 0.61]}
+    pose: {xyz: [0.00, 0.30, 0.61]}
     color: [0.1, 0.9, 0.1]
   - name: goal_left
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [-0.90, -0.15, 0.61]}
+    pose: {xyz: [-0.15, 0.30, 0.61]}
     color: [0.1, 0.1, 0.9]
   - name: goal_right
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [0.90, -0.15, 0.61]}
+    pose: {xyz: [0.15, 0.30, 0.61]}
     color: [0.9, 0.1, 0.1]
 
 objects:
@@ -68,37 +67,37 @@ objects:
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [-0.70, 0.15]}
+    init_pose: {at: [-0.09, 0.02]}
     color: [0.85, 0.35, 0.25]
   - name: L2
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [-0.85, 0.05]}
+    init_pose: {at: [-0.27, 0.02]}
     color: [0.85, 0.35, 0.25]
   - name: L3
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [-0.70, 0.00]}
+    init_pose: {at: [-0.09, -0.12]}
     color: [0.85, 0.35, 0.25]
   - name: R1
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.70, 0.15]}
+    init_pose: {at: [0.09, 0.02]}
     color: [0.25, 0.45, 0.85]
   - name: R2
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.85, 0.05]}
+    init_pose: {at: [0.27, 0.02]}
     color: [0.25, 0.45, 0.85]
   - name: R3
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.70, 0.00]}
+    init_pose: {at: [0.09, -0.12]}
     color: [0.25, 0.45, 0.85]
 
 goal:

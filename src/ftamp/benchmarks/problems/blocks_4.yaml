@@ -1,4 +1,4 @@
-# Blocks-4 (thesis ch. 4; not solved by MBTS-0; N4-meta 139 s): a five-block tower that reverses a stack, plus a crossing block.
+# Blocks-4 (thesis ch. 4; not solved by MBTS-0; N4-meta 139 s): shared workspace.
 #
 # Thesis (ch. 4, "Benchmarks"): Blocks — two 7-DOF arms pick and place blocks to build a
 # specified tower, like Blocksworld but with motion plans; up to 12 movable objects; "robots can
@@ -14,30 +14,30 @@
 #
 # Scene (shared by Blocks-0..5): rai's pandasTable.g lab — Pandas Q (left) and W (right) at
 # (-0.4, -0.3) and (0.4, -0.3), turned 90 deg about z, on the 2.3 x 1.24 x 0.1 m table (top at
-# z = 0.6); cubes 0.06 m; goal pads 0.08 x 0.08 m (a block's centre must be over the pad):
-#   goal_mid (0, 0.05): 0.53 m from Q and W; goal_left (-0.9, -0.15): 0.52 m from Q, 1.31 m
-#   from W; goal_right (0.9, -0.15): 1.31 m from Q, 0.52 m from W.
-# Block spots: left L* blocks at x <= -0.6 (0.42..0.69 m from Q, >= 1.14 m from W: Q only),
-# right R* blocks mirrored (W only). The Panda reaches ~0.75 m reliably, so a block goes from the
-# left to the right half (or back) only through a relay placement on the middle of the table
-# (reached by both, e.g. (0, 0.2): 0.64 m): +2 actions. The discrete model does not know reach,
-# so optimal discrete plans (N0) use the wrong arm and are geometrically infeasible; N below is
-# the shortest plan that respects reach (argued per block: a cross block needs >= 4 actions, a
-# block that must be set aside >= 4, any other goal block >= 2; the bound is attained).
+# z = 0.6); cubes 0.06 m; goal pads 0.08 x 0.08 m (a block's centre must be over the pad).
+# A shared workspace: every block and pad lies between the arms, where both reach (measured
+# with the keyframes NLP of a pick: both arms pick a cube anywhere in x in [-0.3, 0.3] for
+# y <= 0.15, and in [-0.2, 0.2] at y = 0.3). Cubes at x = +-0.09, +-0.27 and y = -0.12, 0.02,
+# 0.16 (L* left of the middle, R* mirrored), pads goal_left (-0.15, 0.3), goal_mid (0, 0.3),
+# goal_right (0.15, 0.3). Why shared: the thesis' own counts say that its first or second
+# tested plan is geometrically feasible (N=4 meta: 1.3-2.8 Keyframes-NLP calls per run on
+# Blocks-0..4, 12.6-20.8 Pose-NLP calls); a layout where each arm reaches only its half makes
+# every optimal discrete plan infeasible (that harder variant is blocks_split_k). Geometry still
+# matters through the towers' height, held stacks and the two arms in one workspace.
 # N0: optimal, Fast Downward astar(lmcut()) — astar(hmax()) gives the same where it finishes.
+# N: the shortest geometrically feasible plan found (fnpp_trng, keyframes, seed 0).
 #
-# Built: 12 blocks (L1..L6, R1..R6); stacks L1 / L2 / L3 (L3 on top) and R1 / R2; goal:
+# Built: 12 cubes (L1..L6, R1..R6); stacks L1 / L2 / L3 (L3 on top) and R1 / R2; goal:
 # L3 / R1 / L2 / R2 / L1 on goal_mid (reversing the left stack, top block centre 0.27 m above
 # the pad) and L4 on goal_right.
-# N0 = 12 (astar(lmcut()); astar-hmax: no plan within 120 s; lama-first: 14): Q holds R2 while W
-# moves R1, and Q places L4 on the right pad. N = 16: R2 must be set aside by W (+2; only W
-# reaches it and W must then lift R1) and L4 crosses through the middle (+2).
+# N0 = 12; N = 12 (every arm reaches every block and pad, so an optimal discrete
+# plan is feasible unless the arms or a tower get in the way).
 # Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
 format: ftamp-problem/1
 name: blocks_4
 description: >-
-  Two Pandas, twelve cubes; reverse the left stack into the tower L3 / R1 / L2 / R2 / L1 on
-  the middle pad and move L4 to the right pad.
+  Two Pandas, twelve cubes between them; reverse the left stack into the tower
+  L3 / R1 / L2 / R2 / L1 on the middle pad and move L4 to the right pad.
 
 robots:
   - name: Q
@@ -54,15 +54,15 @@ surfaces:
     color: [0.8, 0.8, 0.8]
   - name: goal_mid
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [0.00, 0.05, 0.61]}
+    pose: {xyz: [0.00, 0.30, 0.61]}
     color: [0.1, 0.9, 0.1]
   - name: goal_left
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [-0.90, -0.15, 0.61]}
+    pose: {xyz: [-0.15, 0.30, 0.61]}
     color: [0.1, 0.1, 0.9]
   - name: goal_right
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [0.90, -0.15, 0.61]}
+    pose: {xyz: [0.15, 0.30, 0.61]}
     color: [0.9, 0.1, 0.1]
 
 objects:
@@ -70,7 +70,7 @@ objects:
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [-0.70, 0.15]}
+    init_pose: {at: [-0.09, 0.02]}
     color: [0.85, 0.35, 0.25]
   - name: L2
     kind: block
@@ -88,25 +88,25 @@ objects:
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [-0.85, 0.05]}
+    init_pose: {at: [-0.27, -0.12]}
     color: [0.85, 0.35, 0.25]
   - name: L5
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [-0.70, 0.00]}
+    init_pose: {at: [-0.09, 0.16]}
     color: [0.85, 0.35, 0.25]
   - name: L6
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [-0.60, 0.30]}
+    init_pose: {at: [-0.27, 0.16]}
     color: [0.85, 0.35, 0.25]
   - name: R1
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.70, 0.15]}
+    init_pose: {at: [0.09, 0.02]}
     color: [0.25, 0.45, 0.85]
   - name: R2
     kind: block
@@ -118,25 +118,25 @@ objects:
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.85, 0.05]}
+    init_pose: {at: [0.09, -0.12]}
     color: [0.25, 0.45, 0.85]
   - name: R4
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.70, 0.00]}
+    init_pose: {at: [0.27, -0.12]}
     color: [0.25, 0.45, 0.85]
   - name: R5
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.60, 0.30]}
+    init_pose: {at: [0.09, 0.16]}
     color: [0.25, 0.45, 0.85]
   - name: R6
     kind: block
     size: [0.06, 0.06, 0.06]
     init_parent: table
-    init_pose: {at: [0.75, 0.30]}
+    init_pose: {at: [0.27, 0.16]}
     color: [0.25, 0.45, 0.85]
 
 goal:
