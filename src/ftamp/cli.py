@@ -3,7 +3,7 @@
 Subcommands::
 
     ftamp solve PROBLEM [--solver S] [--seed N] [--time-limit T] [--out DIR] [--no-trajectory]
-                        [--json] [--quiet | --verbose]
+                        [--option KEY=VALUE ...] [--json] [--quiet | --verbose]
     ftamp list                                   built-in problems and solvers
     ftamp show SOLUTION [--problem P] [--out FILE]      write the browser viewer (HTML)
     ftamp validate SOLUTION [--problem P]        run the independent validator
@@ -178,6 +178,9 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--nlp-workers", type=int, default=None, metavar="N",
                         help="processes for an NLP's independent components, e.g. the "
                         "trajectory phases (default: up to 4 cores; results do not depend on it)")
+        sp.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        help="solver option (e.g. soft_conflicts=2, planner_search=lama-first); "
+                        "repeatable; numbers are parsed")
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
         g = sp.add_mutually_exclusive_group()
         g.add_argument("-q", "--quiet", action="store_true", help="no progress output")
@@ -271,8 +274,22 @@ def _default_nlp_workers() -> int:
     return max(1, min(4, os.cpu_count() or 1))
 
 
+def _parse_options(items) -> dict:
+    """``--option KEY=VALUE`` items → solver options (values parsed as JSON where they are)."""
+    options = {}
+    for item in items:
+        key, sep, val = item.partition("=")
+        if not sep or not key:
+            raise InputError("expected KEY=VALUE", field="--option", value=item)
+        try:
+            options[key] = json.loads(val)
+        except ValueError:
+            options[key] = val
+    return options
+
+
 def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, as_json, quiet,
-               verbose, nlp_workers: int | None = None) -> int:
+               verbose, nlp_workers: int | None = None, options: dict | None = None) -> int:
     from ftamp import api
 
     if nlp_workers is None:
@@ -289,7 +306,8 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
         raise InputError("output path exists and is not a folder", field="--out", value=str(out))
     with _Progress(sys.stderr, quiet=quiet, verbose=verbose, limit=time_limit) as prog:
         sol = api.solve(prob, solver=name, seed=seed, time_limit=time_limit,
-                        trajectory=trajectory, progress=prog, workers=nlp_workers)
+                        trajectory=trajectory, progress=prog, workers=nlp_workers,
+                        **({"options": options} if options else {}))
     validated, rep = _validated(prob, sol, nlp_workers)
     if out is not None:
         api.write_outputs(prob, sol, out, validated=validated)
@@ -447,15 +465,7 @@ def _cmd_bench(args) -> int:
                              f" {res.get('status', '')} {res.get('time_s', 0):.1f}s\n")
             sys.stderr.flush()
 
-    options = {}
-    for item in args.option:
-        key, sep, val = item.partition("=")
-        if not sep or not key:
-            raise InputError("expected KEY=VALUE", field="--option", value=item)
-        try:
-            options[key] = json.loads(val)
-        except ValueError:
-            options[key] = val
+    options = _parse_options(args.option)
     recs = run_benchmark(problems, solvers, list(range(args.seeds)), args.time_limit, args.store,
                          workers=args.workers, ray=args.ray, progress=progress,
                          trajectory=not args.no_trajectory, options=options,
@@ -499,7 +509,8 @@ def main(argv: list[str] | None = None) -> int:
             return _run_solve(args.problem, solver=args.solver, seed=args.seed,
                               time_limit=args.time_limit, trajectory=not args.no_trajectory,
                               out=args.out, as_json=args.json, quiet=args.quiet,
-                              verbose=args.verbose, nlp_workers=args.nlp_workers)
+                              verbose=args.verbose, nlp_workers=args.nlp_workers,
+                              options=_parse_options(args.option))
         if args.cmd == "demo":
             from ftamp import api
 

@@ -291,3 +291,62 @@ def test_planner_search_option_reaches_fast_downward(fd_searches, search):
     assert sol.solved and seen
     assert set(seen) == {search or SolverConfig().planner_search}
     assert api.validate("two_robot_stack", sol).ok
+
+
+def test_graph_database_retracts_the_refutations_a_solution_contains(field2, conflict):
+    _, kf_bad, c = conflict
+    g = build_graph(field2, field2.state_sequence(PLAN_OK))
+    kf = keyframes_nlp(g)
+    part = kf.subgraph(lambda f: all(k.rsplit("_", 1)[-1] in ("0", "1", "2") for k in f.keys))
+    db = GraphDatabase()
+    db.add(part, False)                      # a solver failure on part of a feasible graph
+    db.add(kf_bad.subgraph(c.factors), False)  # a real conflict, not inside kf
+    assert db.lookup(kf)[0] is False
+    assert db.retract_infeasible(kf) == 1
+    assert db.lookup(kf)[0] is None and db.lookup(kf_bad)[0] is False
+
+
+def _poisoned(field2):
+    """PLAN_OK's keyframes, with an oracle that believes them infeasible (a false refutation,
+    cached and in the database, as after an unlucky start)."""
+    g = build_graph(field2, field2.state_sequence(PLAN_OK))
+    kf = keyframes_nlp(g)
+    db = GraphDatabase()
+    oracle = _oracle(db)
+    oracle._cache[frozenset(id(f) for f in kf.factors)] = (False, None)
+    db.add(kf, False)
+    return g, kf, oracle, db
+
+
+def test_soft_conflict_retry_releases_a_false_refutation(field2):
+    from ftamp.solvers.fnpp import FactoredNLPPlanner
+
+    g, kf, oracle, db = _poisoned(field2)
+    planner = FactoredNLPPlanner("fnpp_trng", ExtractionConfig())
+    c = extract_conflict(g, oracle, planner.extraction, kf)
+    assert c is not None                     # the false refutation is taken for a conflict
+    events, seen = [], {}
+    out = planner._soften(c, g, kf, oracle, lambda c: "key", seen, 2, 0, oracle.stats,
+                          Deadline(120.0), lambda e, **kw: events.append(e))
+    assert out is None and events == ["soft_conflict_released"] and seen == {"key": 1}
+    res = oracle.result(kf)                  # the retry's solution, not a new solve
+    assert res.feasible and oracle.feasible(kf)
+    assert db.lookup(kf)[0] is True
+
+
+def test_soft_conflict_stays_when_every_retry_fails(field2, conflict):
+    from ftamp.solvers.fnpp import FactoredNLPPlanner
+
+    g, kf, c = conflict                      # M cannot reach both tables from one parking
+    oracle = _oracle()
+    planner = FactoredNLPPlanner("fnpp_trng", ExtractionConfig())
+    seen, events = {}, []
+    n0 = oracle.stats.nlp_calls
+    out = planner._soften(c, g, kf, oracle, lambda c: "key", seen, 2, 0, oracle.stats,
+                          Deadline(120.0), lambda e, **kw: events.append(e))
+    assert out is c and seen == {"key": 2} and not events
+    assert oracle.stats.nlp_calls == n0 + 2  # one solve per other seed
+    # the retries are spent: the same conflict is returned without solving again
+    assert planner._soften(c, g, kf, oracle, lambda c: "key", seen, 2, 0, oracle.stats,
+                           Deadline(120.0), lambda e, **kw: None) is c
+    assert oracle.stats.nlp_calls == n0 + 2

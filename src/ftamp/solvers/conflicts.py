@@ -70,6 +70,26 @@ class Oracle:
         self._results.clear()
         self._alive.clear()
 
+    def certify(self, nlp: FactoredNLP, res: NLPResult) -> None:
+        """Record ``res``, a feasible solution of ``nlp`` found elsewhere (a soft conflict's
+        retry with another seed), as this oracle's answer: cached feasible with its solution,
+        every cached refutation of a subgraph of ``nlp`` dropped (those were solver failures),
+        and in the database the infeasible entries it contains retracted and ``nlp`` added as
+        feasible."""
+        if not res.feasible:
+            raise ValueError("certify() needs a feasible result")
+        key = frozenset(id(f) for f in nlp.factors)
+        for k in [k for k, (ok, _) in self._cache.items() if not ok and k <= key]:
+            del self._cache[k]
+            self._results.pop(k, None)
+            self._alive.pop(k, None)
+        self._cache[key] = (True, res)
+        self._results[key] = res
+        self._alive[key] = nlp.factors
+        if self.db is not None:
+            self.db.retract_infeasible(nlp)
+            self.db.add(nlp, True, res.values)
+
     def result(self, nlp: FactoredNLP) -> NLPResult | None:
         """The solver's result on ``nlp`` (its convergence point), solving it if the answer so
         far came from the database or no solve happened yet."""

@@ -9,9 +9,11 @@ the trajectories are optimised; if they fail, the whole state sequence is forbid
 Variants (configuration, not code): ``fnpp_t`` (time search only), ``fnpp_tr`` (+ relaxations),
 ``fnpp_trn`` (+ convergence-point heuristic), ``fnpp_trng`` (+ graph database; the default).
 
-Soft conflicts (``options={"soft_conflicts": n}``; beyond the thesis): a conflict found from a
-single initialisation is first retried with ``n`` other seeds before it becomes permanent, so an
-unlucky local optimum does not forbid a feasible plan forever.
+Soft conflicts (``options={"soft_conflicts": n}``; beyond the thesis): before a conflict is
+forbidden, its subgraph is solved again from up to ``n`` other seeds; a solution certifies it
+feasible (in the oracle and the graph database, whose refutations inside it are retracted) and
+the extraction runs again on the same plan, so an unlucky local optimum does not forbid a
+feasible plan forever.
 
 Stutter-invariant conflicts (``options={"repeat_conflicts": False}`` switches them off; beyond
 the thesis): a conflict made only of keyframe rules is forbidden also with unrelated actions
@@ -69,10 +71,18 @@ class FactoredNLPPlanner:
         # short conflicts as operator preconditions (forbid_sequence's shortcut): off by
         # default here. Same plan sets, but a better-informed FF lets A* return longer plans
         # first: on the 15 Lab/Field/Work problems 360 s instead of 311 s (lab_2 solved with
-        # 4 actions instead of 3), on Blocks_2 17 s instead of 72 s (docs/benchmarks.md)
+        # 4 actions instead of 3), on blocks_split_2 17 s instead of 72 s (docs/benchmarks.md)
         preconditions = bool(cfg.options.get("conflict_preconditions", False))
         soft = int(cfg.options.get("soft_conflicts", 0))
         seen_soft: dict = {}
+
+        def trace(graph, conflict):
+            """(offset, partial-state sequence, anchored, repeat) of a conflict."""
+            offset, seq, anchored = trace_back(graph, conflict.factors)
+            repeat = repeat_ok and stutter_invariant(graph, conflict.factors)
+            if repeat and merge_runs:
+                seq = merge_stutter(graph, conflict.factors, offset, seq)
+            return offset, seq, anchored, repeat
 
         def report(event: str, **kw):
             if progress is not None:
@@ -99,6 +109,10 @@ class FactoredNLPPlanner:
             graph = build_graph(domain, states)
             kf = keyframes_nlp(graph)
             conflict = extract_conflict(graph, oracle, self.extraction, kf)
+            if soft:
+                conflict = self._soften(conflict, graph, kf, oracle,
+                                        lambda c: _seq_key(trace(graph, c)[1]), seen_soft, soft,
+                                        cfg.seed, stats, dl, report)
             if dl.expired:
                 break
             if conflict is None:
@@ -119,21 +133,8 @@ class FactoredNLPPlanner:
                 seq = [dict(s) for s in states]
                 offset, kind, anchored, repeat = 0, "trajectory", True, False
             else:
-                offset, seq, anchored = trace_back(graph, conflict.factors)
+                offset, seq, anchored, repeat = trace(graph, conflict)
                 kind = conflict.relaxation
-                repeat = repeat_ok and stutter_invariant(graph, conflict.factors)
-                if repeat and merge_runs:
-                    seq = merge_stutter(graph, conflict.factors, offset, seq)
-                key = _seq_key(seq)
-                if soft and seen_soft.get(key, 0) < soft:
-                    # retry the conflict's subgraph with other seeds before forbidding it
-                    seen_soft[key] = seen_soft.get(key, 0) + 1
-                    sub = graph.nlp.subgraph(conflict.factors)
-                    retry = Oracle(oracle.cfg, 1, cfg.seed + 1000 * seen_soft[key], stats, dl)
-                    if retry.feasible(sub):
-                        oracle.forget()
-                        report("soft_conflict_released", window=conflict.window)
-                        continue
             stats.conflicts += 1
             conflicts.append({"offset": offset, "partial_states": seq, "kind": kind,
                               "anchored": bool(anchored), "repeat": bool(repeat),
@@ -143,6 +144,29 @@ class FactoredNLPPlanner:
             task = forbid_sequence(task, seq, anchored=bool(anchored), repeat=bool(repeat),
                                    shortcut=preconditions)
         return done(SolveStatus.TIMEOUT, "no plan within the time limit")
+
+    def _soften(self, conflict, graph, kf, oracle, key_of, seen, soft, seed, stats, dl, report):
+        """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to
+        ``soft`` other seeds (over the whole run, per partial-state sequence). A solution
+        certifies the subgraph feasible in the oracle and the database (its refutations are
+        dropped there) and the extraction runs again on the same plan; the conflict it returns
+        then, or None, is the answer. ``key_of(conflict)``: the partial-state sequence the
+        retries are counted by; ``report``: the progress callback."""
+        while conflict is not None and not dl.expired:
+            key = key_of(conflict)
+            sub = graph.nlp.subgraph(conflict.factors)
+            found = None
+            while found is None and seen.get(key, 0) < soft and not dl.expired:
+                seen[key] = seen.get(key, 0) + 1
+                retry = Oracle(oracle.cfg, oracle.restarts, seed + 1000 * seen[key], stats, dl)
+                if retry.feasible(sub):
+                    found = retry.last
+            if found is None:
+                return conflict
+            oracle.certify(sub, found)
+            report("soft_conflict_released", window=conflict.window)
+            conflict = extract_conflict(graph, oracle, self.extraction, kf)
+        return conflict
 
 
 def _seq_key(seq):

@@ -98,6 +98,17 @@ class GraphDatabase:
                 return True, vals
         return None, None
 
+    def retract_infeasible(self, nlp: FactoredNLP) -> int:
+        """Drop the infeasible entries that ``nlp`` contains: ``nlp`` was solved, so every one of
+        its subgraphs is feasible, and such an entry was a solver failure, not a conflict (a soft
+        conflict's retry found a solution). Returns how many were dropped."""
+        g = nlp.to_networkx()
+        sig = _signature(g)
+        keep = [e for e in self.infeasible if self._contains(g, e.graph, sig, e.signature) is None]
+        dropped = len(self.infeasible) - len(keep)
+        self.infeasible = keep
+        return dropped
+
     def add(self, nlp: FactoredNLP, feasible: bool, values: Values | None = None) -> None:
         g = nlp.to_networkx()
         entry = DBEntry(g, values.copy() if values is not None else None, len(nlp), _signature(g))
