@@ -48,12 +48,13 @@ def default_solver() -> str:
 
 
 def load(problem: str | os.PathLike | Problem) -> Problem:
-    """A problem by built-in name (``ftamp list``) or from a YAML/JSON file.
+    """A problem by built-in name (``ftamp list``: the shipped files and the generated
+    scalability families ``tower_N``, ``cluttered_N``) or from a YAML/JSON file.
 
     Raises :class:`~ftamp.errors.ProblemFileError` (malformed file, naming file, field, value) or
     :class:`~ftamp.errors.UnknownNameError` (neither a file nor a built-in name).
     """
-    from ftamp.benchmarks import builtin_problems, problem_path
+    from ftamp.benchmarks import named_problem, problem_names
     from ftamp.scene import load_problem
 
     if isinstance(problem, Problem):
@@ -65,12 +66,12 @@ def load(problem: str | os.PathLike | Problem) -> Problem:
     if p.is_file():
         return load_problem(p)
     name = str(problem)
-    if name in builtin_problems():
-        return load_problem(problem_path(name))
+    if name in problem_names():
+        return named_problem(name)
     if p.suffix.lower() in (".yaml", ".yml", ".json") or os.sep in name:
         raise InputError("problem file not found", source=str(p))
     raise UnknownNameError(f"neither a problem file nor a built-in problem (built-in: "
-                           f"{', '.join(builtin_problems())})", field="problem", value=name)
+                           f"{', '.join(problem_names())})", field="problem", value=name)
 
 
 def _domain(problem):

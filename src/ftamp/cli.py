@@ -341,17 +341,15 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
 
 
 def _cmd_list(args) -> int:
-    from ftamp.benchmarks import builtin_problems
-    from ftamp.scene import load_problem
-    from ftamp.benchmarks import problem_path
+    from ftamp.benchmarks import named_problem, problem_names
     from ftamp.solvers import solver_names
     from ftamp import api
 
     out = sys.stdout
     out.write("problems:\n")
-    for n in builtin_problems():
+    for n in problem_names():
         try:
-            desc = (load_problem(problem_path(n)).description or "").strip().splitlines()
+            desc = (named_problem(n).description or "").strip().splitlines()
             desc = desc[0] if desc else ""
         except InputError as exc:  # a broken built-in file is reported, not fatal
             desc = f"(cannot be loaded: {exc})"

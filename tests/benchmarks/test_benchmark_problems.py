@@ -93,3 +93,22 @@ def test_family_names_and_files(tmp_path):
         assert back == scalability_problem(p.stem)
     with pytest.raises(InputError):
         scalability_problem("tower_x")
+
+
+def test_family_members_are_named_problems_everywhere(tmp_path):
+    """tower_N / cluttered_N resolve by name in the API, the benchmark harness and the CLI's
+    list; an unknown name lists them."""
+    from ftamp import api
+    from ftamp.benchmarks import named_problem, problem_names
+    from ftamp.benchmarks.harness import run_one
+    from ftamp.errors import UnknownNameError
+
+    names = problem_names()
+    assert set(scalability_names()) <= set(names) and set(builtin_problems()) <= set(names)
+    assert api.load("tower_8").name == "tower_8" == named_problem("tower_8").name
+    assert len(api.load("cluttered_2").objects) == len(cluttered_table_problem(2).objects)
+    with pytest.raises(UnknownNameError, match="cluttered_6"):
+        api.load("tower_5")
+    rec = run_one("tower_4", "fnpp_trng", 0, 60.0, trajectory=False)
+    assert rec["problem"] == "tower_4" and rec["solved"] and rec["validated"]
+    assert rec["plan_length"] == 4

@@ -23,13 +23,13 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
     ``nlp_workers``: processes for an NLP's independent components (``SolverConfig.workers``)."""
     import time
 
-    from ftamp.benchmarks import problem_path
+    from ftamp.benchmarks import named_problem
     from ftamp.pntc.from_problem import domain_from_problem
     from ftamp.scene import load_problem
     from ftamp.solvers import SolverConfig, get_solver
 
-    path = Path(problem) if Path(problem).suffix in (".yaml", ".yml", ".json") else problem_path(problem)
-    prob = load_problem(path)
+    is_file = Path(problem).suffix in (".yaml", ".yml", ".json")
+    prob = load_problem(Path(problem)) if is_file else named_problem(problem)
     dom = domain_from_problem(prob)
     t = time.perf_counter()
     sol = get_solver(solver).solve(dom, SolverConfig(time_limit=time_limit, seed=seed,
