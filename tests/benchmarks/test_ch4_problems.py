@@ -31,6 +31,9 @@ N0 = {
 }
 #: the reach-split variants are the same discrete problems (only the geometry differs)
 N0.update({f"blocks_split_{k}": N0[f"blocks_{k}"] for k in range(6)})
+N0.update({f"hanoi_split_{k}": N0[f"hanoi_{k}"] for k in range(3)})
+HANOI = ["hanoi_0", "hanoi_1", "hanoi_2"]
+HANOI_SPLIT = [f"hanoi_split_{k}" for k in range(3)]
 BLOCKS = [f"blocks_{k}" for k in range(6)]
 SPLIT = [f"blocks_split_{k}" for k in range(6)]
 
@@ -105,7 +108,7 @@ def test_blocks_share_the_workspace_and_split_does_not(pair):
     assert {o.name: o.init_parent for o in shared.objects} == {o.name: o.init_parent for o in split.objects}
 
 
-@pytest.mark.parametrize("name", ["hanoi_0", "hanoi_1", "hanoi_2"])
+@pytest.mark.parametrize("name", HANOI + HANOI_SPLIT)
 def test_hanoi_rules(name):
     p = load_problem(PROBLEM_DIR / f"{name}.yaml")
     # equal-size objects, all starting in one tower on table_a
@@ -161,3 +164,17 @@ def test_far_arm_picks_in_the_shared_workspace_only():
     far_r = max((o.name for o in shared.objects if o.name.startswith("R")), key=lambda n: d[(n, "Q")])
     assert _pick_feasible(shared, far_l, "W") and _pick_feasible(shared, far_r, "Q")
     assert not _pick_feasible(split, far_l, "W") and not _pick_feasible(split, far_r, "Q")
+
+
+@pytest.mark.parametrize("pair", list(zip(HANOI, HANOI_SPLIT)))
+def test_hanoi_tables_shared_and_split(pair):
+    """hanoi_k: the three tables within both arms' reach; hanoi_split_k: table_a near Q only,
+    table_c near W only; the same discrete problem."""
+    shared, split = (load_problem(PROBLEM_DIR / f"{n}.yaml") for n in pair)
+    d = _base_distances(shared)
+    assert max(v for (n, _), v in d.items() if n.startswith("table_")) <= 0.85
+    d = _base_distances(split)
+    assert d[("table_a", "Q")] < 0.75 and d[("table_a", "W")] >= 1.1
+    assert d[("table_c", "W")] < 0.75 and d[("table_c", "Q")] >= 1.1
+    assert shared.goal == split.goal
+    assert {o.name: o.init_parent for o in shared.objects} == {o.name: o.init_parent for o in split.objects}

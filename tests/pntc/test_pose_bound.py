@@ -14,8 +14,8 @@ from ftamp.scene import load_problem
 
 @pytest.fixture(scope="module")
 def hanoi():
-    # Q reaches table_a and table_b, W table_b and table_c (see the file's header)
-    return domain_from_problem(load_problem(problem_path("hanoi_0")))
+    # Q reaches table_a and table_b, W table_b and table_c (the reach-split Hanoi-0)
+    return domain_from_problem(load_problem(problem_path("hanoi_split_0")))
 
 
 def _feasible(nlp) -> bool:

@@ -267,7 +267,7 @@ def test_pose_pattern_is_general_and_forbids_the_pick_anywhere():
     from ftamp.solvers.diverse import _pose_pattern
     from ftamp.symbolic import forbid_sequence
 
-    d = domain_from_problem(load_problem(problem_path("hanoi_0")))
+    d = domain_from_problem(load_problem(problem_path("hanoi_split_0")))
     checker = PrefixChecker(d, SolverConfig(trajectory=False), Deadline(60.0), Stats(), True)
     bad = ("pick B Q B_init", "place B Q table_b", "pick A W A_init")   # table_a: Q's side
     assert checker.check(bad, 3) is False and checker.source[bad] == "pose"

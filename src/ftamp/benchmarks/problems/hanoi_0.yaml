@@ -8,22 +8,20 @@
 #
 # Built: the lab of the Blocks problems (Pandas Q, W at (-0.4, -0.3) and (0.4, -0.3), turned
 # 90 deg, on the 2.3 x 1.24 m table, top z = 0.6), which is NOT placeable; three small tables
-# 0.16 x 0.16 x 0.04 m (top z = 0.64): table_a (-0.8, -0.05) 0.47 m from Q / 1.23 m from W,
-# table_b (0, 0.1) 0.57 m from both, table_c (0.8, -0.05) 1.23 m from Q / 0.47 m from W; equal
-# cubes 0.06 m, the tower starts on table_a and must be rebuilt in the same order on table_c.
+# 0.16 x 0.16 x 0.04 m (top z = 0.64) between the arms, where both reach (see blocks_0.yaml):
+# table_a (-0.22, 0), table_b (0, 0.2), table_c (0.22, 0), 0.69 m or less from each base;
+# equal cubes 0.06 m, the tower starts on table_a and must be rebuilt in the same order on
+# table_c.
 # Rules in our model: only clear blocks are picked (pick top_only; clear_Y), place targets are the
 # three tables and the cubes (never the bare table), and `capacity: 1` on each table gives it a
 # clear_ variable, so a table carries one tower. An arm holding a cube is a temporary buffer (a
 # fourth "peg"); nothing is placed on a held cube.
-# Reach (~0.75 m reliably): Q alone reaches table_a, W alone table_c, so every cube passes
-# Q: a -> b, then W: b -> c (b reverses the order, c restores it): N = 4n actions for n cubes,
-# and no shorter plan exists (no handover, so each cube needs an intermediate placement).
-# The discrete model ignores reach: its optimal plans let W pick from table_a (or Q place on
-# table_c) and use a held cube as buffer, so they are shorter and geometrically infeasible.
+# Why shared: the thesis' N=4 meta needs 2.9 and 3.4 Keyframes-NLP calls per run on Hanoi-0 and
+# Hanoi-1 (MBTS-0: 4 and 6), a few refuted plans; with table_a reached by Q alone and table_c by
+# W alone (hanoi_split_k) every optimal discrete plan is infeasible.
 # N0: optimal, Fast Downward astar(hmax()) (astar(lmcut()) agrees).
 #
-# Tower A / B (B on top) from table_a to table_c. N0 = 4: <pick B Q, pick A W, place A W table_c,
-# place B Q A> (W picks on table_a, Q places on table_c: infeasible). N = 8.
+# Tower A / B (B on top) from table_a to table_c. N0 = 4; N = 4 (both arms reach every table).
 # Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
 format: ftamp-problem/1
 name: hanoi_0
@@ -47,15 +45,15 @@ surfaces:
     color: [0.8, 0.8, 0.8]
   - name: table_a
     size: [0.16, 0.16, 0.04]
-    pose: {xyz: [-0.80, -0.05, 0.62]}
+    pose: {xyz: [-0.22, 0.00, 0.62]}
     color: [0.9, 0.1, 0.1]
   - name: table_b
     size: [0.16, 0.16, 0.04]
-    pose: {xyz: [0.00, 0.10, 0.62]}
+    pose: {xyz: [0.00, 0.20, 0.62]}
     color: [0.1, 0.9, 0.1]
   - name: table_c
     size: [0.16, 0.16, 0.04]
-    pose: {xyz: [0.80, -0.05, 0.62]}
+    pose: {xyz: [0.22, 0.00, 0.62]}
     color: [0.1, 0.1, 0.9]
 
 objects:
