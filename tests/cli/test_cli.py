@@ -214,3 +214,14 @@ def test_solve_option_reaches_the_solver(capsys, monkeypatch):
     assert seen and set(seen) == {"lazy-wastar-ff"}
     code, out, err = _run(capsys, "solve", "pick_place", "--option", "soft_conflicts")
     assert code == EXIT_BAD_INPUT and out == "" and "--option" in err and "soft_conflicts" in err
+
+
+def test_bench_takes_generated_family_names(capsys, tmp_path):
+    store = tmp_path / "s.jsonl"
+    code, out, err = _run(capsys, "bench", "--problems", "tower_4", "--solvers", "fnpp_trng",
+                          "--seeds", "1", "--no-trajectory", "--workers", "1", "--store",
+                          str(store), "-q")
+    assert code == 0, err
+    assert json.loads(store.read_text().splitlines()[0])["result"]["problem"] == "tower_4"
+    code, out, err = _run(capsys, "bench", "--problems", "tower_5", "--store", str(store))
+    assert code == EXIT_BAD_INPUT and "tower_5" in err and "cluttered_6" in err
