@@ -112,3 +112,17 @@ def test_family_members_are_named_problems_everywhere(tmp_path):
     rec = run_one("tower_4", "fnpp_trng", 0, 60.0, trajectory=False)
     assert rec["problem"] == "tower_4" and rec["solved"] and rec["validated"]
     assert rec["plan_length"] == 4
+
+
+def test_hanoi_tower_top_disk_can_be_lifted_off_the_stack():
+    """The fingers reach below the grasp's tool point: disks must be tall enough that lifting the
+    top one does not push the fingers into the disk below (0.05 m disks: 0 of 10 starts)."""
+    from ftamp.nlp.solver import AugmentedLagrangian
+    from ftamp.pntc.builder import build_graph
+    from ftamp.pntc.relax import keyframes_nlp
+    from ftamp.solvers.base import SolverConfig
+
+    dom = domain_from_problem(load_problem(PROBLEM_DIR / "hanoi_tower.yaml"))
+    nlp = keyframes_nlp(build_graph(dom, ["pick small W small_init"]))
+    assert sum(AugmentedLagrangian(SolverConfig().nlp).solve(nlp, seed=s).feasible
+               for s in range(3)) >= 2

@@ -2,11 +2,15 @@
 #
 # Scene: the lab of lab_1.yaml (Pandas Q, W on the 2.3 x 1.24 m table) with three pegs, 0.04 x
 # 0.04 m pads at (0, -0.05), (0, 0.15), (0, 0.35) (0.47 / 0.60 / 0.76 m from each base: both
-# arms reach all of them, disks at most 0.25 m above the table). A peg holds one disk directly
+# arms reach all of them, disks at most 0.2 m above the table). A peg holds one disk directly
 # (a disk's centre must be over the pad; two disks 0.06 m wide need centres >= 0.07 m apart, more
 # than the pad's diagonal 0.057 m), which `place: capacity` states as well. Disks: blocks 0.06 m
-# wide (the gripper closes on that side) and 0.05 m high, 0.18 / 0.14 / 0.10 m long (large,
-# medium, small), turned 90 deg about z like the lab blocks.
+# wide (the gripper closes on that side) and 0.06 m high, 0.18 / 0.14 / 0.10 m long (large,
+# medium, small), turned 90 deg about z like the lab blocks. Not lower: the grasp's tool point
+# is 0.02 m below the top face and the fingertips reach below it, so a 0.05 m disk cannot be
+# lifted off another without the fingers entering the disk below (W picking small off the
+# initial stack: 0 of 10 random starts feasible at 0.05 m, fingers 5.6 mm inside medium;
+# 10 of 10 at 0.06 m).
 #
 # Start: large on peg_a, medium on large, small on medium. Goal: large on peg_c, small on large,
 # medium on small. Rules: only the top disk is picked (pick top_only; the discrete model also needs
@@ -60,19 +64,19 @@ surfaces:
 objects:
   - name: large
     kind: block
-    size: [0.06, 0.18, 0.05]
+    size: [0.06, 0.18, 0.06]
     init_parent: peg_a
     init_pose: {at: [0.0, 0.0], yaw_deg: 90}
     color: [0.9, 0.1, 0.1]
   - name: medium
     kind: block
-    size: [0.06, 0.14, 0.05]
+    size: [0.06, 0.14, 0.06]
     init_parent: large
     init_pose: {at: [0.0, 0.0], yaw_deg: 90}
     color: [0.1, 0.8, 0.2]
   - name: small
     kind: block
-    size: [0.06, 0.10, 0.05]
+    size: [0.06, 0.10, 0.06]
     init_parent: medium
     init_pose: {at: [0.0, 0.0], yaw_deg: 90}
     color: [0.1, 0.2, 0.9]
