@@ -350,3 +350,29 @@ def test_soft_conflict_stays_when_every_retry_fails(field2, conflict):
     assert planner._soften(c, g, kf, oracle, lambda c: "key", seen, 2, 0, oracle.stats,
                            Deadline(120.0), lambda e, **kw: None) is c
     assert oracle.stats.nlp_calls == n0 + 2
+
+
+def test_graph_database_match_gives_up_within_its_budget():
+    """Many nodes of one label make subgraph matching exponential (a tower's identical blocks
+    over many keyframes); a match past its budget or the deadline counts as not found."""
+    import time
+
+    import networkx as nx
+
+    from ftamp.solvers.graph_db import _signature
+
+    def labelled(g):
+        nx.set_node_attributes(g, "x", "label")
+        nx.set_edge_attributes(g, 0, "arg")
+        return g
+
+    # no 6-clique in the complete 5-partite graph on 40 nodes, but 8^5 5-cliques to try
+    big = labelled(nx.complete_multipartite_graph(8, 8, 8, 8, 8))
+    small = labelled(nx.complete_graph(6))
+    db = GraphDatabase(match_budget=5_000)
+    t = time.perf_counter()
+    assert db._contains(big, small, _signature(big), _signature(small)) is None
+    assert db.aborted == 1 and time.perf_counter() - t < 5.0
+    small = labelled(nx.complete_graph(5))     # an easy match still succeeds
+    assert db._contains(big, small, _signature(big), _signature(small)) is not None
+    assert db.aborted == 1

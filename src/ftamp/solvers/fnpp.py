@@ -185,7 +185,7 @@ def _stats(stats: Stats, db: GraphDatabase | None) -> dict:
     d = stats.to_dict()
     if db is not None:
         d.update(db_queries=db.queries, db_hits_feasible=db.hits_feasible,
-                 db_hits_infeasible=db.hits_infeasible)
+                 db_hits_infeasible=db.hits_infeasible, db_matches_aborted=db.aborted)
     return d
 
 

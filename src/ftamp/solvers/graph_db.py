@@ -28,6 +28,32 @@ def _edge_match(a, b):
     return a["arg"] == b["arg"]
 
 
+class _OutOfBudget(Exception):
+    pass
+
+
+class _BudgetedMatcher(iso.GraphMatcher):
+    """VF2 that gives up after ``budget`` feasibility checks or once ``deadline`` has passed
+    (checked every 1024): many nodes of one label (a tower's identical blocks over 13
+    keyframes, matched without time indices) make the search exponential, and one match must
+    not outlive the solver's time limit."""
+
+    def __init__(self, g1, g2, budget: int, deadline=None, **kw):
+        super().__init__(g1, g2, **kw)
+        self.left = int(budget)
+        self.deadline = deadline
+
+    def _tick(self):
+        self.left -= 1
+        if self.left <= 0 or (self.left & 1023 == 0 and self.deadline is not None
+                              and self.deadline.expired):
+            raise _OutOfBudget
+
+    def syntactic_feasibility(self, n1, n2):
+        self._tick()
+        return super().syntactic_feasibility(n1, n2)
+
+
 @dataclass
 class DBEntry:
     graph: nx.Graph
@@ -44,23 +70,35 @@ def _signature(g: nx.Graph) -> dict:
 
 
 class GraphDatabase:
-    def __init__(self, max_entries: int = 500):
+    """``match_budget``: feasibility checks one subgraph match may spend before it counts as
+    "not found" (``aborted`` counts those); a lookup is then answered by solving the NLP.
+    20 000: every match of lab_5, work_4 and field_3 (seed 0, 10–28 thousand matches each)
+    ends within 55 ms; tower_12 seed 1 spent 396 s in one match, past its 300 s limit, and
+    solves in 21 s (keyframes) with this budget, 28 s with 200 000."""
+
+    def __init__(self, max_entries: int = 500, match_budget: int = 20_000):
         self.feasible: list[DBEntry] = []
         self.infeasible: list[DBEntry] = []
         self.max_entries = max_entries
+        self.match_budget = int(match_budget)
         self.hits_feasible = 0
         self.hits_infeasible = 0
         self.queries = 0
+        self.aborted = 0
+        self._deadline = None
 
-    @staticmethod
-    def _contains(big: DBEntry | nx.Graph, small: nx.Graph, big_sig: dict, small_sig: dict):
+    def _contains(self, big: DBEntry | nx.Graph, small: nx.Graph, big_sig: dict, small_sig: dict):
         # cheap necessary condition: label multiset inclusion
         for lab, c in small_sig.items():
             if big_sig.get(lab, 0) < c:
                 return None
-        gm = iso.GraphMatcher(big, small, node_match=_node_match, edge_match=_edge_match)
-        for mapping in gm.subgraph_monomorphisms_iter():
-            return mapping  # first one: big node -> small node
+        gm = _BudgetedMatcher(big, small, self.match_budget, self._deadline,
+                              node_match=_node_match, edge_match=_edge_match)
+        try:
+            for mapping in gm.subgraph_monomorphisms_iter():
+                return mapping  # first one: big node -> small node
+        except _OutOfBudget:
+            self.aborted += 1
         return None
 
     def lookup(self, nlp: FactoredNLP, deadline=None) -> tuple[bool | None, Values | None]:
@@ -75,6 +113,7 @@ class GraphDatabase:
 
         if expired():
             return None, None
+        self._deadline = deadline
         g = nlp.to_networkx()
         sig = _signature(g)
         for e in self.infeasible:
