@@ -196,22 +196,12 @@ def test_api_outputs_are_atomic(tmp_path, monkeypatch):
     assert [p.name for p in tmp_path.iterdir()] == ["o"]
 
 
-def test_solve_option_reaches_the_solver(capsys, monkeypatch):
+def test_solve_option_reaches_the_solver(capsys, fd_searches):
     """``ftamp solve --option KEY=VALUE`` sets a solver option, as ``ftamp bench --option``."""
-    import ftamp.solvers.single_plan as sp
-
-    seen: list[str] = []
-    real = sp.run_fast_downward
-
-    def spy(task, config=None, **kw):
-        seen.append(config.search)
-        return real(task, config, **kw)
-
-    monkeypatch.setattr(sp, "run_fast_downward", spy)
     code, out, _ = _run(capsys, "solve", "pick_place", "--no-trajectory", "--json", "--quiet",
                         "--option", "planner_search=lazy-wastar-ff")
     assert code == 0 and json.loads(out)["status"] == "solved"
-    assert seen and set(seen) == {"lazy-wastar-ff"}
+    assert fd_searches and set(fd_searches) == {"lazy-wastar-ff"}
     code, out, err = _run(capsys, "solve", "pick_place", "--option", "soft_conflicts")
     assert code == EXIT_BAD_INPUT and out == "" and "--option" in err and "soft_conflicts" in err
 

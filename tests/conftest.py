@@ -1,4 +1,4 @@
-"""Fixtures shared by the solver tests."""
+"""Fixtures shared by the tests."""
 
 import pytest
 
