@@ -44,7 +44,7 @@ import time  # noqa: E402
 import traceback  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-from ftamp.errors import InputError, UnknownNameError  # noqa: E402
+from ftamp.errors import InputError  # noqa: E402
 
 __all__ = ["main", "EXIT_SOLVED", "EXIT_NO_PLAN", "EXIT_BAD_INPUT", "EXIT_FAILED",
            "EXIT_INTERRUPTED"]
@@ -430,7 +430,7 @@ def _cmd_graph(args) -> int:
 # ---------------------------------------------------------------------------------------------
 
 def _cmd_bench(args) -> int:
-    from ftamp.benchmarks import problem_names
+    from ftamp.benchmarks import named_problem
     from ftamp.benchmarks.harness import (format_diverse_table, format_table, run_benchmark,
                                           run_tag, summarize)
     from ftamp.benchmarks.thesis import DIVERSE
@@ -445,9 +445,7 @@ def _cmd_bench(args) -> int:
                              field="--solvers", value=s)
     for p in problems:
         if not Path(p).suffix:
-            if p not in problem_names():
-                raise UnknownNameError(f"no built-in problem of this name (known: "
-                                       f"{', '.join(problem_names())})", field="--problems", value=p)
+            named_problem(p)  # raises UnknownNameError naming the problem
         elif not Path(p).is_file():
             raise InputError("problem file not found", field="--problems", value=p)
     total = len(problems) * len(solvers) * args.seeds

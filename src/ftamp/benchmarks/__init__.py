@@ -44,5 +44,5 @@ def named_problem(name: str):
         return load_problem(PROBLEM_DIR / f"{name}.yaml")
     if name in scalability_names():
         return scalability_problem(name)
-    raise UnknownNameError(f"no built-in problem of this name (known: {', '.join(problem_names())})",
-                           field="problem", value=name)
+    raise UnknownNameError("no built-in problem of this name (known: "
+                           f"{', '.join(problem_names())})", field="problem", value=name)

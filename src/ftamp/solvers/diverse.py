@@ -97,9 +97,10 @@ class DiverseConfig:
     pose_patterns: bool = False
     #: Fast Downward search of the repeated forbidding (None: ``SolverConfig.planner_search``,
     #: A* on FF); ``options={"planner_search": ...}`` overrides. Measured on the 20 ch. 4
-    #: problems (1 seed, 100 s; Blocks and Hanoi in the split layout, now *_split_k): lama-first instead of A* on FF solves 15 instead of 14 with
-    #: pose patterns (Hanoi_1 gained, Push_4 3 s -> 33 s) and 10 instead of 11 with N=4 meta
-    #: (Blocks_4 gained, Hanoi_0 and Push_4 lost). Weighted A* on FF (``wastar-ff``, w = 3):
+    #: problems (1 seed, 100 s; Blocks and Hanoi in the split layout, now *_split_k):
+    #: lama-first instead of A* on FF solves 15 instead of 14 with pose patterns (Hanoi_1
+    #: gained, Push_4 3 s -> 33 s) and 10 instead of 11 with N=4 meta (Blocks_4 gained,
+    #: Hanoi_0 and Push_4 lost). Weighted A* on FF (``wastar-ff``, w = 3):
     #: 18 instead of 14 with pose patterns (compiled as preconditions), 13 instead of 11 with
     #: N=4 meta (12 with N=4 eager): the default. docs/benchmarks.md §3b
     planner_search: str | None = "wastar-ff"
@@ -253,11 +254,11 @@ VARIANTS = {
     "diverse_n4_eager": DiverseConfig(n_plans=4, extraction="eager"),
     "diverse_n4_meta": DiverseConfig(n_plans=4, extraction="meta"),
     "diverse_n4_lazy_pose": DiverseConfig(n_plans=4, extraction="lazy_pose"),
-    #: lazy weighted A*: the 2nd–4th plans of an iteration on blocks_split_4 in milliseconds instead
-    #: of 2–6 s; 20 of the 20 ch. 4 problems within 100 s instead of 18 (the split Blocks_4 and
-    #: Blocks_5 gained). The thesis' variants keep eager weighted A*: with the lazy one N=4 meta lost
-    #: the split Hanoi_0, Push_4, Push_5 and Push_9 (plan order) for Blocks_4 (docs/benchmarks.md
-    #: §3b)
+    #: lazy weighted A*: the 2nd–4th plans of an iteration on blocks_split_4 in milliseconds
+    #: instead of 2–6 s; 20 of the 20 ch. 4 problems within 100 s instead of 18 (the split
+    #: Blocks_4 and Blocks_5 gained). The thesis' variants keep eager weighted A*: with the lazy
+    #: one N=4 meta lost the split Hanoi_0, Push_4, Push_5 and Push_9 (plan order) for Blocks_4
+    #: (docs/benchmarks.md §3b)
     "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True,
                                               planner_search="lazy-wastar-ff"),
 }

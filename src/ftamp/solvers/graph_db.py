@@ -85,14 +85,14 @@ class GraphDatabase:
         self.hits_infeasible = 0
         self.queries = 0
         self.aborted = 0
-        self._deadline = None
 
-    def _contains(self, big: DBEntry | nx.Graph, small: nx.Graph, big_sig: dict, small_sig: dict):
+    def _contains(self, big: DBEntry | nx.Graph, small: nx.Graph, big_sig: dict, small_sig: dict,
+                  deadline=None):
         # cheap necessary condition: label multiset inclusion
         for lab, c in small_sig.items():
             if big_sig.get(lab, 0) < c:
                 return None
-        gm = _BudgetedMatcher(big, small, self.match_budget, self._deadline,
+        gm = _BudgetedMatcher(big, small, self.match_budget, deadline,
                               node_match=_node_match, edge_match=_edge_match)
         try:
             for mapping in gm.subgraph_monomorphisms_iter():
@@ -113,19 +113,18 @@ class GraphDatabase:
 
         if expired():
             return None, None
-        self._deadline = deadline
         g = nlp.to_networkx()
         sig = _signature(g)
         for e in self.infeasible:
             if expired():
                 return None, None
-            if self._contains(g, e.graph, sig, e.signature) is not None:
+            if self._contains(g, e.graph, sig, e.signature, deadline) is not None:
                 self.hits_infeasible += 1
                 return False, None
         for e in self.feasible:
             if expired():
                 return None, None
-            m = self._contains(e.graph, g, e.signature, sig)
+            m = self._contains(e.graph, g, e.signature, sig, deadline)
             if m is not None:
                 self.hits_feasible += 1
                 vals = None

@@ -50,7 +50,7 @@ SEARCH_CONFIGS: dict[str, str] = {
     #: reformulated tasks, at a few times its cost
     "wastar-ff": "let(h, ff(), eager_wastar([h], preferred=[h], w=3))",
     #: the same weight, lazy: successors are evaluated only when expanded and preferred
-    #: operators go first. On the repeatedly forbidden Blocks_4 tasks (2 488 operators), the
+    #: operators go first. On the repeatedly forbidden blocks_split_4 tasks (2 488 operators), the
     #: 2nd–4th plans of an iteration: 2–6 s and 22 actions eager, 3–6 ms and 16 actions lazy
     "lazy-wastar-ff": "let(h, ff(), lazy_wastar([h], preferred=[h], w=3))",
     #: A* order on FF (inadmissible, supports conditional effects): near-shortest plans; on
