@@ -32,6 +32,20 @@ def test_summary_counts_only_solved_runs_in_the_means():
     row = [line for line in table.splitlines() if line.startswith("| lab_1")][0]
     assert "3.3 [28]" in row and "2/3" in row            # the thesis' FNPP_trng and N0/N
     assert "2/4, 3.0±1.0, 30±10" in row and "(×3.0)" in row
+    assert "(×3.0) · thesis 4.1 [25]" in row              # the thesis' own MBTS cell
+
+
+def test_table_gives_the_thesis_cell_of_each_ablation_variant():
+    recs = [_rec("lab_4", "fnpp_trng", 0, True, 5.0, 90), _rec("lab_4", "fnpp_tr", 0, False),
+            _rec("lab_4", "fnpp_trn", 0, True, 7.0, 95), _rec("tower_6", "fnpp_t", 0, True)]
+    table = format_table(summarize(recs), ["fnpp_tr", "fnpp_trn", "fnpp_trng", "fnpp_t"])
+    lab4 = [x for x in table.splitlines() if x.startswith("| lab_4")][0]
+    cells = [c.strip() for c in lab4.split("|")]
+    assert cells[4] == "0/1, –±–, –±– · thesis fails"      # the thesis' FNPP_tr fails on Lab_4 too
+    assert cells[5].endswith("(×1.4) · thesis 6.5 [70]")
+    assert "thesis" not in cells[6]                        # fnpp_trng: the thesis column
+    tower = [x for x in table.splitlines() if x.startswith("| tower_6")][0]
+    assert "thesis" not in tower.split("|", 4)[4]         # not a problem of the thesis' table
 
 
 def test_diverse_table_stands_beside_the_thesis():

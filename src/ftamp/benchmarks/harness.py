@@ -12,7 +12,7 @@ import statistics
 from collections import defaultdict
 from pathlib import Path
 
-from ftamp.benchmarks.thesis import BASELINES_SOLVE, FNPP_TRNG, REAL_WORLD
+from ftamp.benchmarks.thesis import BASELINES_SOLVE, FNPP_TRNG, REAL_WORLD, TABLE_5, TABLE_5_SOLVERS, table_5
 
 __all__ = ["run_one", "run_tag", "make_jobs", "run_benchmark", "summarize", "format_table"]
 
@@ -56,6 +56,7 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
             "planner_calls": st.get("planner_calls", 0), "conflicts": len(sol.conflicts),
             "nlp_time": st.get("nlp_time", 0.0), "planner_time": st.get("planner_time", 0.0),
             "extraction_time": st.get("extraction_time", 0.0),
+            "planner_fallbacks": st.get("planner_fallbacks", 0),
             "pose_nlp_calls": st.get("pose_nlp_calls"), "keyframe_nlp_calls": st.get("keyframe_nlp_calls")}
 
 
@@ -146,7 +147,8 @@ def _f(x, d=1):
 
 def format_table(summary: dict, solvers, reference: str = "fnpp_trng") -> str:
     """Markdown: per problem, per solver: success, time mean±std, NLPs mean±std; the thesis'
-    FNPP_trng time/NLPs/N0/N beside; ratios of baselines' mean time to the reference solver."""
+    FNPP_trng time/NLPs/N0/N beside; ratios of baselines' mean time to the reference solver; for
+    the thesis' other solvers (One-way, MBTS, FNPP_t/tr/trn) its own cell, "thesis s [NLPs]"."""
     problems = sorted({p for p, _ in summary}, key=lambda n: (n.rstrip("0123456789"), len(n), n))
     head = "| problem | thesis FNPP_trng s [NLPs] | thesis N0/N | " + " | ".join(
         f"{s}: solved, s, NLPs" for s in solvers) + " | N found |"
@@ -168,6 +170,9 @@ def format_table(summary: dict, solvers, reference: str = "fnpp_trng") -> str:
                    f"{_f(d['nlp_mean'], 0)}±{_f(d['nlp_std'], 0)}"
             if s != reference and (p, reference) in summary and d["time_mean"] and summary[(p, reference)]["time_mean"]:
                 cell += f" (×{d['time_mean'] / summary[(p, reference)]['time_mean']:.1f})"
+            if s != "fnpp_trng" and p in TABLE_5 and s in TABLE_5_SOLVERS:
+                th5 = table_5(p, s)   # the thesis' own cell for this solver (fnpp_trng: column 2)
+                cell += " · thesis " + ("fails" if th5 is None else f"{th5[0]} [{th5[1]:.0f}]")
             cells.append(cell)
         base = "" if p not in FNPP_TRNG else (" (baselines solve)" if p in BASELINES_SOLVE else "")
         lines.append(f"| {p}{base} | {tcol} | {ncol} | " + " | ".join(cells) + f" | {nfound if nfound is not None else '–'} |")

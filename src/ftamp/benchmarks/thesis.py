@@ -12,6 +12,34 @@ FNPP_TRNG = {  # name: (time_s, nlps, N0, N)
     "field_1": (3.1, 16, 2, 4), "field_2": (6.3, 52, 2, 6), "field_3": (11.7, 79, 4, 8),
     "field_4": (13.5, 76, 6, 10), "field_5": (51.4, 262, 6, 11),
 }
+#: the thesis' whole ch. 5 table (10 seeds, 100 s): per problem and solver (time_s, NLPs), mean
+#: over the runs; None: "fails" (no solution within 100 s in at least 70 % of the runs)
+TABLE_5_SOLVERS = ("one_way", "mbts", "fnpp_t", "fnpp_tr", "fnpp_trn", "fnpp_trng")
+TABLE_5 = {
+    "work_1": ((8.2, 77), (23.5, 371), (5.7, 50.8), (5.7, 53), (5.6, 60.8), (5.3, 55.2)),
+    "work_2": (None, None, None, (22.7, 113), (19.7, 94.7), (16.7, 86.8)),
+    "work_3": (None, None, None, (19.1, 105), (22.1, 95.6), (21.4, 86.1)),
+    "work_4": (None, None, None, (53.1, 282), (56.4, 307), (55.4, 270)),
+    "work_5": (None, None, None, None, (76.0, 355), (76.8, 309)),
+    "lab_1": ((7.1, 25), (4.1, 25), (4.5, 21), (3.2, 25), (3.3, 30), (3.3, 28)),
+    "lab_2": ((3.1, 12), (3.7, 28.9), (5.5, 32), (4.3, 46), (2.1, 23), (2.1, 21)),
+    "lab_3": ((8.4, 19), (18.5, 34), (5.9, 26), (3.1, 23), (3.3, 25), (3.2, 24)),
+    "lab_4": (None, None, None, None, (6.5, 70), (6.3, 60.1)),
+    "lab_5": (None, None, None, (18.7, 87), (19.1, 93), (19.0, 83)),
+    "field_1": ((7.0, 19), (15.3, 90), (5.7, 19), (2.9, 14.1), (2.6, 16), (3.1, 16)),
+    "field_2": (None, None, None, (6.1, 46), (6.3, 53), (6.3, 52.5)),
+    "field_3": (None, None, None, (11.7, 75), (12.3, 84), (11.7, 78.6)),
+    "field_4": (None, None, None, (13.2, 67), (13.6, 77), (13.5, 76)),
+    "field_5": (None, None, None, (56.5, 282), (50.7, 289), (51.4, 262)),
+}
+
+
+def table_5(problem: str, solver: str):
+    """The thesis' (time_s, NLPs) of ``solver`` on ``problem``; None where it fails; KeyError
+    where the thesis has no such cell (``mbts_1`` etc. count as ``mbts``' cell only for mbts)."""
+    return TABLE_5[problem][TABLE_5_SOLVERS.index(solver)]
+
+
 #: problems the thesis' baselines (One-way top-k and MBTS) solve; they fail on the others
 BASELINES_SOLVE = {"work_1", "lab_1", "lab_2", "lab_3", "field_1"}
 #: "real-world-like" runs (FNPP, s)
