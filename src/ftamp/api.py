@@ -112,6 +112,8 @@ def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed:
     except TypeError as exc:
         raise InputError(f"unknown solver setting: {exc}", field="config",
                          value=sorted(config)) from None
+    from ftamp.solvers.base import planner_options
+    planner_options(cfg)   # an unknown planner search in the options fails here, before solving
     out_path = Path(out) if out is not None else None
     if out_path is not None:
         _check_out(out_path)

@@ -52,8 +52,18 @@ class SolverConfig:
     #: blocks_split_3 one such call took 45 s, the next one timed out. Lazy weighted A* on FF after
     #: 2 s (before: lama-first after 10 s): on the 15 Lab/Work/Field problems no call reaches
     #: 2 s (the same NLP counts, seed 0), on blocks_split_3 66 → 34 s (docs/benchmarks.md §3b)
-    planner_fallback: str | None = "lazy-wastar-ff"
+    #: A chain "a>b": lazy weighted A* on FF with w = 2 for at most ``planner_stage_limit``
+    #: seconds, then w = 3 (before: w = 3 alone; remove_transfer 24 → 19 actions, and with
+    #: ``planner_skip_after`` 253 → 170 s over five runs of it and the cluttered tables,
+    #: docs/benchmarks.md §3)
+    planner_fallback: str | None = "lazy-wastar2-ff>lazy-wastar-ff"
     planner_primary_limit: float = 2.0
+    #: the time of each fallback stage but the last when ``planner_fallback`` is a chain "a>b"
+    planner_stage_limit: float = 4.0
+    #: a planner stage (the primary search or a fallback but the last) that timed out in this
+    #: many planner calls of a run in a row is skipped from then on (the reformulated tasks only
+    #: grow: once A* on FF times out on cluttered_4 it times out in every later call); 0: never
+    planner_skip_after: int = 2
     #: inner solves stop at a 1e-3 relative gain (ALConfig: 1e-6): 2.5× faster with the same
     #: verdicts on 317 recorded planner NLPs (bench/planner_nlp_replay.py); restarts keep robustness
     nlp: ALConfig = field(default_factory=lambda: ALConfig(time_limit=30.0, inner_rtol=1e-3))
@@ -74,10 +84,15 @@ class SolverConfig:
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise InputError("workers must be a positive integer", field="workers",
                              value=self.workers)
-        if not (isinstance(self.planner_primary_limit, (int, float))
-                and self.planner_primary_limit > 0):
-            raise InputError("planner_primary_limit must be a positive number of seconds",
-                             field="planner_primary_limit", value=self.planner_primary_limit)
+        if (isinstance(self.planner_skip_after, bool) or not isinstance(self.planner_skip_after, int)
+                or self.planner_skip_after < 0):
+            raise InputError("planner_skip_after must be a non-negative integer",
+                             field="planner_skip_after", value=self.planner_skip_after)
+        for key in ("planner_primary_limit", "planner_stage_limit"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and value > 0):
+                raise InputError(f"{key} must be a positive number of seconds", field=key,
+                                 value=value)
 
 
 class Deadline:
@@ -115,6 +130,8 @@ class Stats:
     trajectory_rejected: int = 0          #: optimised trajectories the validator refused
     trajectory_validation_time: float = 0.0
     planner_fallbacks: int = 0            #: planner calls answered by ``planner_fallback``
+    #: per planner stage (search): its timeouts in the run's last planner calls, in a row
+    planner_stage_timeouts: dict[str, int] = field(default_factory=dict)
 
     def count_nlp(self, result, n_vars: int) -> None:
         self.nlp_calls += 1
@@ -130,16 +147,43 @@ class Stats:
         return dict(self.__dict__)
 
 
+def planner_options(cfg: SolverConfig) -> SolverConfig:
+    """``cfg`` with the planner fields that ``cfg.options`` names (``planner_search``,
+    ``planner_fallback``, ``planner_primary_limit``, ``planner_stage_limit``) applied; a search must be a key of
+    ``SEARCH_CONFIGS`` or a raw Fast Downward search string (one with parentheses)."""
+    from ftamp.errors import InputError
+    from ftamp.symbolic.downward import SEARCH_CONFIGS
+
+    changes: dict[str, Any] = {}
+    for key in ("planner_search", "planner_fallback"):
+        if key not in cfg.options:
+            continue
+        value = cfg.options[key]
+        if key == "planner_fallback" and (value is None or str(value).lower() == "none"):
+            changes[key] = None
+            continue
+        value = str(value)
+        for search in (value.split(">") if key == "planner_fallback" else [value]):
+            if search.strip() not in SEARCH_CONFIGS and "(" not in search:
+                raise InputError("unknown Fast Downward search (known: "
+                                 f"{', '.join(sorted(SEARCH_CONFIGS))})",
+                                 field=f"options.{key}", value=value)
+        changes[key] = value
+    for key in ("planner_primary_limit", "planner_stage_limit", "planner_skip_after"):
+        if key in cfg.options:
+            changes[key] = cfg.options[key]
+    return replace(cfg, **changes) if changes else cfg
+
+
 def run_guarded(solver, domain, config: "SolverConfig | None", progress, problem_name: str):
     """The common frame of a solver's ``solve``: config defaults, the deadline and the counters,
     then ``solver._solve(domain, cfg, deadline, stats, progress, problem_name)``; numerical
     trouble in an NLP becomes a Solution with status ``error`` (never "infeasible").
-    ``options={"planner_search": ...}`` sets ``cfg.planner_search``."""
+    ``options={"planner_search": ..., "planner_fallback": ..., "planner_primary_limit": ...}``
+    set the config's fields of those names (``planner_fallback="none"``: no fallback)."""
     from ftamp.solution import Solution, SolveStatus
 
-    cfg = config or SolverConfig()
-    if cfg.options.get("planner_search"):
-        cfg = replace(cfg, planner_search=str(cfg.options["planner_search"]))
+    cfg = planner_options(config or SolverConfig())
     dl = Deadline(cfg.time_limit)
     stats = Stats()
     try:

@@ -62,7 +62,7 @@ from ftamp.nlp.solver import AugmentedLagrangian
 from ftamp.pntc.builder import build_graph, merge_stutter, stutter_invariant, trace_back
 from ftamp.pntc.relax import keyframes_nlp, pose_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.solvers.base import Deadline, SolverConfig, Stats, planner_options
 from ftamp.solvers.diverse_meta import feasibility_rates, reward_estimate, solve_range_mdp
 from ftamp.solvers.registry import register
 from ftamp.solvers.single_plan import finish_with_trajectory, plan_once
@@ -293,6 +293,9 @@ class DiversePlanner:
         search = cfg.options.get("planner_search", dc.planner_search)
         if search:
             cfg = replace(cfg, planner_search=str(search))
+        # the measured ch. 4 setting: one lazy weighted-A* fallback, never skipped (options may
+        # still set the planner fields, as for every solver)
+        cfg = planner_options(replace(cfg, planner_fallback="lazy-wastar-ff", planner_skip_after=0))
         dl = Deadline(cfg.time_limit)
         stats = Stats()
         checker = PrefixChecker(domain, cfg, dl, stats, dc.uses_pose)

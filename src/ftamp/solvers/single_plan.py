@@ -31,22 +31,37 @@ log = logging.getLogger(__name__)
 
 
 def plan_once(task, cfg: SolverConfig, deadline: Deadline, stats: Stats):
-    """One Fast Downward call with ``cfg.planner_search``; if that finds no plan within
-    ``cfg.planner_primary_limit`` seconds (and more time is left), the same task with
-    ``cfg.planner_fallback`` for the rest (at most 60 s per call), its plan shortened by
-    greedy action elimination."""
+    """One task-planner call: Fast Downward with ``cfg.planner_search`` for at most
+    ``cfg.planner_primary_limit`` seconds, then, while a stage times out and time is left, the
+    same task with each search of ``cfg.planner_fallback`` in turn (``"a>b"``: a chain), every
+    stage but the last for at most ``cfg.planner_stage_limit`` seconds, the last for the rest
+    (at most 60 s per call). A stage other than the last that timed out in the run's last
+    ``cfg.planner_skip_after`` calls in a row (0: never) is skipped: the reformulated tasks only
+    grow. A plan from a fallback stage is shortened by greedy action elimination."""
     t = time.perf_counter()
     limit = max(1.0, min(deadline.remaining, 60.0))
-    fallback = cfg.planner_fallback if cfg.planner_fallback != cfg.planner_search else None
-    first = min(limit, cfg.planner_primary_limit) if fallback else limit
-    res = run_fast_downward(task, FastDownwardConfig(search=cfg.planner_search, time_limit_s=first))
-    if (fallback and res.status is PlannerStatus.TIMEOUT and first < limit
-            and deadline.remaining > 1.0):
-        log.info("planner: %s found no plan in %.0f s; %s", cfg.planner_search, first, fallback)
+    chain = [s.strip() for s in (cfg.planner_fallback or "").split(">") if s.strip()]
+    stages = [cfg.planner_search] + [s for s in chain if s != cfg.planner_search]
+    timeouts = stats.planner_stage_timeouts
+    n = cfg.planner_skip_after
+    live = [s for s in stages[:-1] if not (0 < n <= timeouts.get(s, 0))] + stages[-1:]
+    res, search = None, stages[0]
+    for i, search in enumerate(live):
+        last = i == len(live) - 1
+        budget = max(1.0, min(deadline.remaining, 60.0)) if i else limit
+        if not last:
+            budget = min(budget, cfg.planner_primary_limit if search == stages[0]
+                         else cfg.planner_stage_limit)
+        res = run_fast_downward(task, FastDownwardConfig(search=search, time_limit_s=budget))
+        if not last:
+            timeouts[search] = timeouts.get(search, 0) + 1 if res.status is PlannerStatus.TIMEOUT else 0
+        if (last or res.status is not PlannerStatus.TIMEOUT or deadline.remaining <= 1.0
+                or (i == 0 and budget >= limit)):
+            break
+        log.info("planner: %s found no plan in %.0f s; %s", search, budget, live[i + 1])
+    if search != stages[0]:
         stats.planner_fallbacks += 1
-        res = run_fast_downward(task, FastDownwardConfig(
-            search=fallback, time_limit_s=max(1.0, min(deadline.remaining, 60.0))))
-        if res.status is PlannerStatus.SOLVED:  # greedy plans make detours: shorten them
+        if res.status is PlannerStatus.SOLVED:  # greedier plans make detours: shorten them
             short = tuple(eliminate_redundant_actions(task, res.plan))
             if len(short) < len(res.plan):
                 log.info("planner: %d redundant actions eliminated", len(res.plan) - len(short))

@@ -57,6 +57,9 @@ SEARCH_CONFIGS: dict[str, str] = {
     #: reformulated tasks the planner meets the geometrically feasible plan after far fewer
     #: detours than with w=3 (field_2: 15 plans instead of 66)
     "astar-ff": "let(h, ff(), eager_wastar([h], preferred=[h], w=1))",
+    #: the A* order, lazy (successors evaluated when expanded, preferred operators first)
+    "lazy-astar-ff": "let(h, ff(), lazy_wastar([h], preferred=[h], w=1))",
+    "lazy-wastar2-ff": "let(h, ff(), lazy_wastar([h], preferred=[h], w=2))",
 }
 
 
