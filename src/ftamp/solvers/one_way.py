@@ -14,7 +14,17 @@ from ftamp.solvers.registry import register
 from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory
 from ftamp.symbolic import PlannerStatus, topk_forbiditerative, topk_symk
 
-__all__ = ["OneWayTopK"]
+__all__ = ["OneWayTopK", "plan_space_exhausted"]
+
+
+def plan_space_exhausted(res, k: int, limit: float) -> bool:
+    """Whether a top-k call that returned no new plan proves that no further plan exists:
+    fewer plans than asked, none refused, and it ended well before its time limit. A call cut by
+    its limit also returns fewer plans with status SOLVED — no proof. The top-k planner's own
+    limit is 0.9 × ``limit`` in whole seconds (at least 1 s), so with 2 s left it stops after 1 s:
+    "within 0.9 × limit" took that cut for exhaustion and answered no_plan on lab_5, work_2
+    and work_3 at 98 s (docs/benchmarks.md §3). Hence: before 0.45 × ``limit``."""
+    return len(res.plans) < k and not res.rejected and res.time_s < 0.45 * limit
 
 
 class OneWayTopK:
@@ -52,10 +62,7 @@ class OneWayTopK:
             if not new:
                 if res.status is PlannerStatus.TIMEOUT or dl.expired:
                     break
-                # fewer plans than asked, none refused, and well within the call's time limit:
-                # the plan space is exhausted (a call cut by its time limit also returns fewer
-                # plans with status SOLVED: that is no proof, and it reported no_plan on lab_5)
-                if len(res.plans) < k and not res.rejected and res.time_s < 0.9 * limit:
+                if plan_space_exhausted(res, k, limit):
                     return Solution(problem_name, self.name, cfg.seed, SolveStatus.NO_PLAN,
                                     stats=stats.to_dict(), time_s=dl.elapsed,
                                     message=f"all {len(tried)} task plans are infeasible")
