@@ -60,3 +60,14 @@ def test_diverse_table_stands_beside_the_thesis():
     assert "1/1, 6.0 [12.0/3.0]" in hanoi and "1/1, 2.0 [25 NLPs]" in hanoi
     blocks = [x for x in lines if x.startswith("| blocks_5")][0]
     assert "not in the thesis" in blocks and "0/1" in blocks
+
+
+def test_the_thesis_table_agrees_with_its_summary_figures():
+    from ftamp.benchmarks.thesis import BASELINES_SOLVE, FNPP_TRNG, TABLE_5, table_5
+
+    assert set(TABLE_5) == set(FNPP_TRNG)
+    for p in TABLE_5:
+        assert table_5(p, "fnpp_trng")[0] == FNPP_TRNG[p][0]
+        assert (table_5(p, "mbts") is not None) == (table_5(p, "one_way") is not None) \
+            == (p in BASELINES_SOLVE)
+    assert round(sum(table_5(p, "fnpp_trng")[0] for p in TABLE_5), 1) == 295.5

@@ -44,7 +44,9 @@ def table_5(problem: str, solver: str):
 BASELINES_SOLVE = {"work_1", "lab_1", "lab_2", "lab_3", "field_1"}
 #: "real-world-like" runs (FNPP, s)
 REAL_WORLD = {"tower_6": 2.8, "remove2_stack4": 8.8, "hanoi_tower": 9.4, "remove_transfer": 27.2}
-FNPP_TOTAL_15 = 283.0  #: total time of FNPP_trng on the 15 problems
+#: total time of FNPP_trng on the 15 problems as the issue states it; the thesis' own table
+#: sums to 295.5 s (sum of TABLE_5's last column), so 283 s is the stricter target
+FNPP_TOTAL_15 = 283.0
 
 #: thesis ch. 4 (Diverse Planning), mean time [s] / Pose-NLP calls / Keyframes-NLP calls per
 #: solver; None: not solved. Columns: mbts_0, diverse_n1_eager, diverse_n4_eager, diverse_n4_meta
