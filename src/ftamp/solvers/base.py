@@ -149,8 +149,9 @@ class Stats:
 
 def planner_options(cfg: SolverConfig) -> SolverConfig:
     """``cfg`` with the planner fields that ``cfg.options`` names (``planner_search``,
-    ``planner_fallback``, ``planner_primary_limit``, ``planner_stage_limit``) applied; a search must be a key of
-    ``SEARCH_CONFIGS`` or a raw Fast Downward search string (one with parentheses)."""
+    ``planner_fallback``, ``planner_primary_limit``, ``planner_stage_limit``,
+    ``planner_skip_after``) applied and checked; a search must be a key of ``SEARCH_CONFIGS`` or
+    a raw Fast Downward search string (one with parentheses)."""
     from ftamp.errors import InputError
     from ftamp.symbolic.downward import SEARCH_CONFIGS
 
@@ -179,8 +180,8 @@ def run_guarded(solver, domain, config: "SolverConfig | None", progress, problem
     """The common frame of a solver's ``solve``: config defaults, the deadline and the counters,
     then ``solver._solve(domain, cfg, deadline, stats, progress, problem_name)``; numerical
     trouble in an NLP becomes a Solution with status ``error`` (never "infeasible").
-    ``options={"planner_search": ..., "planner_fallback": ..., "planner_primary_limit": ...}``
-    set the config's fields of those names (``planner_fallback="none"``: no fallback)."""
+    ``options`` may set the planner fields (:func:`planner_options`; ``planner_fallback="none"``:
+    no fallback)."""
     from ftamp.solution import Solution, SolveStatus
 
     cfg = planner_options(config or SolverConfig())
