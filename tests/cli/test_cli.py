@@ -206,6 +206,16 @@ def test_solve_option_reaches_the_solver(capsys, fd_searches):
     assert code == EXIT_BAD_INPUT and out == "" and "--option" in err and "soft_conflicts" in err
 
 
+def test_solve_refuses_an_unknown_planner_search_before_solving(capsys, fd_searches, tmp_path):
+    out_dir = tmp_path / "o"
+    code, out, err = _run(capsys, "solve", "pick_place", "--out", str(out_dir),
+                          "--option", "planner_fallback=lazy-wastar2-ff>fastest")
+    assert code == EXIT_BAD_INPUT and out == "" and not fd_searches and not out_dir.exists()
+    assert "options.planner_fallback" in err and "fastest" in err and "lazy-wastar2-ff" in err
+    code, out, err = _run(capsys, "solve", "pick_place", "--option", "planner_skip_after=-1")
+    assert code == EXIT_BAD_INPUT and "planner_skip_after" in err and not fd_searches
+
+
 def test_bench_takes_generated_family_names(capsys, tmp_path):
     store = tmp_path / "s.jsonl"
     code, out, err = _run(capsys, "bench", "--problems", "tower_4", "--solvers", "fnpp_trng",
