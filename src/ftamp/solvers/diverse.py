@@ -290,12 +290,10 @@ class DiversePlanner:
             dc = replace(dc, n_plans=int(cfg.options.get("n_plans", dc.n_plans)),
                          extraction=str(cfg.options.get("extraction", dc.extraction)),
                          pose_patterns=bool(cfg.options.get("pose_patterns", dc.pose_patterns)))
-        search = cfg.options.get("planner_search", dc.planner_search)
-        if search:
-            cfg = replace(cfg, planner_search=str(search))
-        # the measured ch. 4 setting: one lazy weighted-A* fallback, never skipped (options may
-        # still set the planner fields, as for every solver)
-        cfg = planner_options(replace(cfg, planner_fallback="lazy-wastar-ff", planner_skip_after=0))
+        # the variant's search and the measured ch. 4 fallback (one lazy weighted A*, never
+        # skipped); options then set the planner fields, as for every solver
+        cfg = planner_options(replace(cfg, planner_search=dc.planner_search or cfg.planner_search,
+                                      planner_fallback="lazy-wastar-ff", planner_skip_after=0))
         dl = Deadline(cfg.time_limit)
         stats = Stats()
         checker = PrefixChecker(domain, cfg, dl, stats, dc.uses_pose)

@@ -59,6 +59,8 @@ SEARCH_CONFIGS: dict[str, str] = {
     "astar-ff": "let(h, ff(), eager_wastar([h], preferred=[h], w=1))",
     #: the A* order, lazy (successors evaluated when expanded, preferred operators first)
     "lazy-astar-ff": "let(h, ff(), lazy_wastar([h], preferred=[h], w=1))",
+    #: between the two: the first stage of the planners' fallback chain (remove_transfer:
+    #: 19 actions against 24 with w=3; docs/benchmarks.md §3)
     "lazy-wastar2-ff": "let(h, ff(), lazy_wastar([h], preferred=[h], w=2))",
 }
 
