@@ -30,8 +30,8 @@ __all__ = ["Assembly", "Evaluation"]
 class Evaluation:
     """Residuals (all factors stacked) and, if asked, the Jacobian as CSR."""
 
-    r: np.ndarray
-    J: sp.csr_matrix | None
+    r: np.ndarray          #: residuals of every factor, stacked in factor order
+    J: sp.csr_matrix | None  #: the Jacobian (a dense array for a dense assembly); None if not asked
     bad_factor: int = -1  #: index of the first factor that produced NaN/inf (-1: none)
 
 

@@ -116,10 +116,15 @@ class CompactedNLP:
     representative key; ``constant_violation``: violation of factors that lost every variable
     (e.g. two fixed values tied by an Equal) — positive means the original is infeasible."""
 
+    #: the graph that was compacted
     original: FactoredNLP
+    #: the minimal graph
     nlp: FactoredNLP
+    #: values of the variables substituted as constants
     fixed: Values
+    #: original key → representative key (merged variables)
     rep: dict[str, str]
+    #: the largest violation of factors that lost every variable (> tol: infeasible)
     constant_violation: float
     #: per original factor: its index in ``nlp``, or −1 (merged away, a full Ref, or constant)
     index: tuple[int, ...] = ()

@@ -47,68 +47,63 @@ class NLPStatus(enum.Enum):
 
 @dataclass(frozen=True)
 class ALConfig:
-    """Settings of :class:`AugmentedLagrangian`. ``mode``: 'feasibility' (constraints and the
-    NLP's own cost factors only), 'projection' (adds ‖x − x_ref‖² with ``ref_weight``)."""
+    """Settings of :class:`AugmentedLagrangian`. Constraints and the NLP's own cost factors are
+    solved as given; a solve with ``x_ref`` (projection) adds ‖x − x_ref‖² weighted by
+    ``ref_weight``."""
 
+    #: feasibility tolerance: FEASIBLE when every constraint's violation is ≤ this (1e-4)
     tol: float = 1e-4
+    #: outer (multiplier and penalty) iterations per attempt (30)
     max_outer: int = 30
+    #: Gauss-Newton steps per inner solve (50)
     max_inner: int = 50
+    #: residual evaluations per attempt before it stops with ITERATION_LIMIT (2000)
     max_evaluations: int = 2000
+    #: initial penalty weight ρ (10)
     rho0: float = 10.0
+    #: factor by which ρ grows when the violation did not shrink enough (5)
     rho_factor: float = 5.0
+    #: upper bound on ρ (1e7)
     rho_max: float = 1e7
+    #: ρ grows unless the violation fell below this fraction of the previous one (0.3)
     shrink_required: float = 0.3
+    #: INFEASIBLE once ρ ≥ this (1e3) ...
     infeasible_rho: float = 1e3
+    #: ... and the violation stalled in this many outer iterations in a row (3)
     infeasible_patience: int = 3
-    #: pure feasibility problems (no cost rows): ρ only scales the merit function, so the first
-    #: converged inner solve already sits at a local minimum of the violation; declare
-    #: infeasibility after this many stalled outer iterations, at any ρ (0: use the rules above)
+    #: cost-free NLPs: INFEASIBLE after this many stalls of converged inner solves, any ρ (1)
     feasibility_patience: int = 1
+    #: an outer iteration stalls when the violation stays above this fraction of the last (0.6)
     infeasible_stall: float = 0.6
-    #: a violation below this never counts as a stall (slow final convergence is not
-    #: infeasibility); genuinely infeasible keyframe NLPs stall at centimetres. 5 mm: at 2 mm
-    #: the 12-action tower keyframes were declared infeasible at 2–3 mm from 4 of 10 random
-    #: starts that converge (single-start success 4/10 → 8/10, docs/benchmarks.md)
+    #: a violation below this never counts as a stall: slow convergence is no infeasibility (5e-3)
     stall_floor: float = 5e-3
-    #: Levenberg-Marquardt damping at the start of every inner solve. A large one makes the
-    #: first steps short, gradient-like ones: from random starts the arm no longer jumps into
-    #: a folded configuration where a grasp, a Kin and a self-collision fight (local minima at
-    #: 1–6 cm). 1e-3 → 1 on the peer graphs from 50 random starts: pick 47 → 49, pick_place
-    #: 45 → 49, handover 45 → 49 solved, with fewer evaluations; the 6-block tower 20/20; the
-    #: Factored-NLP Planner's 15 problems, 4 seeds: 267 s (2 timeouts) → 142 s (none);
-    #: 3 and 10 cost the planner more (153 s, 164 s against 138 s, 2 seeds, one rotated run)
-    #: for a little more on the peer graphs (docs/benchmarks.md §1, §3)
+    #: Levenberg-Marquardt damping at each inner solve's start (1; docs/benchmarks.md §6)
     damping0: float = 1.0
-    inner_rtol: float = 1e-6   #: stop an inner solve when a step gains less than this × L_A
-    #: Levenberg-Marquardt damping after an accepted step with gain ratio ϱ (actual / predicted
-    #: decrease): 'threshold' divides it by 3 when ϱ > 0.25 and doubles it otherwise;
-    #: 'gain_ratio' scales it by max(1/3, 1 − (2ϱ − 1)³) (Nielsen's rule: mediocre steps keep
-    #: it, poor ones raise it up to 2×). A rejected step multiplies it by 10 either way.
-    #: 'gain_ratio' rejects fewer trial steps (the 12-action tower keyframes at tol 1e-3 from 10
-    #: random starts: 463 evaluations against 863, as many solved) but was no better on the
-    #: peer benchmark at tol 1e-4 and flipped planner verdicts that cost the planner time
-    #: (docs/benchmarks.md §1, §3): not the default
+    #: stop an inner solve when a step gains less than this × L_A (1e-6; the planners use 1e-3)
+    inner_rtol: float = 1e-6
+    #: damping rule after an accepted step: 'threshold' or 'gain_ratio' (damping_after_accept)
     damping_update: str = "threshold"
+    #: added to the damping on the Gauss-Newton diagonal, keeping the system regular (1e-6)
     regularization: float = 1e-6
+    #: seconds per solve, every attempt and component together (60)
     time_limit: float = 60.0
+    #: attempts per connected component: the given start, then seeded random ones (1)
     restarts: int = 1
+    #: weight of ‖x − x_ref‖² in a projection solve (1)
     ref_weight: float = 1.0
+    #: not read: the Assembly itself picks dense Jacobians (n ≤ 400, m·n ≤ 400 000) (600)
     dense_threshold: int = 600
+    #: after each step, rotation vectors beyond 1.5π turn into the same rotation at ≤ π (True)
     wrap_rotvecs: bool = True
-    #: with cost factors: after the constraints are within tolerance, run one more outer
-    #: iteration to polish the cost (off: stop at the first feasible point — what planners need)
+    #: with costs, one more outer iteration once feasible (False: stop there, as planners need)
     polish_cost: bool = False
-    #: solve connected components separately (F(G) = ∧_j F(G_j)): independent convergence,
-    #: damping and restarts per component
+    #: solve connected components separately, F(G) = ∧_j F(G_j), each with its restarts (True)
     split_components: bool = True
-    #: solve the compacted NLP (Ref-fixed variables substituted, Equal-tied ones merged) and
-    #: expand the solution; violations are still reported on the original factors
+    #: solve the compacted NLP (Ref-fixed variables substituted, Equal-tied merged) (True)
     compact: bool = True
-    #: solve independent components, and the restarts of one component, in up to this many
-    #: forked processes (1: in this process); only components with at least
-    #: ``parallel_min_rows`` residual rows go to the workers, smaller ones are solved here (a
-    #: fork costs ~10–50 ms). The result does not depend on it.
+    #: forked processes for components and restarts (1: none); the result does not depend on it
     workers: int = 1
+    #: residual rows from which a component or its restarts use workers (a fork: ~10–50 ms) (1500)
     parallel_min_rows: int = 1500
 
     def __post_init__(self) -> None:
@@ -123,17 +118,17 @@ class NLPResult:
     returned point (max |h| for equalities, max(g, 0) for inequalities, 0 for costs)."""
 
     status: NLPStatus
-    values: Values
-    violations: np.ndarray
-    max_violation: float
-    cost: float
-    iterations: int
-    outer_iterations: int
-    evaluations: int
-    time_s: float
-    attempts: int = 1
-    message: str = ""
-    factors: tuple[Factor, ...] = field(default=(), repr=False)
+    values: Values                #: the returned point (the best attempt's)
+    violations: np.ndarray        #: per factor of the NLP, at ``values``
+    max_violation: float          #: the largest of ``violations``
+    cost: float                   #: sum of squared cost residuals at ``values``
+    iterations: int               #: accepted inner steps of the returned attempt(s)
+    outer_iterations: int         #: of the returned attempt (the most of any component)
+    evaluations: int              #: residual evaluations over every attempt
+    time_s: float                 #: wall-clock seconds of the solve
+    attempts: int = 1             #: attempts made (the most of any component)
+    message: str = ""             #: why the solve stopped
+    factors: tuple[Factor, ...] = field(default=(), repr=False)  #: the factors ``violations`` refer to
 
     @property
     def feasible(self) -> bool:
@@ -207,7 +202,7 @@ class AugmentedLagrangian:
             vals = sample_values(c.nlp, np.random.default_rng([int(seed), 0]), rep_init)
         full = c.expand(vals)
         # the original factors' violations: the compacted ones' (the same numbers), the rest
-        # evaluated alone (a whole-graph evaluation cost seconds on trajectory graphs)
+        # evaluated alone (evaluating the whole original graph takes seconds on trajectory graphs)
         viol, cost = c.violations(vals, inner.violations if inner is not None
                                   else np.zeros(len(c.nlp.factors)))
         if not np.all(np.isfinite(viol)) or not np.isfinite(cost):
@@ -536,8 +531,11 @@ class AugmentedLagrangian:
 
 
 def damping_after_accept(damping: float, ratio: float, rule: str = "threshold") -> float:
-    """Levenberg-Marquardt damping after an accepted step whose gain ratio (actual over
-    predicted decrease of the merit) is ``ratio``; see :attr:`ALConfig.damping_update`."""
+    """Levenberg-Marquardt damping after an accepted step whose gain ratio ϱ (actual over
+    predicted decrease of the merit) is ``ratio``. 'threshold' (the default) divides it by 3 when
+    ϱ > 0.25 and doubles it otherwise; 'gain_ratio' (Nielsen's rule) scales it by
+    max(1/3, 1 − (2ϱ − 1)³): mediocre steps keep it, poor ones raise it up to 2×. A rejected
+    step multiplies it by 10 either way (in the solver). Why the default: docs/benchmarks.md §6."""
     if rule == "gain_ratio":
         damping *= max(1.0 / 3.0, 1.0 - (2.0 * min(ratio, 1.0) - 1.0) ** 3)
     else:

@@ -42,21 +42,32 @@ class Variable:
     """Description of one vector variable ``x_key ∈ R^dim``.
 
     ``rotvec_slices`` lists (start, stop) index ranges of the vector that hold rotation vectors;
-    the solver wraps them to angle ≤ π after each step (same rotation, better conditioned chart).
-    ``init_center``/``init_scale`` define the random initialisation where bounds are infinite:
-    uniform in ``center ± scale`` (clipped to the bounds).
+    after each step the solver replaces one of angle > 1.5π by the same rotation at angle ≤ π
+    (keeping the chart away from its singularity at 2π). The random initialisation is uniform in
+    ``init_center ± init_scale`` clipped to the bounds (within the bounds where that is empty).
     """
 
+    #: unique name of the variable in its NLP
     key: str
+    #: size of the vector
     dim: int
+    #: semantic type (:class:`VarType`; default generic)
     vtype: str = VarType.GENERIC
+    #: the robot or object it belongs to (default none)
     entity: str = ""
+    #: time index: its keyframe, or for a waypoint the keyframe its phase ends at (None: none)
     time: int | None = None
+    #: lower bound, scalar or per entry (None: −∞)
     lower: np.ndarray | None = None
+    #: upper bound, scalar or per entry (None: +∞)
     upper: np.ndarray | None = None
+    #: centre of the random initialisation, scalar or per entry (None: 0)
     init_center: np.ndarray | None = None
+    #: half-width of the random initialisation, scalar or per entry (None: 1)
     init_scale: np.ndarray | None = None
+    #: (start, stop) ranges of 3 entries that hold rotation vectors (default none)
     rotvec_slices: tuple[tuple[int, int], ...] = ()
+    #: free-form annotations, e.g. ``parent`` of a relative pose (default empty)
     meta: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -84,7 +95,8 @@ class Variable:
         return bool(np.any(np.isfinite(self.lower)) or np.any(np.isfinite(self.upper)))
 
     def sample(self, rng: np.random.Generator) -> np.ndarray:
-        """A random initial value: uniform within finite bounds, else center ± scale."""
+        """A random initial value: uniform in center ± scale clipped to the bounds (uniform within
+        the bounds where that interval is empty)."""
         lo = np.where(np.isfinite(self.lower), self.lower, self.init_center - self.init_scale)
         hi = np.where(np.isfinite(self.upper), self.upper, self.init_center + self.init_scale)
         lo2 = np.maximum(lo, self.init_center - self.init_scale)

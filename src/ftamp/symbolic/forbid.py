@@ -3,8 +3,10 @@
 Given a task with states ``s_0 .. s_K`` along a plan, the plan *contains* ``<p_0 .. p_L>`` when
 there is an offset ``j`` (``0 <= j <= K - L``) with ``p_l ⊆ s_{j+l}`` for every ``l``.
 :func:`forbid_sequence` returns a task whose plans, projected on operator names, are exactly the
-plans of the input task that do not contain the sequence (appendix B of the RA-L 2022 paper,
-restated in /work/shared/docs/FNPP_DETAILS.md, for any ``L``).
+plans of the input task that do not contain the sequence, for any ``L`` (the reformulation of the
+thesis' ch. 5, the Factored-NLP Planner, given formally in appendix B of the chapter's paper:
+Ortiz-Haro, Karpas, Katz, Toussaint, "A Conflict-Driven Interface Between Symbolic Planning and
+Nonlinear Constraint Solving", IEEE RA-L 7(4), 2022).
 
 Construction. New binary variables ``b_0 .. b_L`` (values ``"0"``, ``"1"``) track the matched
 prefix: after step ``t``, ``b_l = 1`` iff ``p_{l-i} ⊆ s_{t-i}`` for ``i = 0..l``. Hence, for each
@@ -17,7 +19,7 @@ operator ``a`` with successor ``s'``:
 * ``s0' = s0 ∪ {b_0 = [p_0 ⊆ s0], b_l = 0 for l >= 1}``.
 
 ``[p_l ⊆ s']`` is turned into conditions on the state *before* ``a``: a fact of ``p_l`` that an
-unconditional effect of ``a`` sets is true or false outright (the FNPP_DETAILS rule "if eff(a)
+unconditional effect of ``a`` sets is true or false outright (the appendix's rule "if eff(a)
 assigns a variable of p_l a different value, the condition is false"), one fixed by a
 precondition likewise, and the remaining facts ``C`` must hold in ``s``. The value 1 is set under
 ``b_{l-1} = 1 ∧ C``; the value 0 under ``b_{l-1} = 0`` or under ``v = d'`` for each ``(v, d) ∈ C``
