@@ -56,7 +56,8 @@ def test_symk_fewer_plans_than_k_when_loopless_and_bounded():
     b.add_operator("one", pre={"x": "a"}, eff={"x": "b"})
     b.add_operator("two", pre={"x": "a"}, eff={"x": "b"})
     res = topk_symk(b.build(), 10, loopless=True, time_limit_s=30)
-    assert res.status is PlannerStatus.SOLVED and set(res.plans) == {("one",), ("two",)}
+    assert res.status is PlannerStatus.SOLVED, (res.message, res.stderr_tail)
+    assert len(res.plans) == 2 and set(res.plans) == {("one",), ("two",)}
 
 
 def test_symk_unsolvable():
@@ -66,7 +67,8 @@ def test_symk_unsolvable():
     b.set_goal({"x": "b"})
     b.add_operator("stay", pre={"x": "a"}, eff={"x": "a"})
     res = topk_symk(b.build(), 3, time_limit_s=30)
-    assert res.status is PlannerStatus.UNSOLVABLE and res.plans == ()
+    assert res.status is PlannerStatus.UNSOLVABLE, (res.message, res.stderr_tail)
+    assert res.plans == () and res.rejected == ()
 
 
 def test_symk_invalid_plans_are_rejected(tmp_path):
@@ -79,6 +81,7 @@ def test_symk_invalid_plans_are_rejected(tmp_path):
                     "printf '(teleport)\\n' > \"$out.3\"\nexit 0\n")
     fake.chmod(fake.stat().st_mode | stat.S_IEXEC)
     res = topk_symk(t, 3, binary=str(fake))
+    assert res.status is PlannerStatus.SOLVED, (res.message, res.stderr_tail)
     assert res.plans == (("pick B Q", "switch", "place B Q"),)
     assert [r.plan for r in res.rejected] == [("pick B Q", "place B Q", "switch"), ("teleport",)]
     assert "goal" in res.rejected[0].reason and "unknown" in res.rejected[1].reason
@@ -87,7 +90,8 @@ def test_symk_invalid_plans_are_rejected(tmp_path):
 def test_symk_timeout():
     t = stacking_task(9, robots=("Q", "W", "R"))
     res = topk_symk(t, 1000, time_limit_s=0.3)
-    assert res.status is PlannerStatus.TIMEOUT and res.plans == ()
+    assert res.status is PlannerStatus.TIMEOUT, (res.message, res.stderr_tail)
+    assert res.plans == ()
 
 
 def test_forbiditerative_topk():
@@ -101,28 +105,33 @@ def test_forbiditerative_topk():
 
 def test_forbiditerative_topk_conditional_effects_caveat():
     # forbiditerative's top-k search uses stubborn-set pruning, which is unsound with
-    # conditional effects: on this solvable task it reports no plan. The wrapper must say so
-    # in its message and never invent plans.
+    # conditional effects: on this solvable task (SymK finds 4 plans above) it reports no plan.
+    # The wrapper must say so in its message and never invent plans. A crash (status CRASH)
+    # gets the same message but not this status.
     t = cond_task()
     res = topk_forbiditerative(t, 3, time_limit_s=30)
-    for plan in res.plans:
-        assert validate_plan(t, plan).valid
-    if not res.plans:
-        assert res.status is PlannerStatus.UNSOLVABLE and "conditional effects" in res.message
+    assert res.status is PlannerStatus.UNSOLVABLE, (res.message, res.stderr_tail)
+    assert res.plans == () and res.rejected == ()
+    assert "conditional effects" in res.message and "not a proof" in res.message
+    # forbiditerative exits 0 even when its translator dies on a broken PDDL file: only its
+    # stderr tells that apart from a search that found nothing
+    assert "Traceback" not in res.stderr_tail, res.stderr_tail
 
 
 def test_forbiditerative_diverse_only_valid_plans():
+    # the diverse search (no stubborn sets) does find plans of the conditional-effect task;
+    # every plan it returns is valid, and the two cheapest are among them
     t = cond_task()
     res = topk_forbiditerative(t, 4, mode="diverse", time_limit_s=30)
-    assert res.status in (PlannerStatus.SOLVED, PlannerStatus.CRASH)
-    for plan in res.plans:
-        assert validate_plan(t, plan).valid
+    _check(t, res, 4)
+    assert len(res.plans) == 4 and res.planner == "forbiditerative-diverse"
+    assert {("pick B Q", "switch", "place B Q"), ("pick B W", "switch", "place B W")} <= set(res.plans)
     for rej in res.rejected:
         assert rej.reason
 
 
 def test_bad_arguments():
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="value 0: number of plans must be a positive int"):
         topk_symk(cond_task(), 0)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="value 'random': unknown forbiditerative mode"):
         topk_forbiditerative(cond_task(), 2, mode="random")
