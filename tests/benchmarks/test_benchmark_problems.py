@@ -3,6 +3,8 @@ discrete plan length N0 (optimal, Fast Downward astar(hmax)) is the documented o
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from ftamp.benchmarks import PROBLEM_DIR, builtin_problems
@@ -71,15 +73,21 @@ def test_cluttered_family_size_and_n0(k):
     assert _n0(p, FastDownwardConfig(search="lama-first")) == 12
 
 
-@pytest.mark.parametrize("bad", [0, 3, 34, -2, 2.0, True])
-def test_tower_rejects_bad_sizes(bad):
-    with pytest.raises(InputError):
+@pytest.mark.parametrize("bad, reason", [(0, "n_blocks must be an even integer >= 2"),
+                                         (3, "n_blocks must be an even integer >= 2"),
+                                         (34, "at most 16 blocks fit in the arms' reach"),
+                                         (-2, "n_blocks must be an even integer >= 2"),
+                                         (2.0, "n_blocks must be an even integer >= 2"),
+                                         (True, "n_blocks must be an even integer >= 2")])
+def test_tower_rejects_bad_sizes(bad, reason):
+    with pytest.raises(InputError, match=re.escape(f"field 'n_blocks', value {bad!r}: {reason}")):
         tower_problem(bad)
 
 
 @pytest.mark.parametrize("bad", [-1, 7, 1.0])
 def test_cluttered_rejects_bad_sizes(bad):
-    with pytest.raises(InputError):
+    msg = f"field 'n_obstacles', value {bad!r}: n_obstacles must be an integer in 0..6"
+    with pytest.raises(InputError, match=re.escape(msg)):
         cluttered_table_problem(bad)
 
 
@@ -91,7 +99,7 @@ def test_family_names_and_files(tmp_path):
     for p in paths:
         back = load_problem(p)
         assert back == scalability_problem(p.stem)
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"value 'tower_x': unknown scalability problem \(known: tower_4,"):
         scalability_problem("tower_x")
 
 

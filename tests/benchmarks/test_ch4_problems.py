@@ -130,7 +130,8 @@ def test_hanoi_second_tower_is_rejected():
     states = d.state_sequence(["pick C Q C_init", "place C Q table_b", "pick B Q B_init",
                                "place B Q C"])
     assert states[-1]["parent_B"] == "C"
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"step 3: operator 'place B Q table_b' not applicable, "
+                                         r"precondition \{'clear_table_b': 'yes'\}"):
         d.state_sequence(["pick C Q C_init", "place C Q table_b", "pick B Q B_init",
                           "place B Q table_b"])
 
@@ -138,7 +139,8 @@ def test_hanoi_second_tower_is_rejected():
 def test_hanoi_held_cube_is_no_peg():
     """Nothing is placed on a cube another arm is holding."""
     d = domain_from_problem(load_problem(PROBLEM_DIR / "hanoi_0.yaml"))
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"step 2: operator 'place B Q A' not applicable, "
+                                         r"precondition \{'clear_A': 'yes'\} fails in \{'clear_A': 'held'\}"):
         d.state_sequence(["pick B Q B_init", "pick A W A_init", "place B Q A"])
 
 

@@ -185,7 +185,7 @@ def test_api_outputs_are_atomic(tmp_path, monkeypatch):
 
     monkeypatch.setattr(viewer, "write_viewer", boom)
     out = tmp_path / "o"
-    with pytest.raises(RuntimeError):
+    with pytest.raises(RuntimeError, match="disk full"):
         api.write_outputs(prob, sol, out)
     assert list(tmp_path.iterdir()) == []            # neither the folder nor a temp folder
     monkeypatch.undo()

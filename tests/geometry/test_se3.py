@@ -109,7 +109,7 @@ def test_relative_pose_error_fd(with_target):
 
 
 def test_bad_shape_raises():
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match=r"value \(5,\): pose vector must have 6 entries"):
         se3.pose_vec_to_matrix(np.zeros(5))
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match=r"value \(3, 3\): pose must be pin\.SE3, 4x4 matrix"):
         se3.as_se3(np.zeros((3, 3)))

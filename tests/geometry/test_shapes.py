@@ -58,11 +58,11 @@ def test_coal_cached_and_dims():
 
 
 def test_invalid_shapes():
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match=r"value \(1, 2\): box size needs 3 entries"):
         Box((1, 2))
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match="'radius', value -1: must be a positive finite number"):
         Sphere(-1)
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match=r"'length', value -0\.1: must be a finite number >= 0"):
         Capsule(-0.1, 0.1)
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match="'radius', value nan: must be a positive finite number"):
         Cylinder(0.1, float("nan"))

@@ -135,9 +135,9 @@ def test_peer_solves_pick_keyframe(name, pick_nlp):
 
 def test_missing_init_and_unknown_peer_are_errors():
     from ftamp.errors import InvalidValueError
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match="initial values missing for some variables"):
         peer_solver("slsqp")(circle_nlp(0.5), {})
-    with pytest.raises(UnknownNameError):
+    with pytest.raises(UnknownNameError, match="value 'nope': unknown peer solver"):
         peer_solver("nope")
 
 

@@ -135,7 +135,7 @@ def test_interleaved_caches(arm):
     np.testing.assert_allclose(Tb, _dh_tcp(qb), atol=1e-12)
     np.testing.assert_allclose(Ja, _fd_frame_jacobian(arm, qa, "panda_hand_tcp"), atol=1e-7)
     np.testing.assert_allclose(Jb, _fd_frame_jacobian(arm, qb, "panda_hand_tcp"), atol=1e-7)
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match=r"value \(6,\): configuration of robot 'arm' needs 7 entries"):
         arm.fk(np.zeros(6))
 
 

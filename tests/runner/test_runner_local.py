@@ -67,9 +67,9 @@ def test_resume_after_an_interrupted_run_has_no_duplicates_and_no_losses(tmp_pat
 
     def stop_after_3(done, total, rec):
         if done == 3:
-            raise Stop
+            raise Stop("stopped after 3 jobs")
 
-    with pytest.raises(Stop):
+    with pytest.raises(Stop, match="stopped after 3 jobs"):
         run_jobs(jobs, path, _pool(), progress=stop_after_3)
     first = read_records(path)
     assert len(first) == 3

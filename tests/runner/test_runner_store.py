@@ -46,7 +46,7 @@ def test_job_rejects_bad_key_kwargs_and_timeout():
 
 def test_job_is_frozen():
     job = Job("k", "m:f", {})
-    with pytest.raises(AttributeError):
+    with pytest.raises(AttributeError, match="cannot assign to field 'key'"):
         job.key = "other"  # type: ignore[misc]
 
 

@@ -28,7 +28,7 @@ def test_detour_is_removed():
 
 
 def test_invalid_input_plan_is_refused():
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="not a valid plan: step 0: operator 'move hand b' not applicable"):
         eliminate_redundant_actions(_detour_task(), ["move hand b"])
 
 

@@ -114,7 +114,7 @@ def test_valid_plan_from_fake_binary_and_missing_plan(tmp_path):
     ok = _fake_binary(tmp_path, "(pick A Q A_init)\\n(place A Q table_0)\\n")
     r = run_fast_downward(t, FastDownwardConfig(binary=ok))
     assert r.status is PlannerStatus.SOLVED and r.plan == ("pick A Q A_init", "place A Q table_0")
-    with pytest.raises(PlannerError):
+    with pytest.raises(PlannerError, match="cannot run Fast Downward binary .*missing"):
         run_fast_downward(t, FastDownwardConfig(binary=str(tmp_path / "missing")))
 
 
@@ -128,5 +128,5 @@ def test_exit_code_mapping_and_plan_parsing():
         assert status_from_exit_code(code) is PlannerStatus.CRASH
     assert status_from_exit_code(None, timed_out=True) is PlannerStatus.TIMEOUT
     assert parse_plan_text("(a b)\n( c )\n; cost = 2 (unit cost)\n") == ("a b", "c")
-    with pytest.raises(PlannerError):
+    with pytest.raises(PlannerError, match="unreadable plan line 'garbage'"):
         parse_plan_text("garbage\n")

@@ -101,9 +101,9 @@ def test_structure_of_reformulation_and_names():
                     fact = var.name[3:-1].split("=")
                     v = [u.name for u in f2.variables].index(fact[0])
                     assert st[i] == int(f2.variables[v].values[st[v]] == fact[1])
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="the sequence to forbid needs at least one partial state"):
         forbid_sequence(t, [])
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="value 'p9': unknown value of variable 'pos'"):
         forbid_sequence(t, [{"pos": "p9"}])
     # a sequence already matched in the initial state (L = 0) leaves no plan
     dead = forbid_sequence(t, [{"pos": "p0"}])  # (no shortcut: the initial state matches)

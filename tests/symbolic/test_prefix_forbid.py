@@ -147,9 +147,10 @@ def test_names_variables_and_edge_cases():
     # the empty prefix forbids every plan; no sequences: the task itself
     assert plans_up_to(forbid_prefixes(t, [()]).task, 4) == []
     assert forbid_prefixes(t, []).task is t
-    with pytest.raises(UnknownNameError):
+    with pytest.raises(UnknownNameError,
+                       match=r"prefixes\[0\]', value 'fly': unknown operator in a sequence"):
         forbid_prefixes(t, [("fly",)])
-    with pytest.raises(UnknownNameError):
+    with pytest.raises(UnknownNameError, match="value 'fwd0': not an operator of the compiled task"):
         comp.to_original(["fwd0"])
 
 

@@ -60,7 +60,7 @@ def test_applicable_successor_and_conditional_effects():
     assert t.successor(s, "reset W") == (0, 0, 0)
     with pytest.raises(InputError, match="not applicable"):
         t.successor(s, "place B Q table_0")
-    with pytest.raises(UnknownNameError):
+    with pytest.raises(UnknownNameError, match="value 'fly': unknown operator"):
         t.operator("fly")
     assert [o.name for o in t.applicable_operators(s)] == ["pick B Q B_init", "reset W"]
 

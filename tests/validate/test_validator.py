@@ -231,15 +231,15 @@ def test_unsolved_status(pp_domain, pp_solution):
 
 def test_solution_of_another_problem_raises(pp_solution):
     other = domain_from_problem(load_problem(ftamp.benchmarks.problem_path("two_robot_stack")))
-    with pytest.raises(InputError) as e:
+    with pytest.raises(InputError, match="the solution's robots are not those of this problem") as e:
         validate_solution(other, pp_solution)
     assert e.value.field.startswith("keyframes[0].")
 
 
 def test_misuse_raises(pp_domain, pp_solution):
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="value 'dict': expected a ftamp.solution.Solution"):
         validate_solution(pp_domain, pp_solution.to_dict())
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"tol\.penetration', value -1\.0: tolerance must be a finite"):
         validate_solution(pp_domain, pp_solution, tol=ValidationTolerances(penetration=-1.0))
 
 

@@ -101,10 +101,14 @@ def test_sort_problems():
                                     "hanoi_tower", "zeta"]
 
 
-@pytest.mark.parametrize("bad", [{}, {("lab_1",): {}}, {("lab_1", "s"): {"runs": 1}},
-                                 {("lab_1", "s"): {**_entry(1, 1, 1, 0, 1, 0), "rate": 2.0}}])
-def test_malformed_summary_raises(tmp_path, bad):
-    with pytest.raises(InputError):
+@pytest.mark.parametrize("bad, message", [
+    ({}, "expected a non-empty summary"),
+    ({("lab_1",): {}}, r"summary keys must be \(problem, solver\) string pairs"),
+    ({("lab_1", "s"): {"runs": 1}}, r"missing keys \['solved', 'rate'"),
+    ({("lab_1", "s"): {**_entry(1, 1, 1, 0, 1, 0), "rate": 2.0}},
+     r"rate', value 2\.0: rate must be a number in \[0, 1\]")])
+def test_malformed_summary_raises(tmp_path, bad, message):
+    with pytest.raises(InputError, match=message):
         plot_benchmark(bad, tmp_path)
 
 

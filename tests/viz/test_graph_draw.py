@@ -89,11 +89,11 @@ def test_svg_of_trajectory_graph_and_bare_nlp(domain, tmp_path):
 
 
 def test_bad_arguments(graph, tmp_path):
-    with pytest.raises(UnknownNameError):
+    with pytest.raises(UnknownNameError, match=r"value 'NoSuchFactor\(1\)': no factor of this name"):
         draw_factor_graph(graph, tmp_path / "x.png", highlight_factors=["NoSuchFactor(1)"])
-    with pytest.raises(UnknownNameError):
+    with pytest.raises(UnknownNameError, match="value 'Z_9': no variable of this key"):
         draw_factor_graph(graph, tmp_path / "x.png", highlight_variables=["Z_9"])
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match=r"x\.gif': picture must end in \.png, \.svg or \.pdf"):
         draw_factor_graph(graph, tmp_path / "x.gif")
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="value 'object': expected a PNTCGraph or a FactoredNLP"):
         draw_factor_graph(object(), tmp_path / "x.png")

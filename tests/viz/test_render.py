@@ -165,11 +165,11 @@ def test_misuse_raises_typed_errors(robot, bodies, tmp_path):
         RobotState(robot, np.zeros(3))
     with pytest.raises(InvalidValueError, match="duplicate"):
         SceneSnapshot((), (bodies[0], bodies[0]))
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match=r"field 'bodies\.b\.pose', value \(3, 3\): cannot read pose"):
         BodyState("b", Box((0.1, 0.1, 0.1)), np.eye(3))
     with pytest.raises(InvalidValueError, match="colour"):
         BodyState("b", Box((0.1, 0.1, 0.1)), np.eye(4), (2.0, 0, 0))
-    with pytest.raises(InvalidValueError):
+    with pytest.raises(InvalidValueError, match="value -1.0: camera distance must be positive"):
         Camera((0, 0, 0), -1.0)
     snap = _snap(robot, bodies, PANDA_HOME)
     with pytest.raises(InputError, match="2 paths"):
@@ -187,7 +187,7 @@ def test_snapshot_is_frozen_and_copies_q(robot, bodies):
     assert rs.q[0] == PANDA_HOME[0] and not rs.q.flags.writeable
     snap = SceneSnapshot([rs], list(bodies), "x")
     assert isinstance(snap.robots, tuple) and isinstance(snap.bodies, tuple)
-    with pytest.raises(AttributeError):
+    with pytest.raises(AttributeError, match="cannot assign to field 'label'"):
         snap.label = "y"  # type: ignore[misc]
     assert rs == RobotState(robot, PANDA_HOME) and rs != RobotState(robot, q)
     assert "table" in repr(snap)
