@@ -159,6 +159,110 @@ def test_graph_writes_a_picture(capsys, tmp_path):
     assert code == 0 and "<svg" in svg.read_text()
 
 
+# what `ftamp graph` drew, read back from its SVG: matplotlib writes every patch as a
+# <g id="patch_N"> with one <path> (a factor square: straight lines only; a variable circle:
+# Bezier curves, "C") whose style names its fill, and every text as a comment before its glyphs
+_SVG = "{http://www.w3.org/2000/svg}"
+_WAYPOINT_FILL = "#eeeeee"          # graph_draw's face of trajectory variables
+
+
+def _drawn(path: Path):
+    """(factor squares by fill colour, variable circles by fill colour, text labels)."""
+    import re
+    import xml.etree.ElementTree as ET
+    from collections import Counter
+
+    text = path.read_text()
+    squares: Counter = Counter()
+    circles: Counter = Counter()
+    for g in ET.fromstring(text).iter(f"{_SVG}g"):
+        if not g.get("id", "").startswith("patch_"):
+            continue
+        style = g.find(f"{_SVG}path").get("style", "")
+        if "stroke" not in style:   # the figure's background
+            continue
+        fill = re.search(r"fill: (#[0-9a-f]{6})", style).group(1)
+        (circles if "C" in g.find(f"{_SVG}path").get("d") else squares)[fill] += 1
+    return squares, circles, Counter(re.findall(r"<!-- (.*?) -->", text))
+
+
+def _graph_nlp(trajectories: bool, waypoints: int = 5):
+    """The factored NLP `ftamp graph pick_place --plan PLAN` draws, built directly."""
+    from ftamp.pntc.builder import BuildOptions, build_graph
+    from ftamp.viz.viewer import as_domain
+
+    opts = BuildOptions(trajectories=trajectories, waypoints=waypoints)
+    return build_graph(as_domain(api.load("pick_place")), PLAN.split(";"), opts).nlp
+
+
+def _draw(capsys, out: Path, *options):
+    code, stdout, err = _run(capsys, "graph", "pick_place", "--plan", PLAN, *options,
+                             "--out", str(out))
+    assert code == 0 and stdout.strip() == str(out), err
+    return _drawn(out)
+
+
+def test_graph_hide_leaves_a_factor_type_out(capsys, tmp_path):
+    from collections import Counter
+
+    from ftamp.viz.graph_draw import COLLISION_COLOR
+
+    nlp = _graph_nlp(trajectories=False)
+    types = Counter(f.ftype for f in nlp.factors)
+    others = {t: n for t, n in types.items() if t != "Collision"}
+    assert types["Collision"] > 0 and {"Kin", "Ref", "Grasp"} <= set(others)
+
+    sq, ci, lab = _draw(capsys, tmp_path / "plain.svg")
+    assert sq[COLLISION_COLOR] > 0                            # collision factors drawn brown
+    assert {t: lab[t] for t in others} == others              # every other one, labelled
+    assert sum(ci.values()) == len(nlp.variables)
+
+    sq_h, ci_h, lab_h = _draw(capsys, tmp_path / "hidden.svg", "--hide", "Collision")
+    assert sq_h[COLLISION_COLOR] == 0
+    assert not any(t.startswith("×") for t in lab_h)          # nor grouped ones
+    assert sum(sq_h.values()) == sum(others.values()) < sum(sq.values())
+    assert {t: lab_h[t] for t in others} == others            # the others all stay
+    assert ci_h == ci                                         # and so do the variables
+
+    # repeatable: two types out, collisions untouched
+    sq_2, _, lab_2 = _draw(capsys, tmp_path / "two.svg", "--hide", "Kin", "--hide", "Ref")
+    assert lab_2["Kin"] == lab_2["Ref"] == 0 and lab_2["Grasp"] == types["Grasp"]
+    assert sq_2[COLLISION_COLOR] == sq[COLLISION_COLOR]
+    assert sum(sq_2.values()) == sum(sq.values()) - types["Kin"] - types["Ref"]
+
+
+def test_graph_trajectories_adds_trajectory_variables_and_factors(capsys, tmp_path):
+    from collections import Counter
+
+    from ftamp.viz.graph_draw import BOUNDARY_COLOR, COLLISION_COLOR
+
+    keyframes, full, few = (_graph_nlp(False), _graph_nlp(True, 5), _graph_nlp(True, 3))
+    n_wp = {name: sum(v.vtype == "trajectory" for v in g.variables)
+            for name, g in (("keyframes", keyframes), ("full", full), ("few", few))}
+    assert n_wp["keyframes"] == 0 < n_wp["few"] < n_wp["full"]
+    n_boundary = Counter(f.ftype for f in full.factors)["Boundary"]
+    assert n_boundary > 0
+
+    sq, ci, lab = _draw(capsys, tmp_path / "default.svg")
+    assert ci[_WAYPOINT_FILL] == 0 and sq[BOUNDARY_COLOR] == 0 and lab["Boundary"] == 0
+    assert sum(ci.values()) == len(keyframes.variables)
+
+    sq_t, ci_t, lab_t = _draw(capsys, tmp_path / "traj.svg", "--trajectories")
+    assert ci_t[_WAYPOINT_FILL] == n_wp["full"]                # one small circle per waypoint
+    assert sum(ci_t.values()) == len(full.variables)
+    assert sq_t[BOUNDARY_COLOR] == lab_t["Boundary"] == n_boundary
+    assert sum(sq_t.values()) > sum(sq.values())
+    assert all(lab_t[v.key] == 1 for v in keyframes.variables)  # the keyframes stay
+
+    _, ci_w, _ = _draw(capsys, tmp_path / "few.svg", "--trajectories", "--waypoints", "3")
+    assert ci_w[_WAYPOINT_FILL] == n_wp["few"]
+
+    sq_th, ci_th, _ = _draw(capsys, tmp_path / "traj_hidden.svg", "--trajectories",
+                            "--hide", "Collision")
+    assert sq_th[COLLISION_COLOR] == 0 and ci_th == ci_t
+    assert sq_th[BOUNDARY_COLOR] == n_boundary
+
+
 def test_console_script_help_documents_exit_codes():
     exe = Path(sys.executable).with_name("ftamp")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "ftamp.cli"]
