@@ -155,7 +155,7 @@ def test_pushed_ball_slides_on_its_support_along_the_trajectory(dom):
     from ftamp.validate import validate_solution
 
     g = build_graph(dom, PLAN, BuildOptions(trajectories=True, waypoints=6))
-    rules = [g.origins[id(f)] for f in g.nlp.factors if g.origins[id(f)].rule == "traj_push_support"]
+    rules = [g.origin(f) for f in g.nlp.factors if g.origin(f).rule == "traj_push_support"]
     assert sorted({o.step for o in rules}) == [2] and len(rules) == 4  # phase 2 -> 3, waypoints 1..4
 
     sol = solve_problem(problem_from_text(ONE_PANDA), solver="single_plan", seed=0, time_limit=60,

@@ -120,11 +120,11 @@ def test_merge_stutter_keeps_states_tied_by_other_rules():
 
     def graph(rule):
         fs = [object(), object()]
-        origins = {id(fs[0]): FactorOrigin("kin", 1, ((1, (("parent_B1", "B1_init"),)),
-                                                     (2, (("parent_B1", "M"),)))),
-                   id(fs[1]): FactorOrigin(rule, 2, ((2, (("parent_B1", "M"),)),
-                                                    (3, (("parent_B1", "M"),))))}
-        return SimpleNamespace(origins=origins), fs
+        origins = {fs[0]: FactorOrigin("kin", 1, ((1, (("parent_B1", "B1_init"),)),
+                                                 (2, (("parent_B1", "M"),)))),
+                   fs[1]: FactorOrigin(rule, 2, ((2, (("parent_B1", "M"),)),
+                                                (3, (("parent_B1", "M"),))))}
+        return SimpleNamespace(origin=origins.__getitem__), fs
 
     g, fs = graph("equal")
     assert merge_stutter(g, fs, 1, seq) == [seq[0], held, seq[3]]
@@ -139,8 +139,8 @@ def test_trajectory_factors_are_not_stutter_invariant_keyframe_rules_are(field2)
 
     g = build_graph(field2, field2.state_sequence(PLAN_OK), BuildOptions(trajectories=True,
                                                                          waypoints=4))
-    rules = {g.origins[id(f)].rule for f in g.nlp.factors}
-    traj = [f for f in g.nlp.factors if g.origins[id(f)].rule.startswith("traj")]
+    rules = {g.origin(f).rule for f in g.nlp.factors}
+    traj = [f for f in g.nlp.factors if g.origin(f).rule.startswith("traj")]
     assert traj and not stutter_invariant(g, traj[:1])
     kf = keyframes_nlp(g)
     assert stutter_invariant(g, kf.factors)
@@ -149,7 +149,7 @@ def test_trajectory_factors_are_not_stutter_invariant_keyframe_rules_are(field2)
     push = domain_from_problem(load_problem(problem_path("push_1")))
     plan = [n for n in _push_plan(push)]
     gp = build_graph(push, push.state_sequence(plan))
-    assert {gp.origins[id(f)].rule for f in gp.nlp.factors} >= {"push_contact", "push_direction"}
+    assert {gp.origin(f).rule for f in gp.nlp.factors} >= {"push_contact", "push_direction"}
     assert stutter_invariant(gp, gp.nlp.factors)
 
 
