@@ -176,33 +176,54 @@ def test_assembly_batch_takes_one_to_one_wrappers_only(keyframe_graph):
     np.testing.assert_allclose(Jn, Jr, rtol=0, atol=TOL)
 
 
-def test_jacobian_matches_finite_differences(keyframe_graph):
-    """The compiled Jacobian is the derivative of the compiled residual (rows away from
-    switches between the culled bound and the exact distance)."""
-    nlp = keyframe_graph.nlp
-    vals = sample_values(nlp, np.random.default_rng(2))
-    fs, xs = _collisions(nlp, vals)
-    f, x = max(zip(fs, xs), key=lambda fx: fx[0].dim)
-    r0, Js = f.evaluate(x, True, EvalContext(True))
-    h = 1e-6
+def _central_differences(f, x, h):
+    """d r / d x of a factor's compiled residual by central differences, all of its columns
+    (the factor's variables side by side, as ``np.hstack`` of its Jacobian blocks)."""
+    cols = []
     for j, xj in enumerate(x):
-        for c in range(min(xj.size, 6)):
+        for c in range(xj.size):
             xp = [v.copy() for v in x]
             xm = [v.copy() for v in x]
             xp[j][c] += h
             xm[j][c] -= h
             rp, _ = f.evaluate(xp, False, EvalContext(False))
             rm, _ = f.evaluate(xm, False, EvalContext(False))
-            fd = (rp - rm) / (2 * h)
-            ok = np.abs(fd - Js[j][:, c]) < 1e-4
-            assert np.mean(ok) > 0.95
+            cols.append((rp - rm) / (2 * h))
+    return np.array(cols).T
+
+
+def test_jacobian_matches_finite_differences(keyframe_graph):
+    """The compiled Jacobian is the derivative of the compiled residual, on the rows that are
+    live: pairs whose exact distance (``distances``, no culling) is at least 1 mm inside
+    ``margin + cull``, so that no bound can cull them at the point or at the differences'
+    points, through coal (boxes) and through the capsule pass."""
+    nlp = keyframe_graph.nlp
+    h, tol = 1e-6, 1e-5
+    n_live = {"capsule": 0, "coal": 0}
+    for seed in range(3):
+        vals = sample_values(nlp, np.random.default_rng(seed))
+        for f, x in zip(*_collisions(nlp, vals)):
+            live = f.distances(dict(zip(f.keys, x))) < f.margin + f.cull - 1e-3
+            if not live.any():
+                continue
+            r, Js = f.evaluate(x, True, EvalContext(True))
+            J = np.hstack(Js)[live]
+            assert np.all(r[live] > -f.cull)            # evaluated exactly, not culled
+            scale = np.abs(J).max(axis=1, keepdims=True)  # each row's own scale
+            assert np.all(scale > 1e-6)                  # a non-zero Jacobian row to compare
+            fd = _central_differences(f, x, h)[live]
+            np.testing.assert_allclose(J / scale, fd / scale, rtol=tol, atol=tol,
+                                       err_msg=f"{f.name}, seed {seed}")
+            n_live["capsule" if f._capsules is not None else "coal"] += int(live.sum())
+    assert n_live["capsule"] >= 50 and n_live["coal"] >= 10, n_live  # 79 and 16
 
 
 def test_compaction_checks_fixed_collisions_without_compiling_batches(traj_graph, monkeypatch):
     """Collision factors that lose every variable to Ref-fixed values are evaluated once, all
     together, when the graph is compacted: the same constant violation as factor-by-factor
     evaluation, and no CollisionBatch compiled (a trajectory graph with fixed waypoints has
-    thousands of them; compiling one batch each cost lab_5 seconds)."""
+    thousands of them, each evaluated once: compiling a batch for each would cost more than
+    the evaluation it serves)."""
     from ftamp.constraints import collision_batch
     from ftamp.nlp import FactoredNLP, Ref
 
@@ -235,8 +256,7 @@ def test_box_bound_is_a_lower_bound():
     proves many pairs apart that the bounding spheres do not."""
     import pinocchio as pin
 
-    from ftamp.constraints._capsules import box_bounds
-    from ftamp.constraints.collision import _signed_distance_rt
+    from ftamp.constraints._capsules import _signed_distance_rt, box_bounds
     from ftamp.geometry.shapes import Box, Capsule, bounding_radius
 
     rng = np.random.default_rng(0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -31,9 +32,16 @@ def write(tmp_path: Path, d, name: str = "p.yaml") -> Path:
     return p
 
 
+def pins(*parts: str) -> str:
+    """A ``pytest.raises`` ``match=`` pattern: the message contains every one of ``parts``
+    (literally, in any order)."""
+    return "(?s)" + "".join(f"(?=.*{re.escape(p)})" for p in parts)
+
+
 def expect_error(tmp_path, d, field, value_part=None, msg_part=None, name="p.yaml"):
     path = write(tmp_path, d, name)
-    with pytest.raises(ProblemFileError) as ei:
+    parts = [str(path)] + [p for p in (field and f"field '{field}'", value_part, msg_part) if p]
+    with pytest.raises(ProblemFileError, match=pins(*parts)) as ei:
         load_problem(path)
     e = ei.value
     assert e.source == str(path)
@@ -159,7 +167,7 @@ def test_entity_and_names():
     assert p.names("block") == ["A", "B"] and p.names("placeable") == ["table"]
     with pytest.raises(UnknownNameError, match="did you mean 'table'"):
         p.entity("tabel")
-    with pytest.raises(UnknownNameError):
+    with pytest.raises(UnknownNameError, match=r"unknown entity kind \(did you mean 'robot'\?\)"):
         p.names("robotz")
     assert "two_robot_stack" in repr(p) and "RobotSpec(name='Q'" in repr(p.robots[0])
 
@@ -261,20 +269,19 @@ def test_equality_is_sensitive(tmp_path):
 def test_yaml_syntax_error_reports_line(tmp_path):
     text = (PROBLEMS / "two_robot_stack.yaml").read_text().replace("goal:\n  parents: {B: A}",
                                                                   "goal:\n  parents: {B: A\n")
-    e = expect_error(tmp_path, text, None)
-    assert "YAML syntax error at line" in str(e)
+    expect_error(tmp_path, text, None, msg_part="YAML syntax error at line")
 
 
 def test_truncated_and_empty_files(tmp_path):
     expect_error(tmp_path, "", None, msg_part="empty")
     expect_error(tmp_path, "- a\n- b\n", None, msg_part="must be a mapping")
-    e = expect_error(tmp_path, "name: x\nrobots: [{name: R\n", None)
-    assert "line" in str(e)
+    expect_error(tmp_path, "name: x\nrobots: [{name: R\n", None,
+                 msg_part="YAML syntax error at line 3")
 
 
 def test_duplicate_key_reports_line(tmp_path):
-    e = expect_error(tmp_path, "name: a\nname: b\nrobots: []\ngoal: {}\n", None)
-    assert "duplicate key 'name'" in str(e) and "line 2" in str(e)
+    expect_error(tmp_path, "name: a\nname: b\nrobots: []\ngoal: {}\n", None,
+                 msg_part="line 2, column 1: found duplicate key 'name'")
 
 
 def test_missing_file():

@@ -1,10 +1,38 @@
-"""Vectorised exact signed distance between capsules (segment–segment closest points)."""
+"""Narrow-phase distances shared by the per-factor collision evaluation
+(:mod:`ftamp.constraints.collision`) and the compiled one (:mod:`ftamp.constraints.collision_batch`):
+vectorised exact signed distances between capsules (segment–segment closest points), the box
+bounds of the broad phase, and coal's signed distance of one pair of geometries."""
 
 from __future__ import annotations
 
+import math
+
+import coal
 import numpy as np
 
 from ftamp.geometry.distance import point_box_distance
+
+_REQUEST = coal.DistanceRequest()
+_REQUEST.enable_signed_distance = True
+
+
+def _signed_distance_rt(geo_a, Ra, pa, geo_b, Rb, pb):
+    """coal signed distance of two geometries at poses; (d, witness a, witness b, n a→b)."""
+    res = coal.DistanceResult()
+    d = coal.distance(geo_a, coal.Transform3s(Ra, pa), geo_b, coal.Transform3s(Rb, pb),
+                      _REQUEST, res)
+    wa = res.getNearestPoint1()
+    wb = res.getNearestPoint2()
+    n = res.normal
+    nn = float(n @ n)
+    if abs(nn - 1.0) > 1e-9:
+        if nn > 1e-24:
+            n = n / math.sqrt(nn)
+        else:
+            diff = wb - wa
+            nd = math.sqrt(float(diff @ diff))
+            n = diff / nd if nd > 1e-12 else np.array([0.0, 0.0, 1.0])
+    return float(d), wa, wb, n
 
 
 def segment_closest_points(p1, q1, p2, q2):

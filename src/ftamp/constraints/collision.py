@@ -20,44 +20,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ftamp.constraints._capsules import _signed_distance_rt, box_bounds, capsule_pairs
 from ftamp.constraints.chain import Chain, ChainEval, RobotFrame, chain_keys, evaluate_chain, robot_kinematics
-import math
-
-import coal
-
-from ftamp.geometry.distance import signed_distance
-from ftamp.constraints._capsules import box_bounds, capsule_pairs
 from ftamp.constraints.collision_batch import batch_for, compiled_batch
+from ftamp.geometry.distance import signed_distance
 from ftamp.geometry.shapes import Box, Capsule, bounding_radius
 from ftamp.nlp.factor import EvalContext, Factor, Kind
 
 __all__ = ["Body", "Collision", "body_pose"]
 
-_REQUEST = coal.DistanceRequest()
-_REQUEST.enable_signed_distance = True
-
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def _signed_distance_rt(geo_a, Ra, pa, geo_b, Rb, pb):
-    """coal signed distance of two geometries at poses; (d, witness a, witness b, n a→b)."""
-    res = coal.DistanceResult()
-    d = coal.distance(geo_a, coal.Transform3s(Ra, pa), geo_b, coal.Transform3s(Rb, pb),
-                      _REQUEST, res)
-    wa = res.getNearestPoint1()
-    wb = res.getNearestPoint2()
-    n = res.normal
-    nn = float(n @ n)
-    if abs(nn - 1.0) > 1e-9:
-        if nn > 1e-24:
-            n = n / math.sqrt(nn)
-        else:
-            diff = wb - wa
-            nd = math.sqrt(float(diff @ diff))
-            n = diff / nd if nd > 1e-12 else np.array([0.0, 0.0, 1.0])
-    return float(d), wa, wb, n
 
 
 @dataclass(frozen=True, eq=False)

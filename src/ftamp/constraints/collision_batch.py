@@ -28,11 +28,12 @@ when all its bodies are capsules).
 from __future__ import annotations
 
 from collections import OrderedDict
+from typing import NamedTuple
 
 import numpy as np
 
-from ftamp.constraints._capsules import box_bounds, capsule_pairs
-from ftamp.constraints.chain import ChainSet, Const, PoseVar, RobotFrame, evaluate_chain, robot_kinematics
+from ftamp.constraints._capsules import _signed_distance_rt, box_bounds, capsule_pairs
+from ftamp.constraints.chain import ChainSet, PoseVar, RobotFrame, evaluate_chain, robot_kinematics
 from ftamp.errors import NLPStructureError
 from ftamp.nlp.factor import EvalContext
 
@@ -85,85 +86,189 @@ def _chain_columns(chain) -> dict:
     return cols
 
 
+def _value_sources(factors) -> tuple:
+    """Where each variable's value comes from: (key, factor index, argument position) of the
+    variable's first use, in order of first use."""
+    fetch: dict[str, tuple[int, int]] = {}
+    for fi, f in enumerate(factors):
+        for pos, k in enumerate(f.keys):
+            fetch.setdefault(k, (fi, pos))
+    return tuple((k, fi, pos) for k, (fi, pos) in fetch.items())
+
+
+def _source_key(el) -> tuple:
+    """The robot configuration a robot-frame element is evaluated at."""
+    return (id(el.robot), el.key, el.waypoint)
+
+
+def _sort_bodies(factors):
+    """The bodies of ``factors`` by how they are evaluated, each kind in order of first use:
+    ``robot_src`` (source key → index in ``sources``) and ``sources`` (robot, key, waypoint),
+    the robot configurations whose collision bodies are used; the distinct chain bodies that
+    depend on variables; the distinct constant chain bodies."""
+    robot_src: dict[tuple, int] = {}
+    sources: list[tuple] = []
+    var_bodies: dict[int, object] = {}
+    const_bodies: dict[int, object] = {}
+    for f in factors:
+        for b in f.bodies_a + f.bodies_b:
+            rb = b.robot_body
+            if rb is not None:
+                el = rb[0]
+                sk = _source_key(el)
+                if sk not in robot_src:
+                    robot_src[sk] = len(sources)
+                    sources.append((el.robot, el.key, el.waypoint))
+            elif any(isinstance(e, (PoseVar, RobotFrame)) for e in b.chain):
+                var_bodies.setdefault(id(b), b)
+            else:
+                const_bodies.setdefault(id(b), b)
+    return robot_src, sources, list(var_bodies.values()), list(const_bodies.values())
+
+
+def _constant_body_poses(bodies) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (N,3) and rotations (N,3,3) of constant chain bodies, evaluated once."""
+    if not bodies:
+        return np.zeros((0, 3)), np.zeros((0, 3, 3))
+    ctx = EvalContext(False)
+    ces = [evaluate_chain(b.chain, {}, False, ctx) for b in bodies]
+    return np.array([c.p for c in ces]).reshape(-1, 3), np.array([c.R for c in ces]).reshape(-1, 3, 3)
+
+
+def _side_rows(factors, counts: np.ndarray, bodies_of, col: int) -> np.ndarray:
+    """Per row of all ``factors`` (``counts`` rows each): the index of its body on one side
+    (column ``col`` of the pairs) in the list of every factor's bodies of that side."""
+    F = len(factors)
+    nb = np.array([len(bodies_of(f)) for f in factors], dtype=np.int64)
+    off = np.zeros(F, dtype=np.int64)
+    if F:
+        off[1:] = np.cumsum(nb)[:-1]
+    local = (np.concatenate([f.pairs[:, col] for f in factors]) if F
+             else np.zeros(0, np.int64))
+    return np.repeat(off, counts) + local
+
+
+def _per_body(factors, get, width=None) -> np.ndarray:
+    """``get(f)`` (one entry per body of a side, or ``width`` per body) of every factor,
+    concatenated."""
+    parts = [np.asarray(get(f)) for f in factors]
+    if not parts:
+        return np.zeros((0,) if width is None else (0, width))
+    out = np.concatenate(parts)
+    return out if width is None else out.reshape(-1, width)
+
+
+class _RowLayout(NamedTuple):
+    """The rows of all factors, factor after factor: per factor its row count and first row,
+    per row its factor and its body on side a / b in the concatenated bodies of that side."""
+    counts: np.ndarray
+    offsets: np.ndarray
+    factor: np.ndarray
+    body_a: np.ndarray
+    body_b: np.ndarray
+
+
+class _PieceArrays(NamedTuple):
+    """The Jacobian pieces as arrays: per piece its key's id and its columns [c0, c1); per
+    table body the number of its pieces and the first of them (a body's pieces are
+    consecutive)."""
+    key: np.ndarray
+    c0: np.ndarray
+    c1: np.ndarray
+    count: np.ndarray
+    start: np.ndarray
+
+
+class _BlockStarts:
+    """The buffer start and column count of the Jacobian blocks of (factor, key) pairs whose key
+    has pieces, looked up by the code ``factor * K + key id``."""
+
+    def __init__(self, codes: list[int], starts: list[int], widths: list[int], K: int):
+        codes_arr = np.array(codes, dtype=np.int64)
+        self.order = np.argsort(codes_arr, kind="stable")
+        self.codes_sorted = codes_arr[self.order]
+        self.start = np.array(starts, dtype=np.int64)
+        self.width = np.array(widths, dtype=np.int64)
+        self.K = K
+
+    def find(self, factor: np.ndarray, key: np.ndarray) -> np.ndarray:
+        """The block index of each (factor, key id)."""
+        return self.order[np.searchsorted(self.codes_sorted, factor * self.K + key)]
+
+
 class CollisionBatch:
     """Static index arrays for evaluating ``factors`` (Collision instances) all at once."""
 
     def __init__(self, factors, sizes: dict[str, int]):
         self.factors = tuple(factors)
         self.sizes = dict(sizes)
-        # -- where each variable's value comes from: (key, factor index, argument position)
-        fetch: dict[str, tuple[int, int]] = {}
-        for fi, f in enumerate(self.factors):
-            for pos, k in enumerate(f.keys):
-                fetch.setdefault(k, (fi, pos))
-        self.fetch = tuple((k, fi, pos) for k, (fi, pos) in fetch.items())
+        self.fetch = _value_sources(self.factors)
+        robot_src, sources, var_bodies, const_bodies = _sort_bodies(self.factors)
+        table = self._lay_out_body_table(sources, var_bodies, const_bodies)
+        self.const_p, self.const_R = _constant_body_poses(self.const_bodies)
+        pieces, body_pieces = self._lay_out_jacobian_pieces()
+        rows = self._lay_out_rows()
+        self._gather_row_geometry(rows, robot_src, table)
+        key_id = {k: i for i, k in enumerate(sorted({k for k, _, _ in pieces}))}
+        blocks = self._lay_out_jacobian_blocks(rows.counts, key_id)
+        piece_arrays = self._piece_arrays(pieces, body_pieces, key_id)
+        # per side, one entry per (row, Jacobian piece of that row's body)
+        self.contrib = [self._side_contributions(T, rows, piece_arrays, blocks)
+                        for T in (self.ta, self.tb)]
 
-        # -- body table: robot sources, variable chain bodies, constant chain bodies
-        robot_src: dict[tuple, int] = {}
-        self.robot_sources: list[tuple] = []  # (robot, key, waypoint, offset, nb)
-        var_bodies: dict[int, object] = {}
-        const_bodies: dict[int, object] = {}
-        for f in self.factors:
-            for b in f.bodies_a + f.bodies_b:
-                rb = b.robot_body
-                if rb is not None:
-                    el = rb[0]
-                    sk = (id(el.robot), el.key, el.waypoint)
-                    if sk not in robot_src:
-                        robot_src[sk] = len(self.robot_sources)
-                        self.robot_sources.append((el.robot, el.key, el.waypoint))
-                elif any(isinstance(e, (PoseVar, RobotFrame)) for e in b.chain):
-                    var_bodies.setdefault(id(b), b)
-                else:
-                    const_bodies.setdefault(id(b), b)
+    # ------------------------------------------------------------------ compilation steps
+    def _lay_out_body_table(self, sources, var_bodies, const_bodies) -> dict[int, int]:
+        """The body table: all collision bodies of each robot source, then the variable chain
+        bodies, then the constant ones. Sets ``robot_sources`` (robot, key, waypoint, offset,
+        number of bodies), ``n_robot``, ``var_bodies``, ``n_var``, ``var_chains``,
+        ``const_bodies``, ``n_table``; returns the table index of each chain body (by id)."""
         off = 0
-        src_off = []
-        srcs = []
-        for robot, key, wp in self.robot_sources:
+        self.robot_sources = []
+        for robot, key, wp in sources:
             nb = len(robot._body_frame_ids)
-            srcs.append((robot, key, wp, off, nb))
-            src_off.append(off)
+            self.robot_sources.append((robot, key, wp, off, nb))
             off += nb
-        self.robot_sources = srcs
         self.n_robot = off
         table: dict[int, int] = {}
-        self.var_bodies = list(var_bodies.values())
+        self.var_bodies = var_bodies
         for b in self.var_bodies:
             table[id(b)] = off
             off += 1
         self.n_var = len(self.var_bodies)
         self.var_chains = ChainSet([b.chain for b in self.var_bodies])
-        self.const_bodies = list(const_bodies.values())
+        self.const_bodies = const_bodies
         for b in self.const_bodies:
             table[id(b)] = off
             off += 1
         self.n_table = off
-        if self.const_bodies:
-            ctx = EvalContext(False)
-            ces = [evaluate_chain(b.chain, {}, False, ctx) for b in self.const_bodies]
-            self.const_p = np.array([c.p for c in ces]).reshape(-1, 3)
-            self.const_R = np.array([c.R for c in ces]).reshape(-1, 3, 3)
-        else:
-            self.const_p = np.zeros((0, 3))
-            self.const_R = np.zeros((0, 3, 3))
+        return table
 
-        def tindex(b) -> int:
+    def _table_indices(self, bodies, robot_src: dict, table: dict) -> np.ndarray:
+        """The body-table index of each of ``bodies``."""
+        out = []
+        for b in bodies:
             rb = b.robot_body
             if rb is not None:
                 el, i = rb
-                return src_off[robot_src[(id(el.robot), el.key, el.waypoint)]] + i
-            return table[id(b)]
+                out.append(self.robot_sources[robot_src[_source_key(el)]][3] + i)
+            else:
+                out.append(table[id(b)])
+        return np.array(out, dtype=np.int64)
 
-        # -- Jacobian pieces: per table body and variable, (key, c0, c1)
+    def _lay_out_jacobian_pieces(self) -> tuple[list[tuple[str, int, int]], dict[int, list[int]]]:
+        """One piece (key, c0, c1) per (table body, variable) with the columns its Jacobian can
+        touch: one per robot body, one per key of a variable chain body, none for constant
+        bodies. Sets ``var_pieces`` (piece, var body, key, c0, c1), ``n_pieces`` and ``width``
+        (the widest piece); returns the pieces and, per table index, its piece indices."""
         pieces: list[tuple[str, int, int]] = []
-        body_pieces: dict[int, list[int]] = {}  # table index -> piece indices
+        body_pieces: dict[int, list[int]] = {}
         for robot, key, wp, o, nb in self.robot_sources:
             n = robot.nq
             c0 = 0 if wp is None else wp * n
             for i in range(nb):
                 body_pieces[o + i] = [len(pieces)]
                 pieces.append((key, c0, c0 + n))
-        self.var_pieces: list[tuple[int, int, str, int, int]] = []  # (piece, var body, key, c0, c1)
+        self.var_pieces: list[tuple[int, int, str, int, int]] = []
         for vi, b in enumerate(self.var_bodies):
             lst = []
             for k, (c0, c1) in _chain_columns(b.chain).items():
@@ -179,57 +284,47 @@ class CollisionBatch:
                 raise NLPStructureError(f"Collision: variable '{k}' has size {self.sizes.get(k)}, "
                                         f"a collision body needs columns up to {c1}")
         self.width = max([c1 - c0 for _, c0, c1 in pieces], default=1)
-        W = self.width
+        return pieces, body_pieces
 
-        # -- rows, residual slices and Jacobian block layout, for all factors at once: per
-        # side, the bodies of every factor in one list (``fa``/``fb``: each row's body in it)
+    def _lay_out_rows(self) -> _RowLayout:
+        """The rows (pairs) of all factors, factor after factor; sets ``row_off``."""
         facs = self.factors
         F = len(facs)
-        ms = np.array([len(f.pairs) for f in facs], dtype=np.int64)
-        M = int(ms.sum())
+        counts = np.array([len(f.pairs) for f in facs], dtype=np.int64)
         row_off = np.zeros(F, dtype=np.int64)
         if F:
-            row_off[1:] = np.cumsum(ms)[:-1]
+            row_off[1:] = np.cumsum(counts)[:-1]
         self.row_off = row_off.tolist()
-        frow = np.repeat(np.arange(F, dtype=np.int64), ms)     # each row's factor
+        frow = np.repeat(np.arange(F, dtype=np.int64), counts)
+        return _RowLayout(counts, row_off, frow,
+                          _side_rows(facs, counts, lambda f: f.bodies_a, 0),
+                          _side_rows(facs, counts, lambda f: f.bodies_b, 1))
 
-        def side_rows(bodies_of, col):
-            nb = np.array([len(bodies_of(f)) for f in facs], dtype=np.int64)
-            off = np.zeros(F, dtype=np.int64)
-            if F:
-                off[1:] = np.cumsum(nb)[:-1]
-            local = (np.concatenate([f.pairs[:, col] for f in facs]) if F
-                     else np.zeros(0, np.int64))
-            return np.repeat(off, ms) + local
-
-        fa = side_rows(lambda f: f.bodies_a, 0)
-        fb = side_rows(lambda f: f.bodies_b, 1)
-
-        def per_body(get, width=None):
-            parts = [np.asarray(get(f)) for f in facs]
-            if not parts:
-                return np.zeros((0,) if width is None else (0, width))
-            out = np.concatenate(parts)
-            return out if width is None else out.reshape(-1, width)
-
-        self.ta = np.array([tindex(b) for f in facs for b in f.bodies_a], dtype=np.int64)[fa] \
+    def _gather_row_geometry(self, rows: _RowLayout, robot_src: dict, table: dict) -> None:
+        """Per row: both bodies' table indices (``ta``, ``tb``), bounding radii, box half
+        extents and flags, ``margin + cull`` and ``margin``, whether it takes the capsule pass
+        (``cap``, ``noncap``) with the capsules' lengths and radii, and its coal geometries."""
+        facs = self.factors
+        fa, fb, ms = rows.body_a, rows.body_b, rows.counts
+        M = int(ms.sum())
+        self.ta = self._table_indices([b for f in facs for b in f.bodies_a], robot_src, table)[fa] \
             if M else np.zeros(0, np.int64)
-        self.tb = np.array([tindex(b) for f in facs for b in f.bodies_b], dtype=np.int64)[fb] \
+        self.tb = self._table_indices([b for f in facs for b in f.bodies_b], robot_src, table)[fb] \
             if M else np.zeros(0, np.int64)
-        self.rad_a = per_body(lambda f: f._radii[0])[fa]
-        self.rad_b = per_body(lambda f: f._radii[1])[fb]
-        self.half_a = per_body(lambda f: f._boxes[0][0], 3)[fa]
-        self.half_b = per_body(lambda f: f._boxes[1][0], 3)[fb]
-        self.box_a = per_body(lambda f: f._boxes[0][1]).astype(bool)[fa]
-        self.box_b = per_body(lambda f: f._boxes[1][1]).astype(bool)[fb]
+        self.rad_a = _per_body(facs, lambda f: f._radii[0])[fa]
+        self.rad_b = _per_body(facs, lambda f: f._radii[1])[fb]
+        self.half_a = _per_body(facs, lambda f: f._boxes[0][0], 3)[fa]
+        self.half_b = _per_body(facs, lambda f: f._boxes[1][0], 3)[fb]
+        self.box_a = _per_body(facs, lambda f: f._boxes[0][1]).astype(bool)[fa]
+        self.box_b = _per_body(facs, lambda f: f._boxes[1][1]).astype(bool)[fb]
         self.mc = np.repeat(np.array([f.margin + f.cull for f in facs]), ms)
         self.margin = np.repeat(np.array([f.margin for f in facs]), ms)
         self.cap = np.repeat(np.array([f._capsules is not None for f in facs], dtype=bool), ms)
         self.noncap = ~self.cap
 
         def caps(side, j):
-            return per_body(lambda f: f._capsules[side][j] if f._capsules is not None
-                            else np.zeros(len(f.bodies_a if side == 0 else f.bodies_b)))
+            return _per_body(facs, lambda f: f._capsules[side][j] if f._capsules is not None
+                             else np.zeros(len(f.bodies_a if side == 0 else f.bodies_b)))
 
         self.cap_La = caps(0, 0)[fa]
         self.cap_ra = caps(0, 1)[fa]
@@ -240,62 +335,65 @@ class CollisionBatch:
         self.geo_a = [geo_a[i] for i in fa.tolist()]
         self.geo_b = [geo_b[j] for j in fb.tolist()]
 
-        # per factor and key: the start of its (rows × size) block in the buffer
-        keys_all = sorted({k for k, _, _ in pieces})
-        key_id = {k: i for i, k in enumerate(keys_all)}
-        K = max(len(keys_all), 1)
+    def _lay_out_jacobian_blocks(self, counts: np.ndarray, key_id: dict[str, int]) -> _BlockStarts:
+        """Per factor and key, its dense (rows × size) block in one flat buffer, row-major,
+        factor after factor: sets ``block_layout`` ((start, rows, columns) per factor and key),
+        ``n_rows`` and ``buf_size``; returns the starts of the blocks of keys with pieces."""
+        K = max(len(key_id), 1)
         self.block_layout = []
-        codes, kb0, kn = [], [], []
+        codes, starts, widths = [], [], []
         base = 0
-        for fi, f in enumerate(facs):
-            m = int(ms[fi])
+        for fi, f in enumerate(self.factors):
+            m = int(counts[fi])
             layout = []
             for k in f.keys:
                 n = self.sizes[k]
                 layout.append((base, m, n))
                 if k in key_id:
                     codes.append(fi * K + key_id[k])
-                    kb0.append(base)
-                    kn.append(n)
+                    starts.append(base)
+                    widths.append(n)
                 base += m * n
             self.block_layout.append(layout)
-        self.n_rows = M
+        self.n_rows = int(counts.sum())
         self.buf_size = base
-        trash = base
-        codes = np.array(codes, dtype=np.int64)
-        order = np.argsort(codes, kind="stable")
-        codes_sorted = codes[order]
-        kb0 = np.array(kb0, dtype=np.int64)
-        kn = np.array(kn, dtype=np.int64)
-        p_key = np.array([key_id[k] for k, _, _ in pieces], dtype=np.int64)
-        p_c0 = np.array([c0 for _, c0, _ in pieces], dtype=np.int64)
-        p_c1 = np.array([c1 for _, _, c1 in pieces], dtype=np.int64)
-        p_count = np.zeros(self.n_table, dtype=np.int64)
-        p_start = np.zeros(self.n_table, dtype=np.int64)
+        return _BlockStarts(codes, starts, widths, K)
+
+    def _piece_arrays(self, pieces, body_pieces: dict[int, list[int]],
+                      key_id: dict[str, int]) -> _PieceArrays:
+        """The pieces and each table body's pieces as index arrays."""
+        count = np.zeros(self.n_table, dtype=np.int64)
+        start = np.zeros(self.n_table, dtype=np.int64)
         for t, lst in body_pieces.items():
-            p_count[t] = len(lst)
-            p_start[t] = lst[0] if lst else 0
-        arW = np.arange(W, dtype=np.int64)
-        # per side, one entry per (row, Jacobian piece of that row's body): the row, the piece
-        # and the buffer positions of its W columns (``trash`` beyond the piece's width)
-        self.contrib = []
-        for T in (self.ta, self.tb):
-            cnt = p_count[T]
-            total = int(cnt.sum())
-            if not total:
-                self.contrib.append((np.zeros(0, np.int64), np.zeros(0, np.int64),
-                                     np.zeros((0, W), np.int64)))
-                continue
-            loc = np.repeat(np.arange(M, dtype=np.int64), cnt)
-            within = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt)
-            pc = np.repeat(p_start[T], cnt) + within
-            fr = frow[loc]
-            at = order[np.searchsorted(codes_sorted, fr * K + p_key[pc])]
-            lrow = loc - row_off[fr]
-            cols = p_c0[pc][:, None] + arW
-            dest = np.where(cols < p_c1[pc][:, None],
-                            kb0[at][:, None] + (lrow * kn[at])[:, None] + cols, trash)
-            self.contrib.append((loc, pc, dest))
+            count[t] = len(lst)
+            start[t] = lst[0] if lst else 0
+        return _PieceArrays(np.array([key_id[k] for k, _, _ in pieces], dtype=np.int64),
+                            np.array([c0 for _, c0, _ in pieces], dtype=np.int64),
+                            np.array([c1 for _, _, c1 in pieces], dtype=np.int64),
+                            count, start)
+
+    def _side_contributions(self, T: np.ndarray, rows: _RowLayout, pieces: _PieceArrays,
+                            blocks: _BlockStarts) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For one side (``T``: each row's table body on it), one entry per (row, Jacobian
+        piece of that row's body): the row, the piece and the buffer positions of the piece's
+        ``width`` columns in the row's block of the piece's key (the scratch entry
+        ``buf_size`` beyond the piece's own columns)."""
+        W = self.width
+        cnt = pieces.count[T]
+        total = int(cnt.sum())
+        if not total:
+            return (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, W), np.int64))
+        loc = np.repeat(np.arange(self.n_rows, dtype=np.int64), cnt)
+        within = np.arange(total, dtype=np.int64) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+        pc = np.repeat(pieces.start[T], cnt) + within
+        fr = rows.factor[loc]
+        at = blocks.find(fr, pieces.key[pc])
+        lrow = loc - rows.offsets[fr]
+        cols = pieces.c0[pc][:, None] + np.arange(W, dtype=np.int64)
+        dest = np.where(cols < pieces.c1[pc][:, None],
+                        blocks.start[at][:, None] + (lrow * blocks.width[at])[:, None] + cols,
+                        self.buf_size)
+        return (loc, pc, dest)
 
     def __repr__(self) -> str:
         return (f"CollisionBatch({len(self.factors)} factors, {self.n_rows} rows, "
@@ -318,8 +416,6 @@ class CollisionBatch:
         """The residuals of all rows (factor after factor, ``row_off``) and, if ``jac``, the
         flat buffer of every factor's dense Jacobian blocks (``block_layout``: per factor and
         key, (start, rows, columns), row-major; one extra entry at ``buf_size``, scratch)."""
-        from ftamp.constraints.collision import _signed_distance_rt
-
         W = self.width
         P_parts, R_parts = [], []
         if jac:

@@ -9,6 +9,8 @@ Every dataclass validates itself in ``__post_init__`` and raises
 prefixes the position in the file, e.g. ``objects[2].size``) and the offending value. The
 cross-entity checks (unique names, references, initial overlaps) live in
 :class:`Problem.__post_init__` and name full dotted paths (``objects[1].init_parent``).
+:func:`problem_to_dict` (:meth:`Problem.to_dict`) turns a problem back into a plain dict of the
+file schema; :mod:`ftamp.scene.writer` dumps that as YAML or JSON.
 
 Conventions
 -----------
@@ -48,7 +50,7 @@ __all__ = [
     "OBJECT_KINDS", "PANDA_HOME_Q", "ROBOT_KINDS", "TOUCH_TOLERANCE",
     "ActionSpec", "Entity", "Goal", "ObjectSpec", "ObstacleSpec", "Pose", "Problem", "RobotSpec",
     "Settings", "SurfaceSpec", "check_name", "normalize_object_size", "object_rest_height",
-    "spec_error", "suggest",
+    "pose_to_data", "problem_to_dict", "spec_error", "suggest",
 ]
 
 ROBOT_KINDS = ("panda", "mobile_panda", "urdf")
@@ -298,7 +300,7 @@ class Pose:
 
     def yaw_only(self) -> float | None:
         """The yaw ``θ`` if the rotation is exactly ``Pose.from_yaw(xyz, θ)`` (bit for bit), else
-        None. Used by the writer to emit the short form without losing precision."""
+        None. Used by :func:`problem_to_dict` to write the short form without losing precision."""
         w, x, y, z = self.quat
         if x != 0.0 or y != 0.0:
             return None
@@ -1018,8 +1020,6 @@ class Problem:
     def to_dict(self, base_dir: str | None = None) -> dict:
         """The problem as a plain dict in the file schema (``problem_from_dict`` reads it back);
         URDF paths are written relative to ``base_dir`` when given."""
-        from ftamp.scene.writer import problem_to_dict
-
         return problem_to_dict(self, base_dir=base_dir)
 
     def __repr__(self) -> str:
@@ -1027,3 +1027,114 @@ class Problem:
                 f"obstacles={self.obstacle_names}, objects={self.object_names}, "
                 f"goal={dict(self.goal.parents) | dict(self.goal.robots)}, actions={self.action_names}"
                 + (f", source={self.source!r}" if self.source else "") + ")")
+
+
+# ----------------------------------------------------------------------------------------------
+# the problem as a plain dict of the file schema (the writer dumps it as YAML / JSON)
+# ----------------------------------------------------------------------------------------------
+
+def _yaw_entry(pose: Pose) -> dict[str, float] | None:
+    """``{'yaw_deg': d}`` or ``{'yaw': θ}`` reproducing ``pose.quat`` exactly, {} for identity,
+    None when the rotation is not a pure yaw."""
+    if pose.quat == (1.0, 0.0, 0.0, 0.0):
+        return {}
+    yaw = pose.yaw_only()
+    if yaw is None:
+        return None
+    deg = math.degrees(yaw)
+    for k in range(0, 10):
+        d = round(deg, k)
+        if Pose.from_yaw(pose.xyz, math.radians(d)).quat == pose.quat:
+            return {"yaw_deg": float(d)}
+    return {"yaw": yaw}
+
+
+def pose_to_data(pose: Pose) -> dict[str, Any]:
+    """A ``<pose>`` mapping of the file schema."""
+    out: dict[str, Any] = {"xyz": list(pose.xyz)}
+    rot = _yaw_entry(pose)
+    out.update(rot if rot is not None else {"quat": list(pose.quat)})
+    return out
+
+
+def _init_pose_to_data(obj: ObjectSpec) -> dict[str, Any]:
+    p = obj.init_pose
+    rot = _yaw_entry(p)
+    if rot is not None and p.xyz[2] == obj.rest_height:
+        return {"at": [p.xyz[0], p.xyz[1]], **rot}
+    return pose_to_data(p)
+
+
+def _action_to_data(a: ActionSpec) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for f in ("robots", "objects", "targets", "tools"):
+        v = getattr(a, f)
+        if v is not None:
+            out[f] = list(v)
+    if a.pairs is not None:
+        out["pairs"] = {r: list(objs) for r, objs in a.pairs}
+    if a.capacity is not None:
+        out["capacity"] = {k: n for k, n in a.capacity}
+    if a.top_only:
+        out["top_only"] = True
+    if a.stacks:
+        out["stacks"] = True
+    return out
+
+
+def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, Any]:
+    """The problem as a plain dict of the file schema; URDF paths relative to ``base_dir`` when
+    given (absolute otherwise)."""
+    d: dict[str, Any] = {"format": "ftamp-problem/1", "name": problem.name}
+    if problem.description:
+        d["description"] = problem.description
+    robots = []
+    for r in problem.robots:
+        rd: dict[str, Any] = {"name": r.name, "kind": r.kind, "base": pose_to_data(r.base)}
+        if r.q_init is not None:
+            rd["q_init"] = list(r.q_init)
+        if r.urdf is not None:
+            rd["urdf"] = os.path.relpath(r.urdf, base_dir) if base_dir else r.urdf
+        if r.gripper_frame is not None:
+            rd["gripper_frame"] = r.gripper_frame
+        if r.base_limits is not None:
+            rd["base_limits"] = [list(b) for b in r.base_limits]
+        robots.append(rd)
+    d["robots"] = robots
+    if problem.surfaces:
+        d["surfaces"] = []
+        for s in problem.surfaces:
+            sd = {"name": s.name, "size": list(s.size), "pose": pose_to_data(s.pose),
+                  "placeable": s.placeable}
+            if s.color is not None:
+                sd["color"] = list(s.color)
+            d["surfaces"].append(sd)
+    if problem.obstacles:
+        d["obstacles"] = []
+        for o in problem.obstacles:
+            od = {"name": o.name, "size": list(o.size), "pose": pose_to_data(o.pose)}
+            if o.color is not None:
+                od["color"] = list(o.color)
+            d["obstacles"].append(od)
+    objects = []
+    for o in problem.objects:
+        od = {"name": o.name, "kind": o.kind,
+              "size": o.size[0] if o.kind == "ball" else list(o.size),
+              "init_parent": o.init_parent, "init_pose": _init_pose_to_data(o)}
+        if o.color is not None:
+            od["color"] = list(o.color)
+        objects.append(od)
+    d["objects"] = objects
+    goal: dict[str, Any] = {}
+    if problem.goal.parents:
+        goal["parents"] = dict(problem.goal.parents)
+    if problem.goal.robots:
+        goal["robots"] = dict(problem.goal.robots)
+    d["goal"] = goal
+    d["actions"] = {a.name: _action_to_data(a) for a in problem.actions}
+    st = problem.settings
+    d["settings"] = {"collision_margin": st.collision_margin,
+                     "waypoints_per_phase": st.waypoints_per_phase}
+    if st.grasps:
+        d["settings"]["grasps"] = {k: list(v) for k, v in st.grasps}
+    return d

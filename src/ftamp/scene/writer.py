@@ -1,131 +1,23 @@
 """Writing problems back to the file schema of :mod:`ftamp.scene.loader` (YAML or JSON).
 
-The output reads back to an equal problem: ``load_problem(dump_problem(p, path)) == p``. Poses
-are written in their short forms (``at`` + ``yaw_deg``/``yaw`` for resting objects, ``yaw_deg`` /
-``yaw`` for pure yaw rotations) only when re-reading that form gives the same floats bit for bit;
-otherwise the quaternion is written.
+The output reads back to an equal problem: ``load_problem(dump_problem(p, path)) == p``. The
+plain dict of the schema comes from :func:`ftamp.scene.problem.problem_to_dict` (re-exported
+here; :meth:`Problem.to_dict` is the same), which writes poses in their short forms (``at`` +
+``yaw_deg``/``yaw`` for resting objects, ``yaw_deg`` / ``yaw`` for pure yaw rotations) only when
+re-reading that form gives the same floats bit for bit, otherwise the quaternion.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
-from typing import Any
 
 import yaml
 
 from ftamp.errors import ProblemFileError
-from ftamp.scene.problem import ActionSpec, ObjectSpec, Pose, Problem
+from ftamp.scene.problem import Problem, pose_to_data, problem_to_dict
 
 __all__ = ["dump_problem", "dumps_problem", "pose_to_data", "problem_to_dict"]
-
-
-def _yaw_entry(pose: Pose) -> dict[str, float] | None:
-    """``{'yaw_deg': d}`` or ``{'yaw': θ}`` reproducing ``pose.quat`` exactly, {} for identity,
-    None when the rotation is not a pure yaw."""
-    if pose.quat == (1.0, 0.0, 0.0, 0.0):
-        return {}
-    yaw = pose.yaw_only()
-    if yaw is None:
-        return None
-    deg = math.degrees(yaw)
-    for k in range(0, 10):
-        d = round(deg, k)
-        if Pose.from_yaw(pose.xyz, math.radians(d)).quat == pose.quat:
-            return {"yaw_deg": float(d)}
-    return {"yaw": yaw}
-
-
-def pose_to_data(pose: Pose) -> dict[str, Any]:
-    """A ``<pose>`` mapping of the file schema."""
-    out: dict[str, Any] = {"xyz": list(pose.xyz)}
-    rot = _yaw_entry(pose)
-    out.update(rot if rot is not None else {"quat": list(pose.quat)})
-    return out
-
-
-def _init_pose_to_data(obj: ObjectSpec) -> dict[str, Any]:
-    p = obj.init_pose
-    rot = _yaw_entry(p)
-    if rot is not None and p.xyz[2] == obj.rest_height:
-        return {"at": [p.xyz[0], p.xyz[1]], **rot}
-    return pose_to_data(p)
-
-
-def _action_to_data(a: ActionSpec) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for f in ("robots", "objects", "targets", "tools"):
-        v = getattr(a, f)
-        if v is not None:
-            out[f] = list(v)
-    if a.pairs is not None:
-        out["pairs"] = {r: list(objs) for r, objs in a.pairs}
-    if a.capacity is not None:
-        out["capacity"] = {k: n for k, n in a.capacity}
-    if a.top_only:
-        out["top_only"] = True
-    if a.stacks:
-        out["stacks"] = True
-    return out
-
-
-def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, Any]:
-    """The problem as a plain dict of the file schema; URDF paths relative to ``base_dir`` when
-    given (absolute otherwise)."""
-    d: dict[str, Any] = {"format": "ftamp-problem/1", "name": problem.name}
-    if problem.description:
-        d["description"] = problem.description
-    robots = []
-    for r in problem.robots:
-        rd: dict[str, Any] = {"name": r.name, "kind": r.kind, "base": pose_to_data(r.base)}
-        if r.q_init is not None:
-            rd["q_init"] = list(r.q_init)
-        if r.urdf is not None:
-            rd["urdf"] = os.path.relpath(r.urdf, base_dir) if base_dir else r.urdf
-        if r.gripper_frame is not None:
-            rd["gripper_frame"] = r.gripper_frame
-        if r.base_limits is not None:
-            rd["base_limits"] = [list(b) for b in r.base_limits]
-        robots.append(rd)
-    d["robots"] = robots
-    if problem.surfaces:
-        d["surfaces"] = []
-        for s in problem.surfaces:
-            sd = {"name": s.name, "size": list(s.size), "pose": pose_to_data(s.pose),
-                  "placeable": s.placeable}
-            if s.color is not None:
-                sd["color"] = list(s.color)
-            d["surfaces"].append(sd)
-    if problem.obstacles:
-        d["obstacles"] = []
-        for o in problem.obstacles:
-            od = {"name": o.name, "size": list(o.size), "pose": pose_to_data(o.pose)}
-            if o.color is not None:
-                od["color"] = list(o.color)
-            d["obstacles"].append(od)
-    objects = []
-    for o in problem.objects:
-        od = {"name": o.name, "kind": o.kind,
-              "size": o.size[0] if o.kind == "ball" else list(o.size),
-              "init_parent": o.init_parent, "init_pose": _init_pose_to_data(o)}
-        if o.color is not None:
-            od["color"] = list(o.color)
-        objects.append(od)
-    d["objects"] = objects
-    goal: dict[str, Any] = {}
-    if problem.goal.parents:
-        goal["parents"] = dict(problem.goal.parents)
-    if problem.goal.robots:
-        goal["robots"] = dict(problem.goal.robots)
-    d["goal"] = goal
-    d["actions"] = {a.name: _action_to_data(a) for a in problem.actions}
-    st = problem.settings
-    d["settings"] = {"collision_margin": st.collision_margin,
-                     "waypoints_per_phase": st.waypoints_per_phase}
-    if st.grasps:
-        d["settings"]["grasps"] = {k: list(v) for k, v in st.grasps}
-    return d
 
 
 def dumps_problem(problem: Problem, fmt: str = "yaml", base_dir: str | None = None) -> str:
