@@ -38,7 +38,7 @@ in the phase that ends at keyframe k).
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
@@ -53,80 +53,21 @@ from ftamp.nlp import Equal, Factor, FactoredNLP, Ref, Variable, VarType
 from ftamp.errors import InputError
 from ftamp.pntc.domain import Domain, State
 from ftamp.pntc.facts import Facts
-from ftamp.pntc.provenance import Binding, Provenance
+from ftamp.pntc.graph import (STUTTER_SAFE_RULES, PNTCGraph, _last_step, merge_stutter, stutter_invariant,
+                              trace_back)
+from ftamp.pntc.options import BuildOptions
+from ftamp.pntc.provenance import Binding, Provenance, Trace
 
 #: collision margin between objects resting on each other (negative: touching is allowed)
 RESTING_MARGIN = -1e-3
 
-__all__ = ["BuildOptions", "FactorOrigin", "PNTCGraph", "build_graph", "build_partial_graph",
-           "trace_back", "merge_stutter", "object_world_poses", "reach_bound", "body_reach_bounds"]
-
-
-@dataclass(frozen=True)
-class BuildOptions:
-    trajectories: bool = False
-    waypoints: int = 20
-    object_trajectories: bool = False     #: τ for objects (fully determined: zero velocity)
-    trajectory_collisions: bool = True
-    #: collision margin at trajectory waypoints (at least the world's margin, 1 cm by
-    #: default); 2 cm made the grasp approaches of lab_1 infeasible
-    trajectory_margin: float = 0.0
-    self_collision: bool = True
-    self_collision_margin: float = 0.0   #: the capsules already contain the meshes
-    smoothness_weight: float = 1.0
-    #: waypoints at the start/end of a phase where the hand may touch the object it releases/picks
-    contact_waypoints: int = 3
-    #: per-phase exceptions to ``waypoints``: ((phase, W), ...), phase k runs from keyframe
-    #: k−1 to k (e.g. one phase refined after the validator found a collision between waypoints)
-    phase_waypoints: tuple = ()
-
-    def waypoints_of(self, phase: int) -> int:
-        """Waypoints of the phase from keyframe ``phase − 1`` to keyframe ``phase``."""
-        for p, w in self.phase_waypoints:
-            if p == phase:
-                return int(w)
-        return self.waypoints
+__all__ = ["BuildOptions", "Binding", "FactorOrigin", "PNTCGraph", "Provenance", "Trace", "build_graph",
+           "build_partial_graph", "trace_back", "merge_stutter", "stutter_invariant", "STUTTER_SAFE_RULES",
+           "object_world_poses", "reach_bound", "body_reach_bounds"]
 
 
 #: the former name of :class:`~ftamp.pntc.provenance.Provenance`
 FactorOrigin = Provenance
-
-
-@dataclass(eq=False)
-class PNTCGraph:
-    """A PNTC factored NLP with the provenance of each factor."""
-
-    nlp: FactoredNLP
-    bindings: dict[Factor, Binding]          # factor (by identity) -> its binding
-    states: list[State]
-    options: BuildOptions
-    domain: Domain
-
-    @property
-    def K(self) -> int:
-        return len(self.states) - 1
-
-    def origin(self, f: Factor) -> Provenance:
-        """The provenance of factor ``f`` (of this graph or of any subgraph of it)."""
-        return self.bindings[f].provenance
-
-    def factors_by_rule(self, rule: str) -> list[Factor]:
-        return [f for f in self.nlp.factors if self.origin(f).rule == rule]
-
-    def window(self, first: int, last: int) -> FactoredNLP:
-        """Factors whose facts all lie in steps first..last and the variables they touch —
-        G(<s_first..s_last>) as a subgraph of G(<s_0..s_K>) (anchored factors only if first=0)."""
-        def inside(f):
-            o = self.origin(f)
-            steps = [k for k, _ in o.facts] or [o.step]
-            if o.anchored and first > 0:
-                return False
-            return first <= min(steps + [o.step]) and max(steps + [_last_step(o)]) <= last
-        return self.nlp.subgraph(inside)
-
-
-def _last_step(o: Provenance) -> int:
-    return o.step + (1 if o.rule in ("equal", "kin", "base_fixed") else 0)
 
 
 # ------------------------------------------------------------------------------------------
@@ -827,8 +768,7 @@ def build_partial_graph(domain: Domain, partial_states: Sequence[State],
     by default), with only the variables those factors touch."""
     g = _build(domain, list(partial_states), options or BuildOptions(), anchored=False)
     used = {k for f in g.nlp.factors for k in f.keys}
-    g.nlp = g.nlp.induced(used)
-    return g
+    return replace(g, nlp=g.nlp.induced(used))
 
 
 def object_world_poses(domain: Domain, states: Sequence[State], values, k: int) -> dict[str, np.ndarray]:
@@ -846,82 +786,3 @@ def object_world_poses(domain: Domain, states: Sequence[State], values, k: int) 
         T[:3, :3], T[:3, 3] = ce.R, ce.p
         out[x] = T
     return out
-
-
-#: the keyframe rules: each factor lives on one step, or ties consecutive steps by transitive
-#: equalities (``equal``, ``base_fixed``), or reads the variables of the *first* step of a run
-#: of equal partial states (``kin``, ``push_direction``) — see :func:`stutter_invariant`
-STUTTER_SAFE_RULES = frozenset({"ref_init", "ref_robot", "equal", "kin", "grasp", "pose",
-                                "collision", "self_collision", "base_fixed", "push_contact",
-                                "push_support", "push_direction"})
-
-
-def stutter_invariant(graph: PNTCGraph, factors: Iterable[Factor]) -> bool:
-    """True when the subgraph's infeasibility carries over to every state sequence that holds
-    each of its partial states for one *or more* consecutive steps (unrelated actions
-    interleaved), so the conflict may be forbidden with ``repeat=True``.
-
-    Argument: let p_l hold at steps a..b instead of once. A solution of the longer graph gives
-    one of the original by keeping, for step l, the variables of step a (the first of the run):
-    ``kin`` at a transition k → k+1 reads the configurations and parent chains of step k+1 (the
-    first step of the next run) and the relative poses x_k, x_{k+1}, which ``equal`` ties
-    across a run; ``push_direction`` reads the tool at the first push step and the object at
-    the first step after it; ``equal`` and ``base_fixed`` are transitive; every other keyframe
-    rule is a factor of one step (its facts may cover a run: ``push_support``). Trajectory
-    rules (phases between consecutive keyframes) are not, and unknown rules count as unsafe.
-    """
-    return all(graph.origin(f).rule in STUTTER_SAFE_RULES for f in factors)
-
-
-#: the only rules that may tie two equal consecutive partial states that :func:`merge_stutter`
-#: merges: transitive equalities, satisfied when the second step copies the first
-_STUTTER_TIES = frozenset({"equal", "base_fixed"})
-
-
-def merge_stutter(graph: PNTCGraph, factors: Iterable[Factor], offset: int,
-                  seq: Sequence[State]) -> list[State]:
-    """``seq`` (the trace of a stutter-invariant subgraph starting at step ``offset``) with
-    each run of equal consecutive partial states held once, where that is sound.
-
-    A conflict found in a plan that interleaves unrelated actions repeats a partial state
-    ("M holds B1, parked" while F moves B2); forbidden with ``repeat=True`` it still asks for
-    the repeats, i.e. for at least that many steps, so the same conflict is found again in the
-    plan that holds the state once. Merging p_j = p_{j+1} is sound when every factor whose
-    facts or variables span both steps j and j+1 is ``equal`` or ``base_fixed``: a solution
-    of the merged graph gives one of the original by copying step j's variables to step j+1
-    (the factors of step j+1 alone are those of step j, generated by the same facts; the ties
-    hold between copies; the transition out of j+1 reads copies of step j). So the original's
-    infeasibility carries over, and by :func:`stutter_invariant` to any repetition count.
-    Call only for stutter-invariant subgraphs (``repeat=True``)."""
-    ties = []
-    for f in factors:
-        o = graph.origin(f)
-        if o.rule not in _STUTTER_TIES:
-            ties.append({o.step, _last_step(o)} | {k for k, _ in o.facts})
-    out = [dict(seq[0])] if seq else []
-    for i in range(1, len(seq)):
-        k = offset + i
-        if seq[i] == seq[i - 1] and not any(k - 1 in s and k in s for s in ties):
-            continue
-        out.append(dict(seq[i]))
-    return out
-
-
-def trace_back(graph: PNTCGraph, factors: Iterable[Factor]) -> tuple[int, list[State], bool]:
-    """The sequence of partial states that generates a subgraph: (offset l_0, [p_0..p_L],
-    anchored). p_i collects the facts used at step l_0 + i by the given factors."""
-    per_step: dict[int, dict[str, str]] = {}
-    anchored = False
-    steps: list[int] = []
-    for f in factors:
-        o = graph.origin(f)
-        anchored |= o.anchored
-        steps.append(o.step)
-        steps.append(_last_step(o))
-        for k, facts in o.facts:
-            per_step.setdefault(k, {}).update(dict(facts))
-            steps.append(k)
-    if not steps:
-        return 0, [], False
-    lo, hi = min(steps), max(steps)
-    return lo, [per_step.get(k, {}) for k in range(lo, hi + 1)], anchored
