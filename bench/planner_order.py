@@ -22,7 +22,7 @@ def main() -> None:
     for p in a.problems.split(","):
         for search in a.search:
             sol = solve(p, solver="fnpp_trng", seed=a.seed, time_limit=a.time_limit,
-                        trajectory=False, planner_search=search)
+                        trajectory=False, options={"planner_search": search})
             st = sol.stats
             print(f"{p:10s} {search[:40]:40s} {sol.status:8s} {sol.time_s:6.1f} s  plans "
                   f"{st.get('plans_tried')}  NLPs {st.get('nlp_calls')}  planner "

@@ -4,8 +4,7 @@
 #
 #   bench/rotate_versions.sh TAG DIR1 DIR2 ...
 #
-# DIRk: a copy of the source tree (e.g. `mkdir /tmp/v1 && git archive <commit> src | tar -x -C
-# /tmp/v1`), used as PYTHONPATH=DIRk/src. Results go to out/bench/TAG_<basename DIRk>.jsonl
+# DIRk: a copy of the source tree (e.g. `mkdir v1 && git archive <commit> src | tar -x -C v1`), used as PYTHONPATH=DIRk/src. Results go to out/bench/TAG_<basename DIRk>.jsonl
 # (resumable: the store skips finished runs). PROBLEMS, SEEDS and LIMIT may be set in the
 # environment (defaults: the thesis' 15 problems, 2 seeds, 100 s).
 set -euo pipefail

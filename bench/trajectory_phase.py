@@ -25,8 +25,10 @@ from ftamp.nlp.values import Values
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.pntc.relax import keyframes_nlp
-from ftamp.solvers.base import Deadline, SolverConfig, Stats
-from ftamp.solvers.single_plan import finish_with_trajectory
+from ftamp.solvers.base import SolverConfig
+from ftamp.solvers.context import RunContext
+from ftamp.solvers.options import PlanningOptions
+from ftamp.solvers.trajectory import finish_with_trajectory
 
 
 def _record(problem: str, path: Path) -> tuple[list, dict]:
@@ -58,10 +60,11 @@ def main() -> None:
         d = domain_from_problem(load(p))
         best = None
         for _ in range(max(1, a.repeat)):
-            st = Stats()
+            ctx = RunContext(SolverConfig(seed=0, time_limit=100.0), PlanningOptions(),
+                             solver="fnpp_trng", problem=p)
+            st = ctx.stats
             t = time.perf_counter()
-            sol = finish_with_trajectory(d, plan, Values(kv), SolverConfig(seed=0), Deadline(100.0), st,
-                                         problem=p, solver="fnpp_trng")
+            sol = finish_with_trajectory(d, plan, Values(kv), ctx)
             dt = time.perf_counter() - t
             if best is None or dt < best[0]:
                 best = (dt, st, sol is not None)

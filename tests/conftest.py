@@ -7,7 +7,7 @@ import pytest
 def fd_searches(monkeypatch):
     """The search string of every Fast Downward call the solvers make (through plan_once),
     in call order; the calls themselves run as usual."""
-    import ftamp.solvers.single_plan as sp
+    import ftamp.solvers.planning as sp
 
     seen: list[str] = []
     real = sp.run_fast_downward

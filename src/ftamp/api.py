@@ -17,6 +17,7 @@ The library never prints; progress goes to the ``progress`` callback (dicts such
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import os
 import shutil
@@ -112,16 +113,15 @@ def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed:
     except TypeError as exc:
         raise InputError(f"unknown solver setting: {exc}", field="config",
                          value=sorted(config)) from None
-    from ftamp.solvers.base import planner_options
-    planner_options(cfg)   # an unknown planner search in the options fails here, before solving
+    slv.options(cfg)   # an unknown or ill-typed option fails here, before solving
     out_path = Path(out) if out is not None else None
     if out_path is not None:
         _check_out(out_path)
     domain = _domain(prob)
     sol = slv.solve(domain, cfg, progress=progress, problem_name=prob.name)
     if prob.source:
-        sol.problem_file = str(prob.source)
-        sol.problem_sha256 = file_sha256(prob.source)
+        sol = dataclasses.replace(sol, problem_file=str(prob.source),
+                                  problem_sha256=file_sha256(prob.source))
     if out_path is not None:
         write_outputs(prob, sol, out_path, domain=domain)
     return sol

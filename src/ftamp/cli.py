@@ -193,7 +193,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="write solution.json, summary.txt, keyframe PNGs and viewer.html here")
     common_solve(s)
 
-    sub.add_parser("list", help="list built-in problems and solvers")
+    ls = sub.add_parser("list", help="list built-in problems and solvers")
+    ls.add_argument("--solver", metavar="NAME",
+                    help="list this solver's options (--option KEY=VALUE) with their defaults")
 
     sh = sub.add_parser("show", help="write the browser viewer of a solution")
     sh.add_argument("solution", type=Path)
@@ -346,6 +348,18 @@ def _cmd_list(args) -> int:
     from ftamp import api
 
     out = sys.stdout
+    if args.solver:
+        from ftamp.solvers import get_solver
+        from ftamp.solvers.options import describe_options
+
+        slv = get_solver(args.solver)
+        out.write(f"{slv.name}: {slv.description}\noptions (--option KEY=VALUE; defaults of "
+                  f"this solver):\n")
+        for name, value, doc in describe_options(slv.options()):
+            shown = "none" if value is None else (str(value).lower() if isinstance(value, bool)
+                                                  else value)
+            out.write(f"  {name} = {shown}\n      {doc}\n")
+        return 0
     out.write("problems:\n")
     for n in problem_names():
         try:
@@ -456,6 +470,11 @@ def _cmd_bench(args) -> int:
         raise InputError("forked NLP workers are not used inside Ray workers; use 1",
                          field="--nlp-workers", value=args.nlp_workers)
 
+    options = _parse_options(args.option)
+    from ftamp.solvers import SolverConfig, get_solver
+    for s in solvers:   # an unknown or ill-typed option: exit 2 naming it and the solver
+        get_solver(s).options(SolverConfig(options=options))
+
     def progress(done, n, rec):
         if not args.quiet:
             res = rec.get("result") or {}
@@ -463,7 +482,6 @@ def _cmd_bench(args) -> int:
                              f" {res.get('status', '')} {res.get('time_s', 0):.1f}s\n")
             sys.stderr.flush()
 
-    options = _parse_options(args.option)
     recs = run_benchmark(problems, solvers, list(range(args.seeds)), args.time_limit, args.store,
                          workers=args.workers, ray=args.ray, progress=progress,
                          trajectory=not args.no_trajectory, options=options,

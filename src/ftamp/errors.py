@@ -23,9 +23,11 @@ class InputError(FtampError):
 
     def __init__(self, message: str, *, source: str | None = None, field: str | None = None,
                  value: Any = None, has_value: bool | None = None):
+        self.message = message      #: the message without the source/field/value prefix
         self.source = source
         self.field = field
         self.value = value
+        self.has_value = bool(has_value or (has_value is None and value is not None))
         parts = []
         if source is not None:
             parts.append(str(source))

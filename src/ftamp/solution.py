@@ -8,6 +8,7 @@ phase. The independent validator, the viewer and the pictures read only this.
 
 from __future__ import annotations
 
+import enum
 import hashlib
 import json
 import os
@@ -27,11 +28,13 @@ __all__ = ["Solution", "SolveStatus", "solution_from_values", "versions", "FORMA
 FORMAT = "ftamp-solution/1"
 
 
-class SolveStatus:
+class SolveStatus(enum.StrEnum):
+    """How a solve ended (a string enum: it compares and serialises as its value)."""
+
     SOLVED = "solved"
     NO_PLAN = "no_plan"            #: the search space was exhausted (unsolvable)
     TIMEOUT = "timeout"            #: no plan within the time limit
-    ERROR = "error"
+    ERROR = "error"                #: numerical failure or a planner error (no verdict)
 
 
 def versions() -> dict[str, str]:
@@ -46,12 +49,15 @@ def versions() -> dict[str, str]:
     return out
 
 
-@dataclass
+@dataclass(frozen=True)
 class Solution:
+    """What a solver returns; built once, by the solver's run context. Use
+    :func:`dataclasses.replace` for a changed copy."""
+
     problem: str
     solver: str
     seed: int
-    status: str
+    status: SolveStatus
     plan: list[str] = field(default_factory=list)
     states: list[dict[str, str]] = field(default_factory=list)
     #: keyframes[k] = {"robots": {R: q}, "objects": {X: [x, y, z, qw, qx, qy, qz]}}
@@ -84,8 +90,18 @@ class Solution:
         return pose7_to_matrix(self.keyframes[k]["objects"][obj])
 
     # -- files --------------------------------------------------------------------------------------
+    def __post_init__(self) -> None:
+        if not isinstance(self.status, SolveStatus):
+            try:
+                object.__setattr__(self, "status", SolveStatus(self.status))
+            except ValueError:
+                raise InputError(f"unknown status (known: {', '.join(s.value for s in SolveStatus)})",
+                                 field="status", value=self.status) from None
+
     def to_dict(self) -> dict:
-        return asdict(self)
+        d = asdict(self)
+        d["status"] = self.status.value
+        return d
 
     def save(self, path: str | os.PathLike) -> Path:
         """Write atomically (temporary file + rename): a reader never sees half a file."""
@@ -124,7 +140,11 @@ class Solution:
         for req in ("problem", "solver", "seed", "status"):
             if req not in d:
                 raise InputError("missing field", source=str(path), field=req)
-        return cls(**d)
+        try:
+            return cls(**d)
+        except InputError as exc:
+            raise InputError(exc.message, source=str(path), field=exc.field, value=exc.value,
+                             has_value=exc.has_value) from None
 
 
 def pose7_to_matrix(p) -> np.ndarray:

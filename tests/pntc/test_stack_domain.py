@@ -116,13 +116,16 @@ def test_a_held_stack_moves_with_its_base_and_validates(dom):
 def test_the_carried_stack_moves_along_the_trajectories(dom):
     """Trajectories with B riding on A (PNTC chains in every waypoint's collision rules), checked
     by the validator, whose held objects follow the gripper through their parents."""
-    from ftamp.solvers.base import Deadline, SolverConfig, Stats
-    from ftamp.solvers.single_plan import finish_with_trajectory
+    from ftamp.solvers.base import SolverConfig
+    from ftamp.solvers.context import RunContext
+    from ftamp.solvers.options import PlanningOptions
+    from ftamp.solvers.trajectory import finish_with_trajectory
 
     g = build_graph(dom, STACK_PLAN)
     r = solve(keyframes_nlp(g), seed=0, restarts=4)
-    sol = finish_with_trajectory(dom, STACK_PLAN, r.values, SolverConfig(time_limit=120.0),
-                                 Deadline(120.0), Stats(), problem="stacks", solver="test")
+    ctx = RunContext(SolverConfig(time_limit=120.0), PlanningOptions(), solver="test",
+                     problem="stacks")
+    sol = finish_with_trajectory(dom, STACK_PLAN, r.values, ctx)
     assert sol is not None
     rep = validate_solution(dom, sol)
     assert rep.ok, rep

@@ -5,16 +5,13 @@ import random
 
 import pytest
 
-from ftamp.solvers import SolverConfig, get_solver, solver_names
-
-solver_names()  # load the built-in solvers before diverse registers itself (see registry)
-
-from ftamp.solvers.diverse import (VARIANTS, DiverseConfig, DiversePlanner,  # noqa: E402
-                                   PrefixChecker, find_conflict, prefix_novelty, select_plan)
-from ftamp.solvers.diverse_meta import (feasibility_rates, reward_estimate,  # noqa: E402
-                                        solve_range_mdp)
-from ftamp.symbolic import validate_plan  # noqa: E402
-from ftamp.symbolic.prefix_forbid import starts_with, starts_with_any  # noqa: E402
+from ftamp.solvers import SolverConfig, get_solver
+from ftamp.solvers.context import RunContext
+from ftamp.solvers.diverse import (VARIANTS, DiverseOptions, DiversePlanner, PrefixChecker,
+                                   find_conflict, prefix_novelty, select_plan)
+from ftamp.solvers.diverse_meta import feasibility_rates, reward_estimate, solve_range_mdp
+from ftamp.symbolic import validate_plan
+from ftamp.symbolic.prefix_forbid import starts_with, starts_with_any
 
 
 # ------------------------------------------------------------------------ metareasoning DP
@@ -105,7 +102,7 @@ PLAN = tuple(f"a{i}" for i in range(1, 9))  # K = 8
 def test_eager_finds_the_shortest_infeasible_prefix_by_binary_search(first_bad):
     c = ScriptedChecker(first_bad, use_pose=False)
     assert c.check(PLAN, 8) is False
-    assert find_conflict(PLAN, c, DiverseConfig(extraction="eager")) == first_bad
+    assert find_conflict(PLAN, c, DiverseOptions(extraction="eager")) == first_bad
     assert c.keyframe_calls <= 1 + 3  # the full plan, then ceil(log2 8) checks
     assert c.kf_checked[1] == 4  # the first midpoint of <1, 8>
     # monotone cache: every prefix of length >= first_bad is known infeasible, shorter feasible
@@ -115,16 +112,16 @@ def test_eager_finds_the_shortest_infeasible_prefix_by_binary_search(first_bad):
 def test_lazy_lazy_pose_and_meta_extremes():
     c = ScriptedChecker(3, use_pose=False)
     c.check(PLAN, 8)
-    assert find_conflict(PLAN, c, DiverseConfig(extraction="lazy")) == 8
+    assert find_conflict(PLAN, c, DiverseOptions(extraction="lazy")) == 8
     c = ScriptedChecker(3, pose_bad=5)
     assert c.check(PLAN, 8) is False and c.keyframe_calls == 0 and c.pose_calls == 5
     assert c.source[PLAN[:5]] == "pose"
-    assert find_conflict(PLAN, c, DiverseConfig(extraction="lazy_pose")) == 5
-    assert find_conflict(PLAN, c, DiverseConfig(extraction="eager")) == 3
+    assert find_conflict(PLAN, c, DiverseOptions(extraction="lazy_pose")) == 5
+    assert find_conflict(PLAN, c, DiverseOptions(extraction="eager")) == 3
     # meta: with only the plan itself cached every prefix has the same r̂: stopping is optimal
     c = ScriptedChecker(3, use_pose=False)
     c.check(PLAN, 8)
-    assert find_conflict(PLAN, c, DiverseConfig(extraction="meta", meta_reward_scale=1e3)) == 8
+    assert find_conflict(PLAN, c, DiverseOptions(extraction="meta", meta_reward_scale=1e3)) == 8
     assert c.keyframe_calls == 1
 
     def with_history():
@@ -139,10 +136,10 @@ def test_lazy_lazy_pose_and_meta_extremes():
 
     # a large reward scale and cheap checks: search to the end (the shortest conflict) ...
     c = with_history()
-    assert find_conflict(PLAN, c, DiverseConfig(extraction="meta", meta_reward_scale=1e3)) == 3
+    assert find_conflict(PLAN, c, DiverseOptions(extraction="meta", meta_reward_scale=1e3)) == 3
     # ... a zero reward scale: stop at once
     c = with_history()
-    assert find_conflict(PLAN, c, DiverseConfig(extraction="meta", meta_reward_scale=0.0)) == 8
+    assert find_conflict(PLAN, c, DiverseOptions(extraction="meta", meta_reward_scale=0.0)) == 8
     assert c.keyframe_calls == 1
 
 
@@ -211,8 +208,8 @@ def test_lazy_pose_conflicts_are_tested_plans_or_pose_refuted_prefixes(domains):
 
 def test_same_seed_same_run(domains):
     d = domains["pick_place"]
-    solver = DiversePlanner("n4_random", DiverseConfig(n_plans=4, extraction="eager",
-                                                       tie_break="random"))
+    solver = DiversePlanner("n4_random", DiverseOptions(n_plans=4, extraction="eager",
+                                                        tie_break="random"))
     runs = [solver.solve(d, SolverConfig(trajectory=False, restarts=2, seed=s), problem_name="pp")
             for s in (3, 3, 4)]
     assert runs[0].solved and runs[0].plan == runs[1].plan
@@ -263,17 +260,19 @@ def test_pose_pattern_is_general_and_forbids_the_pick_anywhere():
     from ftamp.benchmarks import problem_path
     from ftamp.pntc.from_problem import domain_from_problem
     from ftamp.scene import load_problem
-    from ftamp.solvers.base import Deadline, Stats
     from ftamp.solvers.diverse import _pose_pattern
     from ftamp.symbolic import forbid_sequence
 
     d = domain_from_problem(load_problem(problem_path("hanoi_split_0")))
-    checker = PrefixChecker(d, SolverConfig(trajectory=False), Deadline(60.0), Stats(), True)
+    ctx = RunContext(SolverConfig(trajectory=False, time_limit=60.0), DiverseOptions(),
+                     solver="test")
+    checker = PrefixChecker(d, ctx, True)
     bad = ("pick B Q B_init", "place B Q table_b", "pick A W A_init")   # table_a: Q's side
     assert checker.check(bad, 3) is False and checker.source[bad] == "pose"
-    seq, repeat = _pose_pattern(checker, bad)
+    trace = _pose_pattern(checker, bad)
+    seq = [dict(p) for p in trace.partial_states]
     assert seq == [{"parent_A": "A_init"}, {"parent_A": "W"}]
-    t = forbid_sequence(d.task, seq, repeat=repeat)
+    t = forbid_sequence(d.task, seq, repeat=trace.repeat)
     tail = ["place A W table_c", "pick B W table_b", "place B W A"]
     for plan in (list(bad) + tail,                                    # at step 3
                  ["pick B Q B_init", "place B Q table_b", "pick B Q table_b", "place B Q table_b",

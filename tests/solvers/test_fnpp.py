@@ -13,8 +13,10 @@ from ftamp.pntc.builder import (build_graph, build_partial_graph, merge_stutter,
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.scene import load_problem
-from ftamp.solvers.base import Deadline, SolverConfig, Stats
+from ftamp.solvers.base import Deadline, SolverConfig
 from ftamp.solvers.conflicts import ExtractionConfig, Oracle, deletion_filter, extract_conflict
+from ftamp.solvers.context import RunContext
+from ftamp.solvers.options import FNPPOptions, PlanningOptions
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.symbolic import contains_sequence, forbid_sequence, validate_plan
 
@@ -32,8 +34,13 @@ def field2():
     return domain_from_problem(load_problem(problem_path("field_2")))
 
 
+def _ctx(seed=0, progress=None, **options):
+    return RunContext(SolverConfig(time_limit=120.0, seed=seed), FNPPOptions(**options),
+                      solver="test", problem="field_2", progress=progress)
+
+
 def _oracle(db=None, seed=0):
-    return Oracle(SolverConfig().nlp, 3, seed, Stats(), Deadline(120.0), db)
+    return Oracle(_ctx(seed), db)
 
 
 def _feasible(nlp, seed=0, restarts=4) -> bool:
@@ -154,14 +161,14 @@ def test_trajectory_factors_are_not_stutter_invariant_keyframe_rules_are(field2)
 
 
 def _push_plan(domain):
-    from ftamp.solvers.single_plan import plan_once
+    from ftamp.solvers.planning import plan_once
     from ftamp.symbolic import SASTask
 
     # any plan that pushes: search with the pick/handover operators of the ball removed
     task = domain.task
     ops = [o for o in task.operators if not o.name.startswith(("pick ball", "handover ball"))]
     t = SASTask(task.variables, tuple(ops), task.init, task.goal, task.name)
-    r = plan_once(t, SolverConfig(), Deadline(30.0), Stats())
+    r = plan_once(t, _ctx())
     assert r.plan, r
     return list(r.plan)
 
@@ -213,7 +220,7 @@ def test_trajectories_are_validated_and_refined_between_waypoints(field2, monkey
     between two waypoints (the validator checks there); the solver re-optimises the same
     keyframes with twice the waypoints and returns only a motion the validator accepts. Every
     body of a mobile robot is checked against tables (no 'mount' exclusions on the floor)."""
-    import ftamp.solvers.single_plan as sp
+    import ftamp.solvers.trajectory as sp
     from ftamp.validate import validate_solution
 
     assert field2.world.robots["M"].mount_bodies == ()
@@ -223,7 +230,8 @@ def test_trajectories_are_validated_and_refined_between_waypoints(field2, monkey
     # seeds 0..7 give one; seed 0's keyframes need no refinement)
     kf = AugmentedLagrangian(replace(SolverConfig().nlp, restarts=3)).solve(keyframes_nlp(g), seed=1)
     assert kf.feasible
-    stats = Stats()
+    ctx = _ctx()
+    stats = ctx.stats
     seen = []
 
     def spy(domain, sol, **kw):
@@ -232,8 +240,7 @@ def test_trajectories_are_validated_and_refined_between_waypoints(field2, monkey
         return rep
 
     monkeypatch.setattr(sp, "validate_solution", spy)
-    sol = sp.finish_with_trajectory(field2, PLAN_OK, kf.values, SolverConfig(), Deadline(120.0),
-                                    stats, problem="field_2", solver="test")
+    sol = sp.finish_with_trajectory(field2, PLAN_OK, kf.values, ctx)
     assert sol is not None
     assert validate_solution(field2, sol).ok
     assert stats.trajectory_validation_time > 0
@@ -280,7 +287,7 @@ def test_conflict_preconditions_option_reaches_the_compilation(monkeypatch, on):
 @pytest.mark.parametrize("search", [None, "lazy-wastar-ff"])
 def test_planner_search_option_reaches_fast_downward(fd_searches, search):
     """``options={"planner_search": ...}`` picks the FNPP's Fast Downward search (default
-    ``SolverConfig.planner_search``); either way two_robot_stack is solved and validated."""
+    ``PlanningOptions.planner_search``); either way two_robot_stack is solved and validated."""
     from ftamp import api
     from ftamp.solvers import SolverConfig
 
@@ -289,7 +296,7 @@ def test_planner_search_option_reaches_fast_downward(fd_searches, search):
     sol = api.solve("two_robot_stack", solver="fnpp_trng", seed=0, time_limit=60,
                     trajectory=False, options=opts)
     assert sol.solved and seen
-    assert set(seen) == {search or SolverConfig().planner_search}
+    assert set(seen) == {search or PlanningOptions().planner_search}
     assert api.validate("two_robot_stack", sol).ok
 
 
@@ -322,12 +329,12 @@ def test_soft_conflict_retry_releases_a_false_refutation(field2):
     from ftamp.solvers.fnpp import FactoredNLPPlanner
 
     g, kf, oracle, db = _poisoned(field2)
-    planner = FactoredNLPPlanner("fnpp_trng", ExtractionConfig())
-    c = extract_conflict(g, oracle, planner.extraction, kf)
+    planner = FactoredNLPPlanner("fnpp_trng")
+    c = extract_conflict(g, oracle, planner.default_options.extraction, kf)
     assert c is not None                     # the false refutation is taken for a conflict
     events, seen = [], {}
-    out = planner._soften(c, g, kf, oracle, lambda c: "key", seen, 2, 0, oracle.stats,
-                          Deadline(120.0), lambda e, **kw: events.append(e))
+    ctx = _ctx(progress=lambda ev: events.append(ev["event"]), soft_conflicts=2)
+    out = planner._soften(c, g, kf, oracle, lambda c: "key", seen, ctx)
     assert out is None and events == ["soft_conflict_released"] and seen == {"key": 1}
     res = oracle.result(kf)                  # the retry's solution, not a new solve
     assert res.feasible and oracle.feasible(kf)
@@ -339,17 +346,16 @@ def test_soft_conflict_stays_when_every_retry_fails(field2, conflict):
 
     g, kf, c = conflict                      # M cannot reach both tables from one parking
     oracle = _oracle()
-    planner = FactoredNLPPlanner("fnpp_trng", ExtractionConfig())
+    planner = FactoredNLPPlanner("fnpp_trng")
     seen, events = {}, []
-    n0 = oracle.stats.nlp_calls
-    out = planner._soften(c, g, kf, oracle, lambda c: "key", seen, 2, 0, oracle.stats,
-                          Deadline(120.0), lambda e, **kw: events.append(e))
+    ctx = _ctx(progress=lambda ev: events.append(ev["event"]), soft_conflicts=2)
+    n0 = ctx.stats.nlp_calls
+    out = planner._soften(c, g, kf, oracle, lambda c: "key", seen, ctx)
     assert out is c and seen == {"key": 2} and not events
-    assert oracle.stats.nlp_calls == n0 + 2  # one solve per other seed
+    assert ctx.stats.nlp_calls == n0 + 2  # one solve per other seed (in the retries' run)
     # the retries are spent: the same conflict is returned without solving again
-    assert planner._soften(c, g, kf, oracle, lambda c: "key", seen, 2, 0, oracle.stats,
-                           Deadline(120.0), lambda e, **kw: None) is c
-    assert oracle.stats.nlp_calls == n0 + 2
+    assert planner._soften(c, g, kf, oracle, lambda c: "key", seen, ctx) is c
+    assert ctx.stats.nlp_calls == n0 + 2
 
 
 def test_graph_database_match_gives_up_within_its_budget():

@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 import ftamp.constraints.placement as placement
+import ftamp.constraints.trajectory as trajectory
 from ftamp.nlp.factor import Factor, Kind, Ref
 from ftamp.nlp.graph import FactoredNLP
 from ftamp.nlp.solver import ALConfig, AugmentedLagrangian, NLPStatus
 from ftamp.nlp.variable import Variable
 from ftamp.solution import SolveStatus
-from ftamp.solvers import SolverConfig, get_solver
+from ftamp.solvers import SolverConfig, get_solver, solver_names
 from trust_helpers import domain
 
 
@@ -94,25 +95,49 @@ def nan_placement(monkeypatch):
     monkeypatch.setattr(placement.PlaceOn, "evaluate", poisoned)
 
 
-SOLVERS = ["single_plan", "fnpp_trng", "mbts"]
+#: every registered solver: a new one is held to the same contract
+SOLVERS = list(solver_names())
+
+
+def _quick(solver: str) -> dict:
+    """One-way's top-k planner takes tens of seconds for its default k = 20 on pick_place;
+    two plans reach the NLP as well."""
+    return {"k": 2} if solver == "one_way" else {}
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
-def test_nan_inside_a_solver_run_is_a_result(nan_placement, solver):
+def test_nan_inside_a_solver_run_is_an_error_result(nan_placement, solver):
+    """NaN in a keyframe NLP: status error (never no_plan, never an exception), nothing
+    learned from it."""
     sol = get_solver(solver).solve(domain("pick_place"),
-                                   SolverConfig(time_limit=10.0, trajectory=False),
+                                   SolverConfig(time_limit=40.0, trajectory=False,
+                                                options=_quick(solver)),
                                    problem_name="pick_place")
     assert not sol.solved and not sol.keyframes
-    assert sol.status in (SolveStatus.NO_PLAN, SolveStatus.TIMEOUT, SolveStatus.ERROR)
+    assert sol.status == SolveStatus.ERROR, (sol.status, sol.message)
+    assert "numerical" in sol.message
     assert sol.stats["nlp_calls"] >= 1 and sol.stats["nlp_infeasible"] >= 1
-    assert sol.message
+    assert not sol.conflicts          # nothing geometric was learned from a NaN
+
+
+@pytest.fixture
+def nan_trajectory(monkeypatch):
+    """Every smoothness factor (trajectories only) evaluates to NaN: keyframes solve, the
+    trajectory phase meets the NaN."""
+    orig = trajectory.Smoothness.evaluate
+
+    def poisoned(self, xs, jac, ctx):
+        r, J = orig(self, xs, jac, ctx)
+        return np.full_like(np.asarray(r, dtype=float), np.nan), J
+
+    monkeypatch.setattr(trajectory.Smoothness, "evaluate", poisoned)
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
-def test_nan_inside_a_solver_run_is_not_reported_as_unsolvable(nan_placement, solver):
-    sol = get_solver(solver).solve(domain("pick_place"),
-                                   SolverConfig(time_limit=10.0, trajectory=False),
+def test_nan_in_the_trajectory_phase_is_an_error_result(nan_trajectory, solver):
+    sol = get_solver(solver).solve(domain("pick_place"), SolverConfig(time_limit=40.0,
+                                                                      options=_quick(solver)),
                                    problem_name="pick_place")
-    assert sol.status == SolveStatus.ERROR or (
-        sol.status != SolveStatus.NO_PLAN and ("NaN" in sol.message or "numerical" in sol.message))
-    assert not sol.conflicts          # nothing geometric was learned from a NaN
+    assert sol.status == SolveStatus.ERROR, (sol.status, sol.message)
+    assert "numerical" in sol.message and not sol.trajectories
+    assert not sol.conflicts

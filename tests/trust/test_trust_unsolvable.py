@@ -42,21 +42,15 @@ def test_unreachable_goal_is_no_plan_quickly(cycle_domain, solver):
     assert sol.message
 
 
-def test_mbts_unreachable_goal_is_an_honest_timeout(cycle_domain):
-    """MBTS expands a tree of action sequences without duplicate detection or a symbolic
-    reachability check, so on an unreachable goal it cannot exhaust its depth-40 tree: what it
-    reports must at least be a timeout (not a plan, not an exception)."""
-    sol = get_solver("mbts").solve(cycle_domain, SolverConfig(time_limit=2.0, trajectory=False),
-                                   problem_name="cycle")
-    assert sol.status in (SolveStatus.TIMEOUT, SolveStatus.NO_PLAN)
-    assert not sol.plan and sol.stats["plans_tried"] == 0
-
-
 def test_mbts_unreachable_goal_is_no_plan_quickly(cycle_domain):
+    """MBTS asks the task planner once before growing its tree: an unreachable goal is proved
+    so (no_plan, no NLP, no tree), not a timeout."""
     t0 = time.perf_counter()
     sol = get_solver("mbts").solve(cycle_domain, SolverConfig(time_limit=3.0, trajectory=False),
                                    problem_name="cycle")
-    assert sol.status == SolveStatus.NO_PLAN and time.perf_counter() - t0 < 3.0
+    assert sol.status == SolveStatus.NO_PLAN, (sol.status, sol.message)
+    assert time.perf_counter() - t0 < 3.0 and "unreachable" in sol.message
+    assert not sol.plan and sol.stats["plans_tried"] == 0 and sol.stats["nlp_calls"] == 0
 
 
 def test_mbts_small_depth_bound_exhausts_tree_as_no_plan(cycle_domain):

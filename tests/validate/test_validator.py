@@ -1,5 +1,7 @@
 """The independent validator on the real pick_place solution and on corrupted copies of it."""
 
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -172,7 +174,7 @@ def test_unknown_operator(pp_domain, pp_solution):
 
 
 def test_goal_not_reached(pp_domain, pp_solution):
-    pp_solution.plan = pp_solution.plan[:1]
+    pp_solution = dataclasses.replace(pp_solution, plan=pp_solution.plan[:1])
     r = validate_solution(pp_domain, pp_solution)
     _find(r, "goal", 1)
     _find(r, "states", None)                   # 3 states for a 1-step plan
@@ -225,7 +227,7 @@ def test_missing_trajectory_phase(pp_domain, pp_solution):
 
 
 def test_unsolved_status(pp_domain, pp_solution):
-    pp_solution.status = "timeout"
+    pp_solution = dataclasses.replace(pp_solution, status="timeout")
     _find(validate_solution(pp_domain, pp_solution), "status")
 
 

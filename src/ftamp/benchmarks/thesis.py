@@ -1,4 +1,4 @@
-"""The thesis' published numbers that our benchmark tables stand beside (SYSTEMS.md, ch. 5).
+"""The thesis' published numbers that our benchmark tables stand beside (thesis ch. 4 and 5).
 
 FNPP_trng CPU time [s] and NLP count per problem (single core i7-1165G7, the authors' C++);
 plan lengths N0 (ignoring geometry) and N (shortest geometrically feasible plan found).

@@ -15,27 +15,16 @@ already solved in this run, and optionally the graph database.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 from ftamp.nlp import FactoredNLP, NLPResult
-from ftamp.nlp.solver import ALConfig, AugmentedLagrangian
-from ftamp.pntc.builder import PNTCGraph, _last_step
-from ftamp.pntc.relax import RELAXATION_ORDER, Relaxation, relax
-from ftamp.nlp import NLPStatus
-from ftamp.solvers.base import Deadline, NumericalTrouble, Stats
+from ftamp.pntc.builder import PNTCGraph
+from ftamp.pntc.relax import Relaxation, relax
 from ftamp.solvers.graph_db import GraphDatabase
+from ftamp.solvers.options import ExtractionConfig
 
 __all__ = ["Oracle", "Conflict", "ExtractionConfig", "extract_conflict", "time_search",
-           "deletion_filter", "factor_span"]
-
-
-@dataclass(frozen=True)
-class ExtractionConfig:
-    time_search: bool = True
-    relaxations: bool = True
-    convergence_heuristic: bool = True
-    graph_database: bool = True
-    order: tuple[Relaxation, ...] = RELAXATION_ORDER
+           "deletion_filter"]
 
 
 @dataclass
@@ -47,28 +36,39 @@ class Conflict:
 
 
 class Oracle:
-    """Feasibility of subgraphs: DB lookup → cache → NLP solve with restarts."""
+    """Feasibility of subgraphs in the run ``ctx``: DB lookup → cache → NLP solve (the run's
+    restarts, ``seed``: the run's unless given). Answers are cached by the factors of the
+    subgraph; each entry also holds the factors themselves, so that no factor id can be reused
+    by another object while the entry lives."""
 
-    def __init__(self, nlp_config: ALConfig, restarts: int, seed: int, stats: Stats,
-                 deadline: Deadline, db: GraphDatabase | None = None):
-        self.cfg = nlp_config
-        self.restarts = restarts
-        self.seed = seed
-        self.stats = stats
-        self.deadline = deadline
+    def __init__(self, ctx, db: GraphDatabase | None = None, seed: int | None = None):
+        self.ctx = ctx
+        self.seed = ctx.seed if seed is None else seed
         self.db = db
-        # keyed by the ids of the factors; each entry also holds the factors themselves, so that
-        # no id can be reused by another object while the entry lives
         self._cache: dict = {}
         self._results: dict = {}
         self._alive: dict = {}
         self.last: NLPResult | None = None
+
+    @property
+    def deadline(self):
+        return self.ctx.deadline
+
+    @property
+    def stats(self):
+        return self.ctx.stats
 
     def forget(self) -> None:
         """Drop the answers cached in this run (the database keeps its certified entries)."""
         self._cache.clear()
         self._results.clear()
         self._alive.clear()
+
+    def _store(self, key, nlp: FactoredNLP, ok: bool, res: NLPResult | None) -> None:
+        self._cache[key] = (ok, res)
+        if res is not None:
+            self._results[key] = res
+        self._alive[key] = nlp.factors
 
     def certify(self, nlp: FactoredNLP, res: NLPResult) -> None:
         """Record ``res``, a feasible solution of ``nlp`` found elsewhere (a soft conflict's
@@ -83,9 +83,7 @@ class Oracle:
             del self._cache[k]
             self._results.pop(k, None)
             self._alive.pop(k, None)
-        self._cache[key] = (True, res)
-        self._results[key] = res
-        self._alive[key] = nlp.factors
+        self._store(key, nlp, True, res)
         if self.db is not None:
             self.db.retract_infeasible(nlp)
             self.db.add(nlp, True, res.values)
@@ -96,15 +94,8 @@ class Oracle:
         key = frozenset(id(f) for f in nlp.factors)
         res = self._results.get(key)
         if res is None:
-            cfg = replace(self.cfg, restarts=self.restarts,
-                          time_limit=max(0.05, min(self.cfg.time_limit, self.deadline.remaining)))
-            res = AugmentedLagrangian(cfg).solve(nlp, seed=self.seed)
-            self.stats.count_nlp(res, len(nlp.variables))
-            if res.status is NLPStatus.NUMERICAL_FAILURE:
-                raise NumericalTrouble(res.message)
-            self._results[key] = res
-            self._cache[key] = (res.feasible, res)
-            self._alive[key] = nlp.factors
+            res = self.ctx.solve_nlp(nlp, seed=self.seed)
+            self._store(key, nlp, res.feasible, res)
         return res
 
     def feasible(self, nlp: FactoredNLP) -> bool:
@@ -119,41 +110,15 @@ class Oracle:
         warm = None
         if self.db is not None:
             known, warm = self.db.lookup(nlp, self.deadline)
-            if known is False:
-                self._cache[key] = (False, None)
-                self._alive[key] = nlp.factors
-                return False
-            if known is True:  # a subgraph of a solved graph: feasible, certified by its solution
-                self._cache[key] = (True, None)
-                self._alive[key] = nlp.factors
-                return True
-        cfg = replace(self.cfg, restarts=self.restarts,
-                      time_limit=max(0.05, min(self.cfg.time_limit, self.deadline.remaining)))
-        res = AugmentedLagrangian(cfg).solve(nlp, init=warm, seed=self.seed)
-        self.stats.count_nlp(res, len(nlp.variables))
-        if res.status is NLPStatus.NUMERICAL_FAILURE:
-            raise NumericalTrouble(res.message)
+            if known is not None:   # a subgraph of a solved graph, or containing a refuted one
+                self._store(key, nlp, known, None)
+                return known
+        res = self.ctx.solve_nlp(nlp, init=warm, seed=self.seed)
         self.last = res
-        ok = res.feasible
-        self._cache[key] = (ok, res)
-        self._results[key] = res
-        self._alive[key] = nlp.factors
+        self._store(key, nlp, res.feasible, res)
         if self.db is not None and res.status.value in ("feasible", "infeasible"):
-            self.db.add(nlp, ok, res.values if ok else None)
-        return ok
-
-
-def factor_span(graph: PNTCGraph, f) -> tuple[int, int]:
-    o = graph.origin(f)
-    steps = [o.step, _last_step(o)] + [k for k, _ in o.facts]
-    return min(steps), max(steps)
-
-
-def _window(graph: PNTCGraph, nlp: FactoredNLP, first: int, last: int) -> FactoredNLP:
-    def inside(f):
-        lo, hi = factor_span(graph, f)
-        return first <= lo and hi <= last
-    return nlp.subgraph(inside)
+            self.db.add(nlp, res.feasible, res.values if res.feasible else None)
+        return res.feasible
 
 
 def time_search(graph: PNTCGraph, nlp: FactoredNLP, oracle: Oracle, known_infeasible: bool = False
@@ -166,7 +131,7 @@ def time_search(graph: PNTCGraph, nlp: FactoredNLP, oracle: Oracle, known_infeas
     lo, hi = 0, K  # smallest l with window [0, l] infeasible lies in [lo, hi]
     while lo < hi:
         mid = (lo + hi) // 2
-        if oracle.feasible(_window(graph, nlp, 0, mid)):
+        if oracle.feasible(graph.window(0, mid, nlp)):
             lo = mid + 1
         else:
             hi = mid
@@ -174,12 +139,12 @@ def time_search(graph: PNTCGraph, nlp: FactoredNLP, oracle: Oracle, known_infeas
     lo, hi = 0, last  # largest f with window [f, last] infeasible lies in [lo, hi]
     while lo < hi:
         mid = (lo + hi + 1) // 2
-        if oracle.feasible(_window(graph, nlp, mid, last)):
+        if oracle.feasible(graph.window(mid, last, nlp)):
             hi = mid - 1
         else:
             lo = mid
     first = lo
-    return _window(graph, nlp, first, last), (first, last)
+    return graph.window(first, last, nlp), (first, last)
 
 
 def _convergence_candidate(sub: FactoredNLP, oracle: Oracle) -> FactoredNLP | None:

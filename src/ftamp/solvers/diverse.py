@@ -5,10 +5,9 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
 1. FORBID(Π, LP ∪ MC): :func:`~ftamp.symbolic.prefix_forbid.forbid_prefixes` compiles the
    conflicts MC (infeasible prefixes) as prefixes and the found plans LP as whole plans into one
    prefix tree (exact variant, see that module);
-2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (``DiverseConfig.planner_search``:
+2. Diverse-Plan(Π^f, N): repeated forbidding — Fast Downward (option ``planner_search``:
    the thesis' variants eager weighted A* on FF, ``wastar-ff``, the pattern variant its lazy
-   form, ``lazy-wastar-ff``; ``options={"planner_search": ...}``) plans, the
-   plan joins the forbidden plans, plan again, N times; every
+   form, ``lazy-wastar-ff``) plans, the plan joins the forbidden plans, plan again, N times; every
    plan is mapped back to the original operator names and validated against the original task
    (new, valid, starting with no conflict) — a plan failing that stops the run with ``error``;
 3. SELECT(LP, T): among the found plans not tested yet and starting with no conflict, the one of
@@ -36,7 +35,7 @@ The loop of the thesis' pseudocode ("Pseudocode for Diverse Planning for LGP"):
      check some ``m`` in ``[l, u)``.
 
 Beyond the thesis, ``pose_patterns`` (variant ``diverse_n4_meta_patterns``, or
-``options={"pose_patterns": True}``): a prefix refuted by the Pose-NLP of its last keyframe is
+option ``pose_patterns=true``): a prefix refuted by the Pose-NLP of its last keyframe is
 traced back, as the Factored-NLP Planner's conflicts, to the partial states that generate the
 Pose-NLP's factors (e.g. "A at A_init" then "W holds A"), and that sequence is forbidden *at
 any step* (``forbid_sequence``, stutter-invariant when its rules allow) in the task the
@@ -44,7 +43,8 @@ prefixes are compiled over — sound because the same factors appear in the Keyf
 every plan that passes through those partial states. An infeasible pick then comes back under
 no other prefix. Anchored traces (depending on the initial configuration) stay prefixes.
 
-Stats: the common counters plus ``pose_nlp_calls``, ``keyframe_nlp_calls`` (NLP solves of each
+Options: :class:`~ftamp.solvers.options.DiverseOptions`; the variants are its defaults
+(:data:`VARIANTS`). Stats: the common counters plus ``pose_nlp_calls``, ``keyframe_nlp_calls`` (NLP solves of each
 bound; trajectory NLPs are in ``nlp_calls`` only), ``plans_found``, ``cache_size``,
 ``pose_patterns`` (sequences forbidden at any step).
 """
@@ -55,69 +55,26 @@ import logging
 import random
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
 
-from ftamp.errors import InputError
-from ftamp.nlp.solver import AugmentedLagrangian
-from ftamp.pntc.builder import build_graph, merge_stutter, stutter_invariant, trace_back
+from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp, pose_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import Deadline, SolverConfig, Stats, planner_options
+from ftamp.solvers.base import OutOfTime
+from ftamp.solvers.context import ConflictRecord, RunContext, Solver
 from ftamp.solvers.diverse_meta import feasibility_rates, reward_estimate, solve_range_mdp
-from ftamp.solvers.registry import register
-from ftamp.solvers.single_plan import finish_with_trajectory, plan_once
+from ftamp.solvers.options import DIVERSE_EXTRACTIONS as EXTRACTIONS
+from ftamp.solvers.options import DiverseOptions
+from ftamp.solvers.planning import plan_once
+from ftamp.solvers.trajectory import finish_with_trajectory
 from ftamp.symbolic import PlannerStatus, forbid_sequence, validate_plan
 from ftamp.symbolic.prefix_forbid import forbid_prefixes, starts_with_any
 
 log = logging.getLogger(__name__)
 
-__all__ = ["DiverseConfig", "DiversePlanner", "PrefixChecker", "prefix_novelty", "select_plan",
+__all__ = ["DiverseOptions", "DiversePlanner", "PrefixChecker", "prefix_novelty", "select_plan",
            "find_conflict", "VARIANTS", "EXTRACTIONS"]
 
 Seq = tuple[str, ...]
-EXTRACTIONS = ("lazy", "lazy_pose", "eager", "meta")
-
-
-@dataclass(frozen=True)
-class DiverseConfig:
-    """``n_plans``: N of the pseudocode; ``extraction``: one of :data:`EXTRACTIONS`;
-    ``pose_bound``: check Pose-NLPs before Keyframes-NLPs (None: all but ``lazy``);
-    ``meta_*``: the metareasoning MDP (check cost in checks, reward scale — None: |C| —, and the
-    p̂_f prior for lengths without data); ``tie_break``: among plans of equal novelty, ``"cost"``
-    takes the cheapest and breaks the remaining ties by the seed (default), ``"random"`` breaks
-    every tie by the seed (the thesis' wording)."""
-
-    n_plans: int = 1
-    extraction: str = "eager"
-    pose_bound: bool | None = None
-    tie_break: str = "cost"
-    meta_check_cost: float = 1.0
-    meta_reward_scale: float | None = None
-    meta_prior: float = 0.5
-    pose_patterns: bool = False
-    #: Fast Downward search of the repeated forbidding (None: ``SolverConfig.planner_search``,
-    #: A* on FF); ``options={"planner_search": ...}`` overrides. Measured on the 20 ch. 4
-    #: problems (1 seed, 100 s; Blocks and Hanoi in the split layout, now *_split_k):
-    #: lama-first instead of A* on FF solves 15 instead of 14 with pose patterns (Hanoi_1
-    #: gained, Push_4 3 s -> 33 s) and 10 instead of 11 with N=4 meta (Blocks_4 gained,
-    #: Hanoi_0 and Push_4 lost). Weighted A* on FF (``wastar-ff``, w = 3):
-    #: 18 instead of 14 with pose patterns (compiled as preconditions), 13 instead of 11 with
-    #: N=4 meta (12 with N=4 eager): the default. docs/benchmarks.md §3b
-    planner_search: str | None = "wastar-ff"
-
-    def __post_init__(self) -> None:
-        if self.extraction not in EXTRACTIONS:
-            raise InputError(f"unknown conflict extraction (known: {', '.join(EXTRACTIONS)})",
-                             field="extraction", value=self.extraction)
-        if self.tie_break not in ("cost", "random"):
-            raise InputError("tie_break must be 'cost' or 'random'", field="tie_break",
-                             value=self.tie_break)
-        if not isinstance(self.n_plans, int) or self.n_plans < 1:
-            raise InputError("n_plans must be a positive int", field="n_plans", value=self.n_plans)
-
-    @property
-    def uses_pose(self) -> bool:
-        return self.extraction != "lazy" if self.pose_bound is None else bool(self.pose_bound)
 
 
 def _lcp(a: Sequence[str], b: Sequence[str]) -> int:
@@ -150,10 +107,6 @@ def select_plan(candidates: Sequence[Seq], tested: Sequence[Seq], rng: random.Ra
     return candidates[ties[0]] if len(ties) == 1 else candidates[rng.choice(ties)]
 
 
-class _Expired(Exception):
-    pass
-
-
 class PrefixChecker:
     """Feas(π|_k) through the bounds, with the cache of checked prefixes.
 
@@ -161,11 +114,9 @@ class PrefixChecker:
     Pose-NLP; ``source[prefix]`` says which ("keyframes" / "pose"); ``values`` the keyframe
     solutions of the feasible ones."""
 
-    def __init__(self, domain, cfg: SolverConfig, deadline: Deadline, stats: Stats, use_pose: bool):
+    def __init__(self, domain, ctx: RunContext, use_pose: bool):
         self.domain = domain
-        self.cfg = cfg
-        self.dl = deadline
-        self.stats = stats
+        self.ctx = ctx
         self.use_pose = use_pose
         self.cache: dict[Seq, bool] = {}
         self.source: dict[Seq, str] = {}
@@ -183,14 +134,13 @@ class PrefixChecker:
         return g
 
     def _solve(self, nlp):
-        if self.dl.expired:
-            raise _Expired
-        cfg = replace(self.cfg.nlp, restarts=self.cfg.restarts, workers=self.cfg.workers,
-                      time_limit=max(0.05, min(self.cfg.nlp.time_limit, self.dl.remaining)))
-        res = AugmentedLagrangian(cfg).solve(nlp, seed=self.cfg.seed)
-        self.stats.count_nlp(res, len(nlp.variables))
-        if not res.feasible and self.dl.expired:
-            raise _Expired  # cut by the time limit: not an answer to cache
+        """An NLP of a prefix check. NaN/inf raises NumericalTrouble (never cached as an
+        infeasible prefix); an infeasible answer cut by the time limit raises OutOfTime."""
+        if self.ctx.deadline.expired:
+            raise OutOfTime
+        res = self.ctx.solve_nlp(nlp)
+        if not res.feasible and self.ctx.deadline.expired:
+            raise OutOfTime  # cut by the time limit: not an answer to cache
         return res
 
     def known(self, plan: Seq, k: int) -> bool | None:
@@ -224,7 +174,7 @@ class PrefixChecker:
 
     def check(self, plan: Seq, k: int) -> bool:
         """Feas(π|_k); solves Pose-NLPs of keyframes 1..k (if on) and then the Keyframes-NLP,
-        unless the cache answers. Raises _Expired at the time limit."""
+        unless the cache answers. Raises OutOfTime at the time limit."""
         plan = tuple(plan)
         ans = self.known(plan, k)
         if ans is not None:
@@ -250,17 +200,14 @@ class PrefixChecker:
 
 
 VARIANTS = {
-    "diverse_n1_eager": DiverseConfig(n_plans=1, extraction="eager"),
-    "diverse_n4_eager": DiverseConfig(n_plans=4, extraction="eager"),
-    "diverse_n4_meta": DiverseConfig(n_plans=4, extraction="meta"),
-    "diverse_n4_lazy_pose": DiverseConfig(n_plans=4, extraction="lazy_pose"),
-    #: lazy weighted A*: the 2nd–4th plans of an iteration on blocks_split_4 in milliseconds
-    #: instead of 2–6 s; 20 of the 20 ch. 4 problems within 100 s instead of 18 (the split
-    #: Blocks_4 and Blocks_5 gained). The thesis' variants keep eager weighted A*: with the lazy
-    #: one N=4 meta lost the split Hanoi_0, Push_4, Push_5 and Push_9 (plan order) for Blocks_4
-    #: (docs/benchmarks.md §3b)
-    "diverse_n4_meta_patterns": DiverseConfig(n_plans=4, extraction="meta", pose_patterns=True,
-                                              planner_search="lazy-wastar-ff"),
+    "diverse_n1_eager": DiverseOptions(n_plans=1, extraction="eager"),
+    "diverse_n4_eager": DiverseOptions(n_plans=4, extraction="eager"),
+    "diverse_n4_meta": DiverseOptions(n_plans=4, extraction="meta"),
+    "diverse_n4_lazy_pose": DiverseOptions(n_plans=4, extraction="lazy_pose"),
+    # lazy weighted A*: the 2nd-4th plans of an iteration come in milliseconds on the large
+    # reformulated tasks; the thesis' variants keep its eager search (docs/benchmarks.md)
+    "diverse_n4_meta_patterns": DiverseOptions(n_plans=4, extraction="meta", pose_patterns=True,
+                                               planner_search="lazy-wastar-ff"),
 }
 
 DESCRIPTIONS = {
@@ -273,31 +220,19 @@ DESCRIPTIONS = {
 }
 
 
-class DiversePlanner:
-    """Diverse Planning for LGP. ``SolverConfig.options`` may override ``n_plans`` and
-    ``extraction`` of the variant's :class:`DiverseConfig`."""
+class DiversePlanner(Solver):
+    """Diverse Planning for LGP; every field of :class:`DiverseOptions` may be set by name."""
 
-    def __init__(self, variant: str = "diverse_n4_meta", config: DiverseConfig | None = None):
+    def __init__(self, variant: str = "diverse_n4_meta", options: DiverseOptions | None = None):
         self.name = variant
-        self.config = config or VARIANTS[variant]
+        self.default_options = options or VARIANTS[variant]
         self.description = DESCRIPTIONS.get(variant, "Diverse Planning for LGP")
 
-    def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
-              problem_name: str = "") -> Solution:
-        cfg = config or SolverConfig()
-        dc = self.config
-        if "n_plans" in cfg.options or "extraction" in cfg.options or "pose_patterns" in cfg.options:
-            dc = replace(dc, n_plans=int(cfg.options.get("n_plans", dc.n_plans)),
-                         extraction=str(cfg.options.get("extraction", dc.extraction)),
-                         pose_patterns=bool(cfg.options.get("pose_patterns", dc.pose_patterns)))
-        # the variant's search and the measured ch. 4 fallback (one lazy weighted A*, never
-        # skipped); options then set the planner fields, as for every solver
-        cfg = planner_options(replace(cfg, planner_search=dc.planner_search or cfg.planner_search,
-                                      planner_fallback="lazy-wastar-ff", planner_skip_after=0))
-        dl = Deadline(cfg.time_limit)
-        stats = Stats()
-        checker = PrefixChecker(domain, cfg, dl, stats, dc.uses_pose)
-        rng = random.Random(cfg.seed)
+    def _solve(self, domain, ctx: RunContext) -> Solution:
+        dc: DiverseOptions = ctx.options
+        dl, stats = ctx.deadline, ctx.stats
+        checker = PrefixChecker(domain, ctx, dc.uses_pose)
+        rng = random.Random(ctx.seed)
         task = domain.task
         base = task                    # task with the Pose patterns forbidden (pose_patterns)
         found: list[Seq] = []          # LP
@@ -305,110 +240,81 @@ class DiversePlanner:
         tested: list[Seq] = []         # T
         tested_set: set[Seq] = set()
         conflicts: list[Seq] = []      # MC
-        records: list[dict] = []
         exhausted = False
+        ctx.add_stats(lambda: {
+            "pose_nlp_calls": checker.pose_calls, "keyframe_nlp_calls": checker.keyframe_calls,
+            "plans_found": len(found), "cache_size": len(checker.cache),
+            "pose_patterns": sum(c.kind == "pose_pattern" for c in ctx.conflicts)})
 
-        def report(event: str, **kw):
-            if progress is not None:
-                progress({"event": event, "elapsed": dl.elapsed, "limit": cfg.time_limit,
-                          "nlp_count": stats.nlp_calls, "plans": stats.plans_tried,
-                          "conflicts": len(conflicts), **kw})
-
-        def out_stats() -> dict:
-            d = stats.to_dict()
-            d.update(pose_nlp_calls=checker.pose_calls, keyframe_nlp_calls=checker.keyframe_calls,
-                     plans_found=len(found), cache_size=len(checker.cache),
-                     pose_patterns=sum(r["kind"] == "pose_pattern" for r in records))
-            return d
-
-        def done(status: str, message: str, plan=()):
-            return Solution(problem_name, self.name, cfg.seed, status, plan=list(plan),
-                            stats=out_stats(), conflicts=records, time_s=dl.elapsed,
-                            message=message)
-
-        try:
-            while not dl.expired:
-                # FORBID + Diverse-Plan: N new plans by repeated forbidding
-                if not exhausted:
-                    for _ in range(dc.n_plans):
-                        comp = forbid_prefixes(base, conflicts, found)
-                        res = plan_once(comp.task, cfg, dl, stats)
-                        if res.status is PlannerStatus.UNSOLVABLE:
-                            exhausted = True
-                            break
-                        if res.status is not PlannerStatus.SOLVED:
-                            if dl.expired or res.status is PlannerStatus.TIMEOUT:
-                                return done(SolveStatus.TIMEOUT, f"task planner: {res.status.value}")
-                            return done(SolveStatus.ERROR, f"task planner: {res.status.value} "
-                                        f"({res.message})")
-                        plan = comp.to_original(res.plan)
-                        why = _reject_reason(task, plan, conflicts, found_set)
-                        if why:
-                            log.error("diverse planner: rejected plan %s: %s", plan, why)
-                            return done(SolveStatus.ERROR, f"planner returned a bad plan: {why}",
-                                        plan)
-                        found.append(plan)
-                        found_set.add(plan)
-                        report("plan_found", plan=list(plan))
-                # SELECT
-                candidates = [p for p in found
-                              if p not in tested_set and not starts_with_any(p, conflicts)
-                              and (base is task or validate_plan(base, p).valid)]
-                if not candidates:
-                    if exhausted:
-                        return done(SolveStatus.NO_PLAN, "no plan within limits: every task "
-                                    "plan is geometrically infeasible (or the goal is unreachable)")
-                    continue
-                costs = [task.plan_cost(p) for p in candidates] if dc.tie_break == "cost" else None
-                plan = select_plan(candidates, tested, rng, costs)
-                tested.append(plan)
-                tested_set.add(plan)
-                stats.plans_tried += 1
-                report("plan", plan=list(plan))
-                # MOTION-Feasible?
-                t0 = time.perf_counter()
-                ok = checker.check(plan, len(plan))
-                if ok:
-                    stats.extraction_time += time.perf_counter() - t0
-                    sol = finish_with_trajectory(domain, list(plan), checker.values[plan], cfg,
-                                                 dl, stats, problem=problem_name, solver=self.name)
-                    if sol is not None:
-                        sol.stats = out_stats()
-                        sol.conflicts = records
-                        sol.time_s = dl.elapsed
-                        report("solved", plan=list(plan))
-                        return sol
-                    conflict, kind = plan, "trajectory"
-                else:
-                    k = find_conflict(plan, checker, dc)
-                    stats.extraction_time += time.perf_counter() - t0
-                    conflict = plan[:k]
-                    kind = checker.source.get(conflict, "keyframes")
-                    if dc.pose_patterns and kind == "pose":
-                        pat = _pose_pattern(checker, conflict)
-                        if pat is not None:
-                            seq, repeat = pat
-                            base = forbid_sequence(base, seq, repeat=repeat)
-                            stats.conflicts += 1
-                            records.append({"prefix": list(conflict), "length": len(conflict),
-                                            "kind": "pose_pattern", "pattern": [dict(s) for s in seq],
-                                            "repeat": repeat, "plan": list(plan),
-                                            "extraction": dc.extraction})
-                            report("conflict", kind="pose_pattern", length=len(seq))
-                            continue
-                conflicts.append(conflict)
-                stats.conflicts += 1
-                records.append({"prefix": list(conflict), "length": len(conflict), "kind": kind,
-                                "plan": list(plan), "extraction": dc.extraction})
-                report("conflict", kind=kind, length=len(conflict))
-        except _Expired:
-            pass
-        return done(SolveStatus.TIMEOUT, "no plan within the time limit")
+        while not dl.expired:
+            # FORBID + Diverse-Plan: N new plans by repeated forbidding
+            if not exhausted:
+                for _ in range(dc.n_plans):
+                    comp = forbid_prefixes(base, conflicts, found)
+                    res = plan_once(comp.task, ctx)
+                    if res.status is PlannerStatus.UNSOLVABLE:
+                        exhausted = True
+                        break
+                    if res.status is not PlannerStatus.SOLVED:
+                        if dl.expired or res.status is PlannerStatus.TIMEOUT:
+                            return ctx.finish(SolveStatus.TIMEOUT, f"task planner: {res.status.value}")
+                        return ctx.finish(SolveStatus.ERROR, f"task planner: {res.status.value} "
+                                          f"({res.message})")
+                    plan = comp.to_original(res.plan)
+                    why = _reject_reason(task, plan, conflicts, found_set)
+                    if why:
+                        log.error("diverse planner: rejected plan %s: %s", plan, why)
+                        return ctx.finish(SolveStatus.ERROR, f"planner returned a bad plan: {why}",
+                                          plan=plan)
+                    found.append(plan)
+                    found_set.add(plan)
+                    ctx.report("plan_found", plan=list(plan))
+            # SELECT
+            candidates = [p for p in found
+                          if p not in tested_set and not starts_with_any(p, conflicts)
+                          and (base is task or validate_plan(base, p).valid)]
+            if not candidates:
+                if exhausted:
+                    return ctx.finish(SolveStatus.NO_PLAN, "no plan within limits: every task "
+                                      "plan is geometrically infeasible (or the goal is unreachable)")
+                continue
+            costs = [task.plan_cost(p) for p in candidates] if dc.tie_break == "cost" else None
+            plan = select_plan(candidates, tested, rng, costs)
+            tested.append(plan)
+            tested_set.add(plan)
+            stats.plans_tried += 1
+            ctx.report("plan", plan=list(plan))
+            # MOTION-Feasible?
+            t0 = time.perf_counter()
+            ok = checker.check(plan, len(plan))
+            if ok:
+                stats.extraction_time += time.perf_counter() - t0
+                motion = finish_with_trajectory(domain, list(plan), checker.values[plan], ctx)
+                if motion is not None:
+                    ctx.report("solved", plan=list(plan))
+                    return ctx.finish(SolveStatus.SOLVED, plan=list(plan), motion=motion)
+                conflict, kind = plan, "trajectory"
+            else:
+                k = find_conflict(plan, checker, dc)
+                stats.extraction_time += time.perf_counter() - t0
+                conflict = plan[:k]
+                kind = checker.source.get(conflict, "keyframes")
+                if dc.pose_patterns and kind == "pose":
+                    trace = _pose_pattern(checker, conflict)
+                    if trace is not None:
+                        base = forbid_sequence(base, [dict(p) for p in trace.partial_states],
+                                               repeat=trace.repeat)
+                        ctx.add_conflict(ConflictRecord("pose_pattern", plan, trace,
+                                                        prefix=conflict, extraction=dc.extraction))
+                        continue
+            conflicts.append(conflict)
+            ctx.add_conflict(ConflictRecord(kind, plan, prefix=conflict, extraction=dc.extraction))
+        return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
 
 
 def _pose_pattern(checker: PrefixChecker, prefix: Seq):
-    """(partial-state sequence, repeat) generating the infeasible Pose-NLP of the last keyframe
-    of ``prefix``; None when the trace is anchored to the initial state."""
+    """The trace (partial states, stutter-invariant or not) that generates the infeasible
+    Pose-NLP of the last keyframe of ``prefix``; None when it is anchored to the initial state."""
     g = checker._graph(prefix)
     pose = pose_nlp(g, len(prefix))
     factors = pose.factors
@@ -416,23 +322,20 @@ def _pose_pattern(checker: PrefixChecker, prefix: Seq):
     # pattern is general ("W holds the ball while it lies at ball_init"): use the first
     # infeasible connected component of the collision-free Pose-NLP if there is one (a few
     # more, smaller, solves)
-    free = [f for f in factors if "collision" not in g.origins[id(f)].rule]
+    free = [f for f in factors if "collision" not in g.origin(f).rule]
     if len(free) < len(factors):
         for comp in pose.subgraph(free).components():
             checker.pose_calls += 1
             if not checker._solve(comp).feasible:
                 factors = comp.factors
                 break
-    off, seq, anchored = trace_back(g, factors)
-    if anchored or not seq:
+    trace = g.trace(factors)
+    if trace.anchored or not trace.partial_states:
         return None
-    repeat = bool(stutter_invariant(g, factors))
-    if repeat:  # a state held over several steps is asked for once (merge_stutter)
-        seq = merge_stutter(g, factors, off, seq)
-    return seq, repeat
+    return trace
 
 
-def find_conflict(plan: Seq, checker: PrefixChecker, dc: DiverseConfig) -> int:
+def find_conflict(plan: Seq, checker: PrefixChecker, dc: DiverseOptions) -> int:
     """FIND-CONFLICT: the length of the infeasible prefix of ``plan`` to add, once
     ``checker`` has found π infeasible (π|_u is cached infeasible)."""
     l, u = checker.interval(plan)
@@ -468,5 +371,3 @@ def _reject_reason(task, plan: Seq, conflicts, found_set) -> str:
     return ""
 
 
-for _name in VARIANTS:
-    register(_name, DESCRIPTIONS[_name], lambda _n=_name: DiversePlanner(_n))

@@ -18,10 +18,11 @@ from dataclasses import dataclass, field
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp, pose_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.base import SolverConfig, planner_failure_solution, run_guarded
 from ftamp.solvers.conflicts import Oracle
-from ftamp.solvers.registry import register
-from ftamp.solvers.single_plan import _nlp_cfg, finish_with_trajectory, plan_once
+from ftamp.solvers.context import RunContext, Solver
+from ftamp.solvers.options import MBTSOptions
+from ftamp.solvers.planning import plan_once
+from ftamp.solvers.trajectory import finish_with_trajectory
 from ftamp.symbolic import PlannerStatus
 
 __all__ = ["MultiBoundTreeSearch"]
@@ -44,28 +45,34 @@ class _Node:
         return False
 
 
-class MultiBoundTreeSearch:
-    def __init__(self, variant: int = 0, max_depth: int | None = None, name: str | None = None):
+DESCRIPTIONS = {0: "Multi-Bound Tree Search, bounds on complete plans only",
+                1: "Multi-Bound Tree Search, Pose bound before expanding a node",
+                2: "Multi-Bound Tree Search, Keyframes bound before expanding a node"}
+
+
+class MultiBoundTreeSearch(Solver):
+    default_options = MBTSOptions()
+
+    def __init__(self, variant: int = 0, name: str | None = None,
+                 options: MBTSOptions | None = None):
+        if variant not in DESCRIPTIONS:
+            raise ValueError(f"MBTS variant must be 0, 1 or 2, got {variant!r}")
         self.variant = variant
         self.name = name or f"mbts_{variant}"
-        self.max_depth = max_depth
-        self.description = {0: "Multi-Bound Tree Search, bounds on complete plans only",
-                            1: "Multi-Bound Tree Search, Pose bound before expanding a node",
-                            2: "Multi-Bound Tree Search, Keyframes bound before expanding a node"}[variant]
+        self.description = DESCRIPTIONS[variant]
+        if options is not None:
+            self.default_options = options
 
-    def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
-              problem_name: str = "") -> Solution:
-        return run_guarded(self, domain, config, progress, problem_name)
-
-    def _solve(self, domain, cfg, dl, stats, progress, problem_name) -> Solution:
+    def _solve(self, domain, ctx: RunContext) -> Solution:
+        dl, stats = ctx.deadline, ctx.stats
         # the tree search cannot tell an unreachable goal from a deep one: ask the task
         # planner once (milliseconds) before growing the tree
-        res = plan_once(domain.task, cfg, dl, stats)
+        res = plan_once(domain.task, ctx)
         if res.status is not PlannerStatus.SOLVED:
-            return planner_failure_solution(self, problem_name, cfg, stats, dl, res.status)
-        oracle = Oracle(_nlp_cfg(cfg, dl), cfg.restarts, cfg.seed, stats, dl)
+            return ctx.planner_failed(res.status)
+        oracle = Oracle(ctx)
         task = domain.task
-        max_depth = self.max_depth or int(cfg.options.get("max_depth", 40))
+        max_depth = ctx.options.max_depth
         root = _Node(task.init, ())
         expand: deque[_Node] = deque([root])
         pose_q: deque[_Node] = deque()
@@ -95,11 +102,6 @@ class MultiBoundTreeSearch:
             g = graph(node)
             return oracle.feasible(keyframes_nlp(g))
 
-        def report(event, **kw):
-            if progress is not None:
-                progress({"event": event, "elapsed": dl.elapsed, "limit": cfg.time_limit,
-                          "nlp_count": stats.nlp_calls, "plans": stats.plans_tried, **kw})
-
         while not dl.expired and (expand or pose_q or kf_q or traj_q):
             # 1. expansion (BFS)
             if expand:
@@ -115,7 +117,7 @@ class MultiBoundTreeSearch:
                     if ok and task.is_goal(node.state):
                         pose_q.append(node)
                         stats.plans_tried += 1
-                        report("plan", plan=list(node.plan))
+                        ctx.report("plan", plan=list(node.plan))
                     elif ok and len(node.plan) < max_depth:
                         for op in task.applicable_operators(node.state):
                             child = _Node(task.successor(node.state, op), node.plan + (op.name,), node)
@@ -140,19 +142,14 @@ class MultiBoundTreeSearch:
                 g = graph(node)
                 res = oracle.result(keyframes_nlp(g))
                 if res is not None and res.feasible:
-                    sol = finish_with_trajectory(domain, list(node.plan), res.values, cfg, dl, stats,
-                                                 problem=problem_name, solver=self.name)
-                    if sol is not None:
-                        sol.time_s = dl.elapsed
-                        sol.stats = stats.to_dict()
-                        report("solved", plan=list(node.plan))
-                        return sol
+                    motion = finish_with_trajectory(domain, list(node.plan), res.values, ctx)
+                    if motion is not None:
+                        ctx.report("solved", plan=list(node.plan))
+                        return ctx.finish(SolveStatus.SOLVED, plan=list(node.plan), motion=motion)
                 node.pruned = True
-        status = SolveStatus.TIMEOUT if dl.expired else SolveStatus.NO_PLAN
-        return Solution(problem_name, self.name, cfg.seed, status, stats=stats.to_dict(),
-                        time_s=dl.elapsed,
-                        message="no plan within the time limit" if dl.expired else
-                        f"search tree exhausted (depth ≤ {max_depth})")
+        if dl.expired:
+            return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
+        return ctx.finish(SolveStatus.NO_PLAN, f"search tree exhausted (depth ≤ {max_depth})")
 
 
 def _prune_prefix(node: _Node, k: int) -> None:
@@ -164,7 +161,3 @@ def _prune_prefix(node: _Node, k: int) -> None:
         n.pruned = True
 
 
-for _v in (0, 1, 2):
-    register(f"mbts_{_v}", MultiBoundTreeSearch(_v).description, lambda _v=_v: MultiBoundTreeSearch(_v))
-register("mbts", "Multi-Bound Tree Search (= mbts_0, the strongest variant in the thesis)",
-         lambda: MultiBoundTreeSearch(0, name="mbts"))

@@ -1,39 +1,55 @@
-"""Solvers by name (the CLI's ``--solver``)."""
+"""Solvers by name (the CLI's ``--solver``): one literal table, as small planners keep one.
+
+Adding a solver is one entry here: its name, a one-line description and a factory.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from ftamp.errors import UnknownNameError
+from ftamp.solvers import diverse, fnpp
+from ftamp.solvers.context import Solver
+from ftamp.solvers.mbts import DESCRIPTIONS as MBTS_DESCRIPTIONS
+from ftamp.solvers.mbts import MultiBoundTreeSearch
+from ftamp.solvers.one_way import OneWayTopK
+from ftamp.solvers.single_plan import SinglePlanSolver
 
-__all__ = ["get_solver", "solver_names", "register"]
+__all__ = ["SOLVERS", "get_solver", "solver_names"]
 
-_FACTORIES: dict[str, tuple[str, object]] = {}
-_LOADED = False
-
-
-def register(name: str, description: str, factory) -> None:
-    _FACTORIES[name] = (description, factory)
-
-
-def _load_builtin() -> None:
-    global _LOADED
-    if _LOADED:
-        return
-    _LOADED = True
-    from ftamp.solvers.single_plan import SinglePlanSolver
-
-    register("single_plan", SinglePlanSolver.description, SinglePlanSolver)
-    from ftamp.solvers import diverse, fnpp, mbts, one_way  # noqa: F401  (they register themselves)
+#: name -> (description, factory)
+SOLVERS: dict[str, tuple[str, Callable[[], Solver]]] = {
+    "fnpp_trng": (fnpp.DESCRIPTIONS["fnpp_trng"], lambda: fnpp.FactoredNLPPlanner("fnpp_trng")),
+    "fnpp_trn": (fnpp.DESCRIPTIONS["fnpp_trn"], lambda: fnpp.FactoredNLPPlanner("fnpp_trn")),
+    "fnpp_tr": (fnpp.DESCRIPTIONS["fnpp_tr"], lambda: fnpp.FactoredNLPPlanner("fnpp_tr")),
+    "fnpp_t": (fnpp.DESCRIPTIONS["fnpp_t"], lambda: fnpp.FactoredNLPPlanner("fnpp_t")),
+    "diverse_n1_eager": (diverse.DESCRIPTIONS["diverse_n1_eager"],
+                         lambda: diverse.DiversePlanner("diverse_n1_eager")),
+    "diverse_n4_eager": (diverse.DESCRIPTIONS["diverse_n4_eager"],
+                         lambda: diverse.DiversePlanner("diverse_n4_eager")),
+    "diverse_n4_meta": (diverse.DESCRIPTIONS["diverse_n4_meta"],
+                        lambda: diverse.DiversePlanner("diverse_n4_meta")),
+    "diverse_n4_lazy_pose": (diverse.DESCRIPTIONS["diverse_n4_lazy_pose"],
+                             lambda: diverse.DiversePlanner("diverse_n4_lazy_pose")),
+    "diverse_n4_meta_patterns": (diverse.DESCRIPTIONS["diverse_n4_meta_patterns"],
+                                 lambda: diverse.DiversePlanner("diverse_n4_meta_patterns")),
+    "mbts": ("Multi-Bound Tree Search (= mbts_0, the strongest variant in the thesis)",
+             lambda: MultiBoundTreeSearch(0, name="mbts")),
+    "mbts_0": (MBTS_DESCRIPTIONS[0], lambda: MultiBoundTreeSearch(0)),
+    "mbts_1": (MBTS_DESCRIPTIONS[1], lambda: MultiBoundTreeSearch(1)),
+    "mbts_2": (MBTS_DESCRIPTIONS[2], lambda: MultiBoundTreeSearch(2)),
+    "one_way": (OneWayTopK.description, OneWayTopK),
+    "single_plan": (SinglePlanSolver.description, SinglePlanSolver),
+}
 
 
 def solver_names() -> dict[str, str]:
     """{name: one-line description}"""
-    _load_builtin()
-    return {k: v[0] for k, v in _FACTORIES.items()}
+    return {k: v[0] for k, v in SOLVERS.items()}
 
 
-def get_solver(name: str):
-    _load_builtin()
-    if name not in _FACTORIES:
-        raise UnknownNameError(f"unknown solver (known: {', '.join(sorted(_FACTORIES))})",
+def get_solver(name: str) -> Solver:
+    if name not in SOLVERS:
+        raise UnknownNameError(f"unknown solver (known: {', '.join(sorted(SOLVERS))})",
                                field="solver", value=name)
-    return _FACTORIES[name][1]()
+    return SOLVERS[name][1]()

@@ -1,0 +1,59 @@
+"""The task-planner call every planner shares: Fast Downward with a chain of fallback searches."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import time
+
+from ftamp.symbolic import FastDownwardConfig, PlannerStatus, eliminate_redundant_actions, run_fast_downward
+
+__all__ = ["plan_once"]
+
+log = logging.getLogger(__name__)
+
+#: the longest single Fast Downward call, in seconds
+MAX_CALL_S = 60.0
+
+
+def plan_once(task, ctx):
+    """One task-planner call of the run ``ctx`` (its options: :class:`~ftamp.solvers.options.
+    PlanningOptions`): Fast Downward with ``planner_search`` for at most
+    ``planner_primary_limit`` seconds, then, while a stage times out and time is left, the same
+    task with each search of ``planner_fallback`` in turn (``"a>b"``: a chain), every stage but
+    the last for at most ``planner_stage_limit`` seconds, the last for the rest (at most 60 s per
+    call). A stage other than the last that timed out in the run's last ``planner_skip_after``
+    calls in a row (0: never) is skipped: the reformulated tasks only grow. A plan from a
+    fallback stage is shortened by greedy action elimination."""
+    opts, deadline, stats = ctx.options, ctx.deadline, ctx.stats
+    t = time.perf_counter()
+    limit = max(1.0, min(deadline.remaining, MAX_CALL_S))
+    chain = [s.strip() for s in (opts.planner_fallback or "").split(">") if s.strip()]
+    stages = [opts.planner_search] + [s for s in chain if s != opts.planner_search]
+    timeouts = stats.planner_stage_timeouts
+    n = opts.planner_skip_after
+    live = [s for s in stages[:-1] if not (0 < n <= timeouts.get(s, 0))] + stages[-1:]
+    res, search = None, stages[0]
+    for i, search in enumerate(live):
+        last = i == len(live) - 1
+        budget = max(1.0, min(deadline.remaining, MAX_CALL_S)) if i else limit
+        if not last:
+            budget = min(budget, opts.planner_primary_limit if search == stages[0]
+                         else opts.planner_stage_limit)
+        res = run_fast_downward(task, FastDownwardConfig(search=search, time_limit_s=budget))
+        if not last:
+            timeouts[search] = timeouts.get(search, 0) + 1 if res.status is PlannerStatus.TIMEOUT else 0
+        if (last or res.status is not PlannerStatus.TIMEOUT or deadline.remaining <= 1.0
+                or (i == 0 and budget >= limit)):
+            break
+        log.info("planner: %s found no plan in %.0f s; %s", search, budget, live[i + 1])
+    if search != stages[0]:
+        stats.planner_fallbacks += 1
+        if res.status is PlannerStatus.SOLVED:  # greedier plans make detours: shorten them
+            short = tuple(eliminate_redundant_actions(task, res.plan))
+            if len(short) < len(res.plan):
+                log.info("planner: %d redundant actions eliminated", len(res.plan) - len(short))
+                res = dataclasses.replace(res, plan=short, cost=task.plan_cost(short))
+    stats.planner_calls += 1
+    stats.planner_time += time.perf_counter() - t
+    return res
