@@ -31,8 +31,8 @@ from __future__ import annotations
 import os
 
 # The solvers do many small dense products: OpenBLAS worker threads only contend with each
-# other there (measured: infeasible keyframe NLPs 4.5x faster with one thread on 2 cores).
-# Set before numpy is imported; a value the user set is kept.
+# other there (one thread is several times faster; docs/benchmarks.md). Set before numpy is
+# imported; a value the user set is kept.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
