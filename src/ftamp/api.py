@@ -22,7 +22,7 @@ import logging
 import os
 import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +31,7 @@ from ftamp.scene.problem import Problem
 from ftamp.solution import Solution, SolveStatus, file_sha256
 
 __all__ = ["DEFAULT_PROBLEM", "Solution", "SolveStatus", "default_solver", "load",
+           "solution_problem", "explain", "draw_explanation",
            "load_solution", "render", "save_solution", "summary_text", "snapshots", "solve", "validate", "validator_available",
            "write_outputs"]
 
@@ -89,10 +90,14 @@ def _check_out(out: Path) -> None:
 def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed: int = 0,
           time_limit: float = 100.0, trajectory: bool = True,
           progress: Callable[[dict], None] | None = None, out: str | os.PathLike | None = None,
-          **config: Any) -> Solution:
+          plan: Sequence[str] | None = None, **config: Any) -> Solution:
     """Solve a problem and return its :class:`~ftamp.solution.Solution`.
 
     ``solver``: a name of :func:`ftamp.solvers.solver_names` (default :func:`default_solver`);
+    ``plan``: solve this task plan alone instead (actions as in ``Solution.plan``; a plan that
+    does not apply is bad input): its motion, or — status ``no_plan`` — its minimal infeasible
+    subgraph in ``solution.conflicts[0]`` and in words in ``solution.message`` (see
+    :func:`explain`);
     ``trajectory=False`` stops at feasible keyframes (faster); further keyword arguments go to
     :class:`~ftamp.solvers.SolverConfig` (``waypoints``, ``restarts``, ...). Not finding a plan is
     a status of the result, not an exception; bad input (problem, solver name, config, ``out``
@@ -102,8 +107,16 @@ def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed:
     from ftamp.solvers import SolverConfig, get_solver
 
     prob = load(problem)
-    name = solver or default_solver()
-    slv = get_solver(name)
+    if plan is not None:
+        from ftamp.solvers.given_plan import GivenPlanSolver
+
+        if solver is not None:
+            raise InputError("give a plan or a solver, not both", field="solver", value=solver)
+        if isinstance(plan, str):
+            plan = [a for a in plan.split(";") if a.strip()]
+        slv = GivenPlanSolver(plan)
+    else:
+        slv = get_solver(solver or default_solver())
     if not (isinstance(time_limit, (int, float)) and time_limit > 0):
         raise InputError("time limit must be a positive number of seconds", field="time_limit",
                          value=time_limit)
@@ -118,13 +131,86 @@ def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed:
     if out_path is not None:
         _check_out(out_path)
     domain = _domain(prob)
+    if plan is not None:
+        from ftamp.solvers.given_plan import check_plan
+
+        check_plan(domain, plan)   # an action that does not apply: bad input, before solving
     sol = slv.solve(domain, cfg, progress=progress, problem_name=prob.name)
-    if prob.source:
-        sol = dataclasses.replace(sol, problem_file=str(prob.source),
-                                  problem_sha256=file_sha256(prob.source))
+    sol = dataclasses.replace(
+        sol, problem_data=prob.to_dict(),
+        problem_file=str(Path(prob.source).resolve()) if prob.source else None,
+        problem_sha256=file_sha256(prob.source) if prob.source else None)
     if out_path is not None:
         write_outputs(prob, sol, out_path, domain=domain)
     return sol
+
+
+def explain(problem: str | os.PathLike | Problem, plan: Sequence[str] | str, *, seed: int = 0,
+            time_limit: float = 100.0, picture: str | os.PathLike | None = None):
+    """Why ``plan`` cannot be done: its minimal infeasible subgraph as an
+    :class:`~ftamp.solvers.given_plan.Explanation` (``.text()`` in words), or None when its
+    keyframes are feasible. ``picture``: also draw the plan's factor graph there (``.svg``,
+    ``.png``, ``.pdf``) with the conflict in red. A plan that does not apply to the problem is
+    bad input (:class:`InputError` naming the action)."""
+    from ftamp.solvers.given_plan import explanation_of
+
+    prob = load(problem)
+    sol = solve(prob, seed=seed, time_limit=time_limit, trajectory=False, plan=plan)
+    if sol.solved or not sol.conflicts:
+        return None
+    domain = _domain(prob)
+    why = explanation_of(domain, sol.plan, sol.conflicts[0])
+    if picture is not None:
+        draw_explanation(domain, why, picture)
+    return why
+
+
+def draw_explanation(domain_or_problem, explanation, path: str | os.PathLike) -> Path:
+    """The plan's keyframe factor graph with the explanation's factors in red."""
+    from ftamp.pntc.builder import build_graph
+    from ftamp.viz.graph_draw import draw_factor_graph
+
+    domain = _domain(domain_or_problem)
+    g = build_graph(domain, list(explanation.plan))
+    names = set(explanation.factors)
+    return draw_factor_graph(g, path, highlight_factors=[f for f in g.nlp.factors if f.name in names],
+                             title="; ".join(explanation.plan)).path
+
+
+def solution_problem(solution: Solution, problem: str | os.PathLike | Problem | None = None
+                     ) -> Problem:
+    """The problem a solution belongs to: ``problem`` when given (a file or built-in whose
+    SHA-256 must match the one the solution records), else the problem embedded in the
+    solution, else its problem file (if unchanged). Raises :class:`InputError` when the given
+    or recorded file differs from the one solved, or when nothing identifies the problem."""
+    from ftamp.benchmarks import named_problem, problem_names
+    from ftamp.scene.loader import problem_from_dict
+
+    want = solution.problem_sha256
+    if problem is not None:
+        prob = load(problem)
+        have = file_sha256(prob.source) if prob.source else None
+        if want and have and have != want and not isinstance(problem, Problem):
+            raise InputError(f"the problem differs from the one this solution was solved for "
+                             f"(sha256 {have[:12]}… against {want[:12]}…)", field="problem",
+                             value=str(problem))
+        return prob
+    if solution.problem_data is not None:
+        base = Path(solution.problem_file).parent if solution.problem_file else None
+        return problem_from_dict(solution.problem_data, source=solution.problem_file,
+                                 base_dir=None if base is None else str(base))
+    if solution.problem_file and Path(solution.problem_file).is_file():
+        if want and file_sha256(solution.problem_file) != want:
+            raise InputError("the problem file changed since this solution was solved; pass "
+                             "the problem explicitly", field="problem_file",
+                             value=solution.problem_file)
+        return load(solution.problem_file)
+    if solution.problem in problem_names():
+        prob = named_problem(solution.problem)
+        if not want or (prob.source and file_sha256(prob.source) == want):
+            return prob
+    raise InputError("this solution names a problem that cannot be found (and embeds none); "
+                     "pass the problem file", field="problem", value=solution.problem)
 
 
 def snapshots(domain_or_problem, solution: Solution, *, trajectory: bool = False,

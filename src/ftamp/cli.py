@@ -191,6 +191,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("problem", help="built-in problem name or problem file (YAML/JSON)")
     s.add_argument("--out", type=Path, default=None, metavar="DIR",
                    help="write solution.json, summary.txt, keyframe PNGs and viewer.html here")
+    s.add_argument("--plan", default=None, metavar='"a;b;c"',
+                   help="solve this task plan alone; if it is infeasible, explain why (its "
+                   "minimal infeasible subgraph, drawn into DIR/conflict.svg with --out), exit 1")
     common_solve(s)
 
     ls = sub.add_parser("list", help="list built-in problems and solvers")
@@ -291,7 +294,8 @@ def _parse_options(items) -> dict:
 
 
 def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, as_json, quiet,
-               verbose, nlp_workers: int | None = None, options: dict | None = None) -> int:
+               verbose, nlp_workers: int | None = None, options: dict | None = None,
+               plan: str | None = None) -> int:
     from ftamp import api
 
     if nlp_workers is None:
@@ -300,19 +304,36 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
         raise InputError("must be at least 1", field="--nlp-workers", value=nlp_workers)
 
     prob = api.load(problem_arg)
-    name = solver or api.default_solver()
+    actions = None
+    if plan is not None:
+        actions = [a.strip() for a in plan.split(";") if a.strip()]
+        if not actions:
+            raise InputError("empty plan", field="--plan", value=plan)
+        if solver is not None:
+            raise InputError("--plan solves the given plan alone; leave out --solver",
+                             field="--solver", value=solver)
+    name = "given_plan" if actions is not None else solver or api.default_solver()
     from ftamp.solvers import get_solver
 
-    get_solver(name)  # unknown name: exit 2 before anything else
+    if actions is None:
+        get_solver(name)  # unknown name: exit 2 before anything else
     if out is not None and out.exists() and not out.is_dir():
         raise InputError("output path exists and is not a folder", field="--out", value=str(out))
     with _Progress(sys.stderr, quiet=quiet, verbose=verbose, limit=time_limit) as prog:
-        sol = api.solve(prob, solver=name, seed=seed, time_limit=time_limit,
-                        trajectory=trajectory, progress=prog, workers=nlp_workers,
+        sol = api.solve(prob, solver=None if actions is not None else name, seed=seed,
+                        time_limit=time_limit, trajectory=trajectory, progress=prog,
+                        workers=nlp_workers, plan=actions,
                         **({"options": options} if options else {}))
     validated, rep = _validated(prob, sol, nlp_workers)
+    why = None
+    if actions is not None and not sol.solved and sol.conflicts:
+        from ftamp.solvers.given_plan import explanation_of
+
+        why = explanation_of(api._domain(prob), sol.plan, sol.conflicts[0])
     if out is not None:
         api.write_outputs(prob, sol, out, validated=validated)
+        if why is not None:
+            api.draw_explanation(prob, why, out / "conflict.svg")
     st = sol.stats or {}
     if sol.solved:
         code = EXIT_SOLVED if validated is not False else EXIT_FAILED
@@ -330,6 +351,8 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
             "problem_file": sol.problem_file, "message": sol.message,
             "out": None if out is None else str(out), "exit_code": code,
         }
+        if actions is not None:
+            obj["explanation"] = None if why is None else why.to_dict()
         sys.stdout.write(json.dumps(obj) + "\n")
     elif not quiet:
         sys.stdout.write(api.summary_text(sol, validated=validated))
@@ -378,11 +401,7 @@ def _cmd_list(args) -> int:
 def _problem_for(sol, problem_arg):
     from ftamp import api
 
-    if problem_arg is not None:
-        return api.load(problem_arg)
-    if sol.problem_file and Path(sol.problem_file).is_file():
-        return api.load(sol.problem_file)
-    return api.load(sol.problem)
+    return api.solution_problem(sol, problem_arg)
 
 
 def _cmd_show(args) -> int:
@@ -526,7 +545,7 @@ def main(argv: list[str] | None = None) -> int:
                               time_limit=args.time_limit, trajectory=not args.no_trajectory,
                               out=args.out, as_json=args.json, quiet=args.quiet,
                               verbose=args.verbose, nlp_workers=args.nlp_workers,
-                              options=_parse_options(args.option))
+                              options=_parse_options(args.option), plan=args.plan)
         if args.cmd == "demo":
             from ftamp import api
 

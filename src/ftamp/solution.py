@@ -66,8 +66,10 @@ class Solution:
     trajectories: list[dict[str, list[list[float]]]] = field(default_factory=list)
     stats: dict[str, Any] = field(default_factory=dict)
     conflicts: list[dict[str, Any]] = field(default_factory=list)
-    problem_file: str | None = None
-    problem_sha256: str | None = None
+    problem_file: str | None = None       #: the problem file solved (absolute path)
+    problem_sha256: str | None = None     #: its SHA-256, compared whenever a problem file is given
+    #: the problem as loaded (ftamp-problem/1 data): the solution file is self-contained
+    problem_data: dict[str, Any] | None = None
     time_s: float = 0.0
     message: str = ""
     versions: dict[str, str] = field(default_factory=versions)

@@ -46,7 +46,8 @@ class ConflictRecord:
     ``pose`` (the bound that refuted a prefix), ``pose_pattern``, or ``trajectory`` (the
     keyframes were feasible, the motion was not). ``trace`` is the sequence of partial states
     forbidden at any step (``None`` for a pure prefix conflict); ``prefix`` the plan prefix
-    forbidden from the initial state (``None`` for a partial-state conflict)."""
+    forbidden from the initial state (``None`` for a partial-state conflict); ``factors`` the
+    names of the infeasible subgraph's factors in the plan's graph, where there is one."""
 
     kind: str
     plan: tuple[str, ...]
@@ -54,6 +55,7 @@ class ConflictRecord:
     prefix: tuple[str, ...] | None = None
     n_factors: int | None = None
     extraction: str | None = None
+    factors: tuple[str, ...] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         t = self.trace
@@ -65,7 +67,8 @@ class ConflictRecord:
                 "partial_states": None if t is None else [dict(p) for p in t.partial_states],
                 "anchored": None if t is None else bool(t.anchored),
                 "repeat": None if t is None else bool(t.repeat),
-                "n_factors": self.n_factors, "extraction": self.extraction}
+                "n_factors": self.n_factors, "extraction": self.extraction,
+                "factors": None if self.factors is None else list(self.factors)}
 
 
 def planner_failure(status: PlannerStatus) -> tuple[SolveStatus, str]:

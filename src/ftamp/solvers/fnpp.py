@@ -110,7 +110,8 @@ class FactoredNLPPlanner(Solver):
                     n_factors=len(graph.nlp))
             else:
                 record = ConflictRecord(conflict.relaxation, tuple(plan), trace(conflict),
-                                        n_factors=len(conflict.factors))
+                                        n_factors=len(conflict.factors),
+                                        factors=tuple(f.name for f in conflict.factors))
             ctx.add_conflict(record)
             t = record.trace
             task = forbid_sequence(task, [dict(p) for p in t.partial_states],

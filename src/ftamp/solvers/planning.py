@@ -12,22 +12,18 @@ __all__ = ["plan_once"]
 
 log = logging.getLogger(__name__)
 
-#: the longest single Fast Downward call, in seconds
-MAX_CALL_S = 60.0
-
-
 def plan_once(task, ctx):
     """One task-planner call of the run ``ctx`` (its options: :class:`~ftamp.solvers.options.
     PlanningOptions`): Fast Downward with ``planner_search`` for at most
     ``planner_primary_limit`` seconds, then, while a stage times out and time is left, the same
     task with each search of ``planner_fallback`` in turn (``"a>b"``: a chain), every stage but
-    the last for at most ``planner_stage_limit`` seconds, the last for the rest (at most 60 s per
-    call). A stage other than the last that timed out in the run's last ``planner_skip_after``
+    the last for at most ``planner_stage_limit`` seconds, the last for all the time left (its
+    timeout ends the run, so no time is kept back from it). A stage other than the last that timed out in the run's last ``planner_skip_after``
     calls in a row (0: never) is skipped: the reformulated tasks only grow. A plan from a
     fallback stage is shortened by greedy action elimination."""
     opts, deadline, stats = ctx.options, ctx.deadline, ctx.stats
     t = time.perf_counter()
-    limit = max(1.0, min(deadline.remaining, MAX_CALL_S))
+    limit = max(1.0, deadline.remaining)
     chain = [s.strip() for s in (opts.planner_fallback or "").split(">") if s.strip()]
     stages = [opts.planner_search] + [s for s in chain if s != opts.planner_search]
     timeouts = stats.planner_stage_timeouts
@@ -36,7 +32,7 @@ def plan_once(task, ctx):
     res, search = None, stages[0]
     for i, search in enumerate(live):
         last = i == len(live) - 1
-        budget = max(1.0, min(deadline.remaining, MAX_CALL_S)) if i else limit
+        budget = max(1.0, deadline.remaining) if i else limit
         if not last:
             budget = min(budget, opts.planner_primary_limit if search == stages[0]
                          else opts.planner_stage_limit)
