@@ -32,7 +32,7 @@ from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.options import FNPPOptions
 from ftamp.solvers.planning import plan_once
 from ftamp.solvers.trajectory import finish_with_trajectory
-from ftamp.symbolic import PlannerStatus, forbid_sequence
+from ftamp.symbolic import PlannerStatus, forbid_sequence, forbid_transition
 
 __all__ = ["FactoredNLPPlanner", "VARIANTS"]
 
@@ -68,6 +68,10 @@ class FactoredNLPPlanner(Solver):
                                    "db_matches_aborted": db.aborted})
         oracle = Oracle(ctx, db)
         task = domain.task
+        # the conflicts that operator preconditions can express, compiled that way: the task
+        # itself keeps their tracking variables (the plan order A* on FF gives is better
+        # there), this one proves unsolvability by relaxed reachability (every pick refuted)
+        by_preconditions = task
         seen_soft: dict = {}
         while not ctx.deadline.expired:
             res = plan_once(task, ctx)
@@ -114,9 +118,14 @@ class FactoredNLPPlanner(Solver):
                                         factors=tuple(f.name for f in conflict.factors))
             ctx.add_conflict(record)
             t = record.trace
-            task = forbid_sequence(task, [dict(p) for p in t.partial_states],
-                                   anchored=t.anchored, repeat=t.repeat,
+            seq = [dict(p) for p in t.partial_states]
+            task = forbid_sequence(task, seq, anchored=t.anchored, repeat=t.repeat,
                                    shortcut=opts.conflict_preconditions)
+            if not t.anchored:
+                by_preconditions = forbid_transition(by_preconditions, seq) or by_preconditions
+                if not by_preconditions.relaxed_goal_reachable():
+                    return ctx.finish(SolveStatus.NO_PLAN, "no plan within limits: every way "
+                                      "to the goal needs a step the conflicts refute")
         return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
 
     def _soften(self, conflict, graph, kf, oracle, key_of, seen, ctx):

@@ -15,7 +15,7 @@ Knows nothing about geometry. Public API:
 from ftamp.symbolic.downward import (LAMA_FIRST, SEARCH_CONFIGS, FastDownwardConfig, PlannerStatus,
                                      PlanResult, RejectedPlan, find_downward_binary,
                                      parse_plan_text, run_fast_downward, status_from_exit_code)
-from ftamp.symbolic.forbid import contains_sequence, forbid_sequence
+from ftamp.symbolic.forbid import contains_sequence, forbid_sequence, forbid_transition
 from ftamp.symbolic.pddl_writer import PDDLExport, fact_predicate, pddl_action_name, to_pddl
 from ftamp.symbolic.sas import (Effect, Fact, Operator, PartialState, PlanValidation, SASTask,
                                 SASTaskBuilder, State, Variable, eliminate_redundant_actions, holds,
@@ -30,5 +30,5 @@ __all__ = [
     "FastDownwardConfig", "SEARCH_CONFIGS", "LAMA_FIRST", "find_downward_binary",
     "run_fast_downward", "parse_plan_text", "status_from_exit_code", "TopKResult",
     "find_symk_binary", "topk_symk", "topk_forbiditerative", "forbid_sequence",
-    "contains_sequence",
+    "contains_sequence", "forbid_transition",
 ]

@@ -38,7 +38,8 @@ from typing import Union
 from ftamp.errors import InputError
 from ftamp.symbolic.sas import Effect, Fact, Operator, PartialState, SASTask, Variable, holds
 
-__all__ = ["forbid_sequence", "contains_sequence", "forbid_variable_prefix", "with_fact_mirrors"]
+__all__ = ["forbid_sequence", "forbid_transition", "contains_sequence", "forbid_variable_prefix",
+           "with_fact_mirrors"]
 
 #: name prefix of the binary variables that mirror one fact ``v = d`` of a multi-valued variable
 MIRROR_PREFIX = "is["
@@ -253,6 +254,15 @@ def _transition_shortcut(task: SASTask, seq: list[PartialState]) -> SASTask | No
         pre[never] = 1
         ops.append(Operator(op.name, tuple(pre.items()), op.effects, op.cost))
     return SASTask.derived(variables, tuple(ops), init, base.goal, base.name)
+
+
+def forbid_transition(task: SASTask, sequence: Sequence[PartialSpec]) -> SASTask | None:
+    """``sequence`` (one or two partial states, not anchored; with or without ``repeat`` alike)
+    forbidden by operator preconditions alone, or None when it cannot be
+    (:func:`_transition_shortcut`): a task whose plans are exactly those of
+    ``forbid_sequence(task, sequence)`` and whose conflicts the delete relaxation sees."""
+    seq = [_as_partial(task, p, l) for l, p in enumerate(sequence)]
+    return _transition_shortcut(task, seq) if seq else None
 
 
 def forbid_sequence(task: SASTask, sequence: Sequence[PartialSpec], *,

@@ -391,6 +391,34 @@ class SASTask:
     def applicable_operators(self, state: Sequence[int]) -> list[Operator]:
         return [o for o in self.operators if all(state[v] == d for v, d in o.pre)]
 
+    def relaxed_goal_reachable(self) -> bool:
+        """Whether the goal is reachable in the delete relaxation (every fact reached stays
+        reached; a conditional effect fires once its conditions are reached). False proves
+        that the task has no plan — in milliseconds, where a search must exhaust the states."""
+        reached = {(v, d) for v, d in enumerate(self.init)}
+        pending = list(self.operators)
+        grew = True
+        while grew:
+            grew = False
+            rest = []
+            for op in pending:
+                if not all(f in reached for f in op.pre):
+                    rest.append(op)
+                    continue
+                fired_all = True
+                for e in op.effects:
+                    if (e.var, e.value) in reached:
+                        continue
+                    if all(tuple(c) in reached for c in e.conditions):
+                        reached.add((e.var, e.value))
+                        grew = True
+                    else:
+                        fired_all = False
+                if not fired_all:
+                    rest.append(op)   # a conditional effect may fire later
+            pending = rest
+        return all(tuple(g) in reached for g in self.goal)
+
     def plan_cost(self, plan: Sequence[OpRef]) -> int:
         return sum(self.operator(p).cost for p in plan)
 
