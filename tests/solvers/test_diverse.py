@@ -43,7 +43,7 @@ def test_meta_dp_stops_when_checking_does_not_pay():
     # free checks and decreasing rewards: keep searching
     assert solve_range_mdp(2, 6, lambda k: 10.0 - k, lambda k: 0.5, 0.0).check is not None
     assert solve_range_mdp(4, 4, lambda k: 1.0, lambda k: 0.5).check is None
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"need 1 <= l <= u, got <3, 2>"):
         solve_range_mdp(3, 2, lambda k: 1.0, lambda k: 0.5)
 
 

@@ -18,7 +18,7 @@ def test_every_solver_has_typed_options(name):
     solver = get_solver(name)
     opts = solver.options(SolverConfig())
     assert isinstance(opts, SolverOptions) and dataclasses.is_dataclass(opts)
-    with pytest.raises(dataclasses.FrozenInstanceError):
+    with pytest.raises(dataclasses.FrozenInstanceError, match="cannot assign to field"):
         opts.trajectory_attempts = 5
     with pytest.raises(InputError, match=rf"unknown option for solver {name} \(its options: ") as e:
         solver.options(SolverConfig(options={"no_such_option": 1}))
