@@ -18,7 +18,7 @@ from ftamp.benchmarks import problem_path
 from ftamp.constraints import TopGrasp
 from ftamp.constraints.grasp import TwoFingerGrasp
 from ftamp.nlp import ALConfig, AugmentedLagrangian, sample_values
-from ftamp.pntc import builder as B
+from ftamp.pntc import context as B
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.pntc.relax import keyframes_nlp
@@ -78,7 +78,7 @@ def test_tower_keyframes_from_the_starts_that_fell_into_the_wrong_side():
 
 
 def test_the_old_centre_reproduces_the_local_minimum(monkeypatch):
-    monkeypatch.setattr(B._Builder, "_held_rotvec", lambda self, x, robot: np.array([np.pi, 0.0, 0.0]))
+    monkeypatch.setattr(B.Context, "_held_rotvec", lambda self, x, robot: np.array([np.pi, 0.0, 0.0]))
     _, nlp = _tower()
     init = sample_values(nlp, np.random.default_rng(0))
     r = AugmentedLagrangian(ALConfig()).solve(nlp, init=init, seed=0)

@@ -12,6 +12,7 @@ from ftamp.nlp import Factor, FactoredNLP
 from ftamp.pntc.domain import Domain, State
 from ftamp.pntc.options import BuildOptions
 from ftamp.pntc.provenance import Binding, Provenance, Trace
+from ftamp.pntc.rules import STUTTER_SAFE_RULES
 
 __all__ = ["PNTCGraph", "trace_back", "stutter_invariant", "merge_stutter", "STUTTER_SAFE_RULES"]
 
@@ -44,9 +45,7 @@ class PNTCGraph:
     def span(self, f: Factor) -> tuple[int, int]:
         """(first, last) step that factor ``f`` reads: its facts and the steps of its
         variables."""
-        o = self.origin(f)
-        steps = [o.step, _last_step(o)] + [k for k, _ in o.facts]
-        return min(steps), max(steps)
+        return self.origin(f).span
 
     def window(self, first: int, last: int, nlp: FactoredNLP | None = None) -> FactoredNLP:
         """The factors of ``nlp`` (a subgraph of this graph; the whole graph by default) whose
@@ -70,24 +69,13 @@ class PNTCGraph:
         offset, seq = scan.sequence()
         rep = repeat and scan.safe
         if rep and merge:
-            seq = _merge(seq, offset, scan.ties)
+            seq = _merge(seq, offset, scan.links)
         return Trace(offset, tuple(seq), scan.anchored, rep)
 
 
 def _last_step(o: Provenance) -> int:
-    return o.step + (1 if o.rule in ("equal", "kin", "base_fixed") else 0)
-
-
-#: the keyframe rules: each factor lives on one step, or ties consecutive steps by transitive
-#: equalities (``equal``, ``base_fixed``), or reads the variables of the *first* step of a run
-#: of equal partial states (``kin``, ``push_direction``) — see :func:`stutter_invariant`
-STUTTER_SAFE_RULES = frozenset({"ref_init", "ref_robot", "equal", "kin", "grasp", "pose",
-                                "collision", "self_collision", "base_fixed", "push_contact",
-                                "push_support", "push_direction"})
-
-#: the only rules that may tie two equal consecutive partial states that :func:`merge_stutter`
-#: merges: transitive equalities, satisfied when the second step copies the first
-_STUTTER_TIES = frozenset({"equal", "base_fixed"})
+    """``o.last_step``; kept for ftamp.solvers.conflicts until it asks ``PNTCGraph.span``."""
+    return o.last_step
 
 
 class _Scan:
@@ -100,18 +88,18 @@ class _Scan:
         self.steps: list[int] = []
         self.anchored = False
         self.safe = True
-        self.ties: list[set[int]] = []
+        self.links: list[set[int]] = []
         for f in factors:
             o = graph.origin(f)
             self.anchored |= o.anchored
-            self.safe = self.safe and o.rule in STUTTER_SAFE_RULES
-            read = [o.step, _last_step(o)]
+            self.safe = self.safe and o.stutter_safe
+            read = [o.step, o.last_step]
             for k, facts in o.facts:
                 self.per_step.setdefault(k, {}).update(dict(facts))
                 read.append(k)
             self.steps.extend(read)
-            if o.rule not in _STUTTER_TIES:
-                self.ties.append(set(read))
+            if not o.stutter_tie:
+                self.links.append(set(read))
 
     def sequence(self) -> tuple[int, list[State]]:
         if not self.steps:
@@ -120,11 +108,11 @@ class _Scan:
         return lo, [self.per_step.get(k, {}) for k in range(lo, hi + 1)]
 
 
-def _merge(seq: Sequence[State], offset: int, ties: list[set[int]]) -> list[State]:
+def _merge(seq: Sequence[State], offset: int, links: list[set[int]]) -> list[State]:
     out = [dict(seq[0])] if seq else []
     for i in range(1, len(seq)):
         k = offset + i
-        if seq[i] == seq[i - 1] and not any(k - 1 in s and k in s for s in ties):
+        if seq[i] == seq[i - 1] and not any(k - 1 in s and k in s for s in links):
             continue
         out.append(dict(seq[i]))
     return out
@@ -144,7 +132,7 @@ def stutter_invariant(graph: PNTCGraph, factors: Iterable[Factor]) -> bool:
     rule is a factor of one step (its facts may cover a run: ``push_support``). Trajectory
     rules (phases between consecutive keyframes) are not, and unknown rules count as unsafe.
     """
-    return all(graph.origin(f).rule in STUTTER_SAFE_RULES for f in factors)
+    return all(graph.origin(f).stutter_safe for f in factors)
 
 
 def merge_stutter(graph: PNTCGraph, factors: Iterable[Factor], offset: int,
@@ -162,7 +150,7 @@ def merge_stutter(graph: PNTCGraph, factors: Iterable[Factor], offset: int,
     hold between copies; the transition out of j+1 reads copies of step j). So the original's
     infeasibility carries over, and by :func:`stutter_invariant` to any repetition count.
     Call only for stutter-invariant subgraphs (``repeat=True``)."""
-    return _merge(seq, offset, _Scan(graph, factors).ties)
+    return _merge(seq, offset, _Scan(graph, factors).links)
 
 
 def trace_back(graph: PNTCGraph, factors: Iterable[Factor]) -> tuple[int, list[State], bool]:

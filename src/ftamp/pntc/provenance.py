@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ftamp.nlp import Factor
+from ftamp.pntc.rules import (COLLISION_RULES, RULES_BY_NAME, STUTTER_SAFE_RULES, STUTTER_TIES,
+                              TRAJECTORY_RULES, TWO_STEP_RULES, Rule)
 
 __all__ = ["Provenance", "Binding", "Trace"]
 
@@ -32,6 +34,42 @@ class Provenance:
     def fact_dict(self) -> dict[int, dict[str, str]]:
         """The facts as ``{step: {var: value}}`` (fresh dicts)."""
         return {k: dict(f) for k, f in self.facts}
+
+    @property
+    def definition(self) -> Rule:
+        """The rule of :data:`~ftamp.pntc.rules.RULES` that emitted the factor."""
+        return RULES_BY_NAME[self.rule]
+
+    @property
+    def last_step(self) -> int:
+        """The last step whose variables the factor reads (``step + 1`` for a rule spanning
+        two steps)."""
+        return self.step + (1 if self.rule in TWO_STEP_RULES else 0)
+
+    @property
+    def span(self) -> tuple[int, int]:
+        """(first, last) step the factor reads: its facts and the steps of its variables."""
+        steps = [self.step, self.last_step] + [k for k, _ in self.facts]
+        return min(steps), max(steps)
+
+    @property
+    def is_collision(self) -> bool:
+        """Emitted by a collision rule (keyframe or waypoint, self-collisions included)."""
+        return self.rule in COLLISION_RULES
+
+    @property
+    def is_trajectory(self) -> bool:
+        """Emitted by a trajectory rule (a phase between keyframes, or one of its waypoints)."""
+        return self.rule in TRAJECTORY_RULES
+
+    @property
+    def stutter_safe(self) -> bool:
+        """Emitted by a stutter-safe rule (unknown rules are not)."""
+        return self.rule in STUTTER_SAFE_RULES
+
+    @property
+    def stutter_tie(self) -> bool:
+        return self.rule in STUTTER_TIES
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,10 @@ relaxation is a subgraph: if it is infeasible, so is the full graph.
 * no time consistency — drop the Equal factors between consecutive keyframes;
 * no robots       — drop robot configuration variables and every factor touching them.
 
+The factor types dropped by type are those the rules with the matching property emit
+(:attr:`~ftamp.pntc.rules.Rule.removed_by`): ``relax`` works on any factored NLP, also a
+subgraph passed without its PNTC graph.
+
 Bounds (LGP, background chapter): Pose-NLP (one keyframe's switch alone), Keyframes-NLP (all
 keyframes, no trajectories) and Trajectory-NLP (everything, warm-started from the keyframes).
 """
@@ -16,16 +20,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from ftamp.nlp import FactoredNLP, NLPResult, Values, VarType, solve
+from ftamp.nlp import FactoredNLP, NLPResult, Values, VarType
 from ftamp.nlp.solver import ALConfig, AugmentedLagrangian
-from ftamp.pntc.builder import PNTCGraph
+from ftamp.pntc.graph import PNTCGraph
+from ftamp.pntc.rules import rule_types
 
 __all__ = ["Relaxation", "RELAXATION_ORDER", "relax", "pose_nlp", "keyframes_nlp",
-           "interpolate_trajectories", "solve_keyframes_then_trajectory", "COLLISION_TYPES"]
+           "interpolate_trajectories", "solve_keyframes_then_trajectory", "COLLISION_TYPES",
+           "TIME_TYPES"]
 
-COLLISION_TYPES = ("Collision",)
+#: the factor types of the collision rules (dropped by ``no_collision``)
+COLLISION_TYPES = rule_types(lambda r: r.collision)
+#: the factor types of the time-consistency rules (dropped by ``no_time``)
+TIME_TYPES = rule_types(lambda r: r.time_consistency)
 
 
 @dataclass(frozen=True)
@@ -63,7 +70,7 @@ def relax(nlp: FactoredNLP, r: Relaxation) -> FactoredNLP:
     def keep_factor(f):
         if r.no_collision and f.ftype in COLLISION_TYPES:
             return False
-        if r.no_time and f.ftype == "Equal":
+        if r.no_time and f.ftype in TIME_TYPES:
             return False
         return True
 
@@ -82,19 +89,14 @@ def pose_nlp(graph: PNTCGraph, k: int) -> FactoredNLP:
     k−1, the placement of an object put down at k−1 and picked at k): a pick is checked against
     where the object is, not wherever the relaxation likes. Still a subgraph of the
     Keyframes-NLP, so still a bound."""
-    kf = keyframes_nlp(graph)
+    nlp = relax(graph.nlp, Relaxation(no_time=True))
 
     def at_k(f):
         o = graph.origin(f)
-        if f.ftype == "Equal":
-            return False
-        if o.rule in ("kin",):
-            return o.step + 1 == k
-        return o.step == k
-    chosen = [f for f in kf.factors if at_k(f)]
+        return (o.step + 1 if o.definition.switch else o.step) == k
+    chosen = {f for f in nlp.factors if at_k(f)}
     used = {key for f in chosen for key in f.keys}
-    ids = {id(f) for f in chosen}
-    return kf.subgraph(lambda f: id(f) in ids or (f.ftype != "Equal" and used.issuperset(f.keys)))
+    return nlp.subgraph(lambda f: f in chosen or used.issuperset(f.keys))
 
 
 def interpolate_trajectories(graph: PNTCGraph, keyframes: Values) -> Values:

@@ -1,0 +1,122 @@
+"""The keyframe rules of Π on objects and robots: references to the initial state, grasps,
+placements, and the equalities and kinematic switches between consecutive steps.
+
+Each clause takes the build context, the site and one item of its stage (see
+:mod:`ftamp.pntc.rules`) and yields ``(factor, facts)`` for every factor it emits there."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pinocchio as pin
+
+from ftamp.constraints import Kin, PartialEqual, PlaceOn, PoseVar
+from ftamp.nlp import Equal, Factor, Ref
+from ftamp.pntc.context import Context
+from ftamp.pntc.facts import Facts
+from ftamp.pntc.site import Site
+
+__all__ = ["parent_kind", "ref_robot", "ref_init", "grasp", "pose", "base_fixed", "equal", "kin",
+           "kin_variant"]
+
+Emitted = Iterator[tuple[Factor, Facts]]
+
+
+def parent_kind(ctx: Context, x: str, p: str) -> str:
+    """What parent value ``p`` of object x means: ``init`` (at its initial pose), ``robot``
+    (held), ``push`` (pushed by a stick) or ``support`` (resting on a surface or a block)."""
+    if p == f"{x}_init":
+        return "init"
+    if p in ctx.w.robots:
+        return "robot"
+    if ctx.d.is_push(x, p):
+        return "push"
+    return "support"
+
+
+def _parent_fact(x: str, k: int, p: str) -> Facts:
+    return Facts({k: {f"parent_{x}": p}})
+
+
+def ref_robot(ctx: Context, site: Site, r: str) -> Emitted:
+    """Robot r starts at its initial configuration: step 0 of a full sequence only."""
+    if site.k == 0 and ctx.anchored:
+        ent = ctx.w.robots[r]
+        yield Ref(ctx.qvar(r, 0), ent.q_init, name=f"Ref({r}_0)"), Facts(anchored=True)
+
+
+def ref_init(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
+    """parent_X = X_init: X is at its initial pose."""
+    x, p = item
+    if parent_kind(ctx, x, p) == "init":
+        T = ctx.w.objects[x].init_pose
+        yield (Ref(ctx.xvar(x, site.k), np.concatenate([T[:3, 3], pin.log3(T[:3, :3])]),
+                   name=f"Ref({x}_{site.k})"), _parent_fact(x, site.k, p))
+
+
+def grasp(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
+    """parent_X = R (a robot): X is held in one of its grasp model's grasps."""
+    x, p = item
+    if parent_kind(ctx, x, p) == "robot":
+        yield ctx.grasp_factor(x, site.k), _parent_fact(x, site.k, p)
+
+
+def pose(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
+    """parent_X = S (a surface or a block): X rests stably on S."""
+    x, p = item
+    if parent_kind(ctx, x, p) == "support":
+        k = site.k
+        sup = ctx.w.support_shape(p)
+        yield (PlaceOn(ctx.xvar(x, k), ctx.osize(x), sup.size, entity=x, support=p,
+                       name=f"Pose({x}_{k} on {p})"), _parent_fact(x, k, p))
+
+
+def base_fixed(ctx: Context, site: Site, r: str) -> Emitted:
+    """A mobile base parked at steps k and k+1 stays where it is."""
+    k, key = site.k, f"base_{r}"
+    if ctx.states[k].get(key) == "parked" and ctx.states[k + 1].get(key) == "parked":
+        n = ctx.w.robots[r].model.nq
+        yield (PartialEqual(ctx.qvar(r, k), ctx.qvar(r, k + 1), n, [0, 1, 2], tag="base",
+                            name=f"BaseFixed({r}_{k},{r}_{k+1})"),
+               Facts({k: {key: "parked"}, k + 1: {key: "parked"}}))
+
+
+def equal(ctx: Context, site: Site, item: tuple[str, str, str]) -> Emitted:
+    """parent_X = P at k and k+1: X keeps its pose relative to P."""
+    x, p, p2 = item
+    if p == p2:
+        k = site.k
+        yield (Equal(ctx.xvar(x, k), ctx.xvar(x, k + 1), 6, name=f"Equal({x}_{k},{x}_{k+1})"),
+               Facts({k: {f"parent_{x}": p}, k + 1: {f"parent_{x}": p2}}))
+
+
+def kin(ctx: Context, site: Site, item: tuple[str, str, str]) -> Emitted:
+    """parent_X = P at k, P' ≠ P at k+1: X's world pose is continuous across the switch,
+    chain_P(k+1) ⊕ x_k = chain_P'(k+1) ⊕ x_{k+1} (the chains at k+1 read the parents of P and
+    P' there when they are objects)."""
+    x, p, p2 = item
+    if p == p2:
+        return
+    k = site.k
+    facts = Facts({k: {f"parent_{x}": p}, k + 1: {f"parent_{x}": p2}})
+    old = ctx.parent_chain(p, x, k + 1, facts)
+    new = ctx.parent_chain(p2, x, k + 1, facts)
+    if old is None or new is None:
+        return
+    variant = kin_variant(ctx, x, p, p2)
+    yield (Kin(old + (PoseVar(ctx.xvar(x, k)),), new + (PoseVar(ctx.xvar(x, k + 1)),),
+               variant=variant, entities=(x, p, p2), name=f"Kin({x}_{k}->{x}_{k+1} {variant})"), facts)
+
+
+def kin_variant(ctx: Context, x: str, p: str, p2: str) -> str:
+    """The kind of switch from parent p to p2: pick, place, place_on, handover, push_start or
+    push_end."""
+    if ctx.d.is_push(x, p2):
+        return "push_start"
+    if ctx.d.is_push(x, p):
+        return "push_end"
+    R = ctx.w.robots
+    if p2 in R:
+        return "handover" if p in R else "pick"
+    return "place_on" if p2 in ctx.w.objects else "place"
