@@ -322,7 +322,7 @@ def _pose_pattern(checker: PrefixChecker, prefix: Seq):
     # pattern is general ("W holds the ball while it lies at ball_init"): use the first
     # infeasible connected component of the collision-free Pose-NLP if there is one (a few
     # more, smaller, solves)
-    free = [f for f in factors if "collision" not in g.origin(f).rule]
+    free = [f for f in factors if not g.origin(f).is_collision]
     if len(free) < len(factors):
         for comp in pose.subgraph(free).components():
             checker.pose_calls += 1
