@@ -18,7 +18,7 @@ from ftamp.benchmarks import problem_path
 from ftamp.constraints import TopGrasp
 from ftamp.constraints.grasp import TwoFingerGrasp
 from ftamp.nlp import ALConfig, AugmentedLagrangian, sample_values
-from ftamp.pntc import context as B
+from ftamp.pntc import grasp as B
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.pntc.relax import keyframes_nlp
@@ -33,10 +33,10 @@ TOWER6_PLAN = ("pick block1 W block1_init", "place block1 W goal_mid", "pick blo
 FLIP = np.diag([-1.0, -1.0, 1.0])  # the gripper turned by π about its approach axis
 
 
-@pytest.mark.parametrize("model, axis", sorted(B._HELD_ROTVEC))
+@pytest.mark.parametrize("model, axis", sorted(B.HELD_ROTVEC))
 def test_centres_are_grasps_of_their_model_on_both_sides(model, axis):
     size = (0.06, 0.15, 0.09)
-    R = pin.exp3(B._HELD_ROTVEC[(model, axis)])
+    R = pin.exp3(B.HELD_ROTVEC[(model, axis)])
     for Rc in (R, FLIP @ R):
         x = np.concatenate([np.zeros(3), pin.log3(Rc)])
         if model == "top":
@@ -78,7 +78,7 @@ def test_tower_keyframes_from_the_starts_that_fell_into_the_wrong_side():
 
 
 def test_the_old_centre_reproduces_the_local_minimum(monkeypatch):
-    monkeypatch.setattr(B.Context, "_held_rotvec", lambda self, x, robot: np.array([np.pi, 0.0, 0.0]))
+    monkeypatch.setattr(B.GraspModel, "held_rotvec", lambda self, x, robot: np.array([np.pi, 0.0, 0.0]))
     _, nlp = _tower()
     init = sample_values(nlp, np.random.default_rng(0))
     r = AugmentedLagrangian(ALConfig()).solve(nlp, init=init, seed=0)

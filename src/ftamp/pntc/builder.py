@@ -23,7 +23,8 @@ import numpy as np
 from ftamp.constraints.chain import evaluate_chain
 from ftamp.nlp.factor import EvalContext
 from ftamp.pntc.collision_rules import RESTING_MARGIN
-from ftamp.pntc.context import Context, body_reach_bounds, reach_bound
+from ftamp.pntc.collision_pairs import body_reach_bounds, reach_bound
+from ftamp.pntc.context import Context
 from ftamp.pntc.domain import Domain, State
 from ftamp.pntc.facts import Facts
 from ftamp.pntc.graph import (PNTCGraph, _last_step, merge_stutter, stutter_invariant,
@@ -81,7 +82,7 @@ def object_world_poses(domain: Domain, states: Sequence[State], values, k: int) 
     vals = {kk: np.asarray(v) for kk, v in values.items()}
     out = {}
     for x in domain.world.objects:
-        ce = evaluate_chain(b.chain(x, k, Facts()), vals, False, EvalContext())
+        ce = evaluate_chain(b.chains.chain(x, k, Facts()), vals, False, EvalContext())
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = ce.R, ce.p
         out[x] = T

@@ -36,7 +36,7 @@ def margin(ctx: Context, site: Site) -> float:
 
 
 def _bodies(ctx: Context, r: str, site: Site, skip=()):
-    return ctx.robot_bodies(r, site.k, skip=skip, waypoint=site.waypoint, tau_k=site.tau_k)
+    return ctx.chains.robot_bodies(r, site.k, skip=skip, waypoint=site.waypoint)
 
 
 def self_collision(ctx: Context, site: Site, r: str) -> Emitted:
@@ -51,12 +51,12 @@ def self_collision(ctx: Context, site: Site, r: str) -> Emitted:
 
 def robot_static(ctx: Context, site: Site, r: str) -> Emitted:
     """Robot r (without its mount bodies) with the surfaces and obstacles it can reach."""
-    static = ctx.static_bodies()
+    static = ctx.chains.static_bodies()
     if not static:
         return
     m = margin(ctx, site)
     bodies = _bodies(ctx, r, site, skip=ctx.w.robots[r].mount_bodies)
-    pairs = ctx.reachable_pairs(r, bodies, static, m)  # None: no bound, all pairs
+    pairs = ctx.pairs.reachable_pairs(r, bodies, static, m)  # None: no bound, all pairs
     if pairs is None or pairs:
         yield (Collision(bodies, static, m, pairs=pairs, entities=(r, "static"),
                          name=f"Collision({r},static@{site.tag})"), Facts())
@@ -67,7 +67,7 @@ def robot_robot(ctx: Context, site: Site, pair: tuple[str, str]) -> Emitted:
     r, r2 = pair
     m = margin(ctx, site)
     ba, bb = _bodies(ctx, r, site), _bodies(ctx, r2, site)
-    pairs = ctx.robot_robot_pairs(r, r2, ba, bb, m)
+    pairs = ctx.pairs.robot_robot_pairs(r, r2, ba, bb, m)
     if pairs is None or pairs:
         yield (Collision(ba, bb, m, pairs=pairs, entities=(r, r2),
                          name=f"Collision({r},{r2}@{site.tag})"), Facts())
@@ -77,7 +77,7 @@ def object_collisions(ctx: Context, site: Site, x: str) -> Emitted:
     """Object x with each robot (without the hand bodies when it may touch that robot) and,
     when it moves, with the static world except what it may touch. During a phase an object
     at rest is checked only against robots that can reach it."""
-    hit = ctx.object_contacts(site, x)
+    hit = ctx.pairs.object_contacts(site, x)
     if hit is None:
         return
     ob, contacts, facts = hit
@@ -85,12 +85,12 @@ def object_collisions(ctx: Context, site: Site, x: str) -> Emitted:
     px = ctx.states[k].get(f"parent_{x}")
     moving = site.waypoint is None or px in w.robots or ctx.d.is_push(x, px)
     for r in w.robots:
-        if site.waypoint is not None and not moving and ctx.out_of_reach(r, x, k):
+        if site.waypoint is not None and not moving and ctx.pairs.out_of_reach(r, x, k):
             continue
         skip = w.robots[r].hand_bodies if r in contacts else ()
         yield (Collision(_bodies(ctx, r, site, skip=skip), ob, m, entities=(r, x),
                          name=f"Collision({r},{x}@{site.tag})"), facts.copy())
-    static = ctx.static_bodies(exclude=contacts) if moving else None
+    static = ctx.chains.static_bodies(exclude=contacts) if moving else None
     if static:
         yield (Collision(ob, static, m, entities=(x, "static"), name=f"Collision({x},static@{site.tag})"),
                facts.copy())
@@ -103,7 +103,7 @@ def object_object(ctx: Context, site: Site, pair: tuple[str, str]) -> Emitted:
     active set that slows the solver to a crawl); the validator allows 2 mm. During a phase,
     two objects neither of which moves were checked at the keyframes."""
     x, y = pair
-    hx, hy = ctx.object_contacts(site, x), ctx.object_contacts(site, y)
+    hx, hy = ctx.pairs.object_contacts(site, x), ctx.pairs.object_contacts(site, y)
     if hx is None or hy is None:
         return
     (bx, cx, fx), (by, cy, fy) = hx, hy

@@ -15,6 +15,7 @@ from ftamp.constraints import Kin, PartialEqual, PlaceOn, PoseVar
 from ftamp.nlp import Equal, Factor, Ref
 from ftamp.pntc.context import Context
 from ftamp.pntc.facts import Facts
+from ftamp.pntc.geometry import object_extents
 from ftamp.pntc.site import Site
 
 __all__ = ["parent_kind", "ref_robot", "ref_init", "grasp", "pose", "base_fixed", "equal", "kin",
@@ -43,7 +44,7 @@ def ref_robot(ctx: Context, site: Site, r: str) -> Emitted:
     """Robot r starts at its initial configuration: step 0 of a full sequence only."""
     if site.k == 0 and ctx.anchored:
         ent = ctx.w.robots[r]
-        yield Ref(ctx.qvar(r, 0), ent.q_init, name=f"Ref({r}_0)"), Facts(anchored=True)
+        yield Ref(ctx.vars.qvar(r, 0), ent.q_init, name=f"Ref({r}_0)"), Facts(anchored=True)
 
 
 def ref_init(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
@@ -51,7 +52,7 @@ def ref_init(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
     x, p = item
     if parent_kind(ctx, x, p) == "init":
         T = ctx.w.objects[x].init_pose
-        yield (Ref(ctx.xvar(x, site.k), np.concatenate([T[:3, 3], pin.log3(T[:3, :3])]),
+        yield (Ref(ctx.vars.xvar(x, site.k), np.concatenate([T[:3, 3], pin.log3(T[:3, :3])]),
                    name=f"Ref({x}_{site.k})"), _parent_fact(x, site.k, p))
 
 
@@ -59,7 +60,8 @@ def grasp(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
     """parent_X = R (a robot): X is held in one of its grasp model's grasps."""
     x, p = item
     if parent_kind(ctx, x, p) == "robot":
-        yield ctx.grasp_factor(x, site.k), _parent_fact(x, site.k, p)
+        key = ctx.vars.xvar(x, site.k)
+        yield ctx.grasps.factor(x, key), _parent_fact(x, site.k, p)
 
 
 def pose(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
@@ -68,7 +70,7 @@ def pose(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
     if parent_kind(ctx, x, p) == "support":
         k = site.k
         sup = ctx.w.support_shape(p)
-        yield (PlaceOn(ctx.xvar(x, k), ctx.osize(x), sup.size, entity=x, support=p,
+        yield (PlaceOn(ctx.vars.xvar(x, k), object_extents(ctx.w.objects[x]), sup.size, entity=x, support=p,
                        name=f"Pose({x}_{k} on {p})"), _parent_fact(x, k, p))
 
 
@@ -77,7 +79,7 @@ def base_fixed(ctx: Context, site: Site, r: str) -> Emitted:
     k, key = site.k, f"base_{r}"
     if ctx.states[k].get(key) == "parked" and ctx.states[k + 1].get(key) == "parked":
         n = ctx.w.robots[r].model.nq
-        yield (PartialEqual(ctx.qvar(r, k), ctx.qvar(r, k + 1), n, [0, 1, 2], tag="base",
+        yield (PartialEqual(ctx.vars.qvar(r, k), ctx.vars.qvar(r, k + 1), n, [0, 1, 2], tag="base",
                             name=f"BaseFixed({r}_{k},{r}_{k+1})"),
                Facts({k: {key: "parked"}, k + 1: {key: "parked"}}))
 
@@ -87,7 +89,7 @@ def equal(ctx: Context, site: Site, item: tuple[str, str, str]) -> Emitted:
     x, p, p2 = item
     if p == p2:
         k = site.k
-        yield (Equal(ctx.xvar(x, k), ctx.xvar(x, k + 1), 6, name=f"Equal({x}_{k},{x}_{k+1})"),
+        yield (Equal(ctx.vars.xvar(x, k), ctx.vars.xvar(x, k + 1), 6, name=f"Equal({x}_{k},{x}_{k+1})"),
                Facts({k: {f"parent_{x}": p}, k + 1: {f"parent_{x}": p2}}))
 
 
@@ -100,12 +102,12 @@ def kin(ctx: Context, site: Site, item: tuple[str, str, str]) -> Emitted:
         return
     k = site.k
     facts = Facts({k: {f"parent_{x}": p}, k + 1: {f"parent_{x}": p2}})
-    old = ctx.parent_chain(p, x, k + 1, facts)
-    new = ctx.parent_chain(p2, x, k + 1, facts)
+    old = ctx.chains.parent_chain(p, x, k + 1, facts)
+    new = ctx.chains.parent_chain(p2, x, k + 1, facts)
     if old is None or new is None:
         return
     variant = kin_variant(ctx, x, p, p2)
-    yield (Kin(old + (PoseVar(ctx.xvar(x, k)),), new + (PoseVar(ctx.xvar(x, k + 1)),),
+    yield (Kin(old + (PoseVar(ctx.vars.xvar(x, k)),), new + (PoseVar(ctx.vars.xvar(x, k + 1)),),
                variant=variant, entities=(x, p, p2), name=f"Kin({x}_{k}->{x}_{k+1} {variant})"), facts)
 
 

@@ -10,6 +10,7 @@ from ftamp.constraints.push import PushContact, PushDirection, WorldPlaceOn, too
 from ftamp.nlp import Factor
 from ftamp.pntc.context import Context
 from ftamp.pntc.facts import Facts
+from ftamp.pntc.geometry import object_extents
 from ftamp.pntc.keyframe_rules import parent_kind
 from ftamp.pntc.site import Site
 
@@ -25,7 +26,7 @@ def push_contact(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
         return
     k = site.k
     obj, st = ctx.w.objects[x], ctx.w.objects[tool]
-    yield (PushContact(ctx.xvar(x, k), st.shape, st.shape_offset, obj.shape, entity=x, tool=tool,
+    yield (PushContact(ctx.vars.xvar(x, k), st.shape, st.shape_offset, obj.shape, entity=x, tool=tool,
                        name=f"PushContact({x}_{k},{tool})"), Facts({k: {f"parent_{x}": tool}}))
 
 
@@ -37,8 +38,8 @@ def push_support(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
         return
     k = site.k
     facts = Facts()
-    ps = ctx.push_start(x, k, facts)
-    ch = ctx.chain(x, k, facts)
+    ps = ctx.chains.push_start(x, k, facts)
+    ch = ctx.chains.chain(x, k, facts)
     if ps is None or ch is None:
         return
     yield sliding(ctx, x, ch, ps[1], f"WorldPose({x}_{k} on {ps[1]})"), facts
@@ -47,7 +48,7 @@ def push_support(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
 def sliding(ctx: Context, x: str, chain, support: str, name: str) -> WorldPlaceOn:
     """X (world chain ``chain``) rests on the surface it slides on: upright unless a ball."""
     sup = ctx.w.surfaces[support]
-    return WorldPlaceOn(chain, ctx.osize(x)[2] / 2, sup.pose, sup.shape.size,
+    return WorldPlaceOn(chain, object_extents(ctx.w.objects[x])[2] / 2, sup.pose, sup.shape.size,
                         upright=ctx.w.objects[x].kind != "ball", entity=x, support=support,
                         name=name)
 
@@ -60,16 +61,16 @@ def push_direction(ctx: Context, site: Site, item: tuple[str, str, str]) -> Emit
         return
     k = site.k
     facts = Facts({k + 1: {f"parent_{x}": ctx.states[k + 1][f"parent_{x}"]}})
-    ps = ctx.push_start(x, k, facts)
+    ps = ctx.chains.push_start(x, k, facts)
     if ps is None:
         return
     ks = ps[0]
-    tchain = ctx.chain(tool, ks, facts)
-    end = ctx.chain(x, k + 1, facts)
+    tchain = ctx.chains.chain(tool, ks, facts)
+    end = ctx.chains.chain(x, k + 1, facts)
     if tchain is None or end is None:
         return
     st = ctx.w.objects[tool]
-    yield (PushDirection(tchain, ctx.xvar(x, ks), end, tool_axis(st.shape, st.shape_offset),
+    yield (PushDirection(tchain, ctx.vars.xvar(x, ks), end, tool_axis(st.shape, st.shape_offset),
                          entity=x, tool=tool, name=f"PushDirection({x}_{ks}->{x}_{k + 1},{tool})"), facts)
 
 
@@ -82,12 +83,12 @@ def push_support_waypoints(ctx: Context, site: Site, item: tuple[str, str]) -> E
         return
     k, key = site.k, f"parent_{x}"
     base = Facts({k + 1: {key: ctx.states[k + 1][key]}})  # the phase needs state k+1
-    ps = ctx.push_start(x, k, base)
+    ps = ctx.chains.push_start(x, k, base)
     if ps is None:
         return
     for w in range(1, ctx.opt.waypoints_of(k + 1) - 1):
         facts = base.copy()
-        ch = ctx.chain(x, k, facts, waypoint=w, tau_k=k + 1)
+        ch = ctx.chains.chain(x, k, facts, waypoint=w)
         if ch is None:
             return
         yield sliding(ctx, x, ch, ps[1], f"WorldPose({x}@{k + 1}.{w} on {ps[1]})"), facts

@@ -23,11 +23,6 @@ class Site:
         return self.k + 1
 
     @property
-    def tau_k(self) -> int | None:
-        """The phase of a waypoint; None at a keyframe."""
-        return None if self.waypoint is None else self.k + 1
-
-    @property
     def tag(self) -> str:
         """The site in factor names: ``3`` or ``tau4[2]``."""
         return f"{self.k}" if self.waypoint is None else f"tau{self.k + 1}[{self.waypoint}]"

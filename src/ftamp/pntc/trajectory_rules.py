@@ -23,9 +23,9 @@ def robot_motion(ctx: Context, site: Site, r: str) -> Emitted:
     k = site.k
     W = ctx.opt.waypoints_of(k + 1)
     n = ctx.w.robots[r].model.nq
-    taus = [ctx.tau_robot(r, k + 1, w) for w in range(W)]
-    yield Boundary(taus[0], ctx.qvar(r, k), n, end=False, name=f"Boundary({r},{k + 1},start)"), Facts()
-    yield Boundary(taus[-1], ctx.qvar(r, k + 1), n, end=True, name=f"Boundary({r},{k + 1},end)"), Facts()
+    taus = [ctx.vars.tau_robot(r, k + 1, w) for w in range(W)]
+    yield Boundary(taus[0], ctx.vars.qvar(r, k), n, end=False, name=f"Boundary({r},{k + 1},start)"), Facts()
+    yield Boundary(taus[-1], ctx.vars.qvar(r, k + 1), n, end=True, name=f"Boundary({r},{k + 1},end)"), Facts()
     for w in range(1, W - 1):
         yield (Smoothness(taus[w - 1], taus[w], taus[w + 1], n, ctx.opt.smoothness_weight,
                           name=f"Smoothness({taus[w]})"), Facts())
@@ -39,5 +39,5 @@ def object_rest(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
     x, p = item
     k = site.k
     for w in range(ctx.opt.waypoints_of(k + 1)):
-        key = ctx.tauvar(x, k + 1, w, 6, rotvec=True)
-        yield ZeroVelocity(key, ctx.xvar(x, k), 6, name=f"ZeroVelocity({key})"), Facts({k: {f"parent_{x}": p}})
+        key = ctx.vars.tauvar(x, k + 1, w, 6, rotvec=True)
+        yield ZeroVelocity(key, ctx.vars.xvar(x, k), 6, name=f"ZeroVelocity({key})"), Facts({k: {f"parent_{x}": p}})
