@@ -30,7 +30,7 @@ from ftamp.errors import InputError, UnknownNameError
 from ftamp.scene.problem import Problem
 from ftamp.solution import Solution, SolveStatus, file_sha256
 
-__all__ = ["DEFAULT_PROBLEM", "Solution", "SolveStatus", "default_solver", "load",
+__all__ = ["DEFAULT_PROBLEM", "Solution", "SolveStatus", "check", "default_solver", "load",
            "solution_problem", "explain", "draw_explanation",
            "load_solution", "render", "save_solution", "summary_text", "snapshots", "solve", "validate", "validator_available",
            "write_outputs"]
@@ -76,6 +76,19 @@ def load(problem: str | os.PathLike | Problem) -> Problem:
                            f"{', '.join(problem_names())})", field="problem", value=name)
 
 
+def check(problem: str | os.PathLike | Problem):
+    """Check a problem's initial state (what ``ftamp check`` prints, and what :func:`solve`
+    refuses before any search): objects closer than the collision margin to each other or to a
+    surface or obstacle they do not rest on, robots (their collision meshes at ``q_init``) too
+    close to a table, an object or another robot, ``q_init`` outside the joint limits. Returns an
+    :class:`~ftamp.validate.initial_state.InitialStateReport` (``.ok``, ``.findings``, one line
+    each); a file that cannot be loaded raises :class:`~ftamp.errors.InputError` as
+    :func:`load` does."""
+    from ftamp.validate.initial_state import inspect_initial_state
+
+    return inspect_initial_state(load(problem))
+
+
 def _domain(problem):
     from ftamp.viz.viewer import as_domain
 
@@ -107,6 +120,7 @@ def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed:
     from ftamp.solvers import SolverConfig, get_solver
 
     prob = load(problem)
+    check(prob).raise_for_findings()   # an infeasible initial state is bad input: InputError
     if plan is not None:
         from ftamp.solvers.given_plan import GivenPlanSolver
 

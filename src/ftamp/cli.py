@@ -5,6 +5,7 @@ Subcommands::
     ftamp solve PROBLEM [--solver S] [--seed N] [--time-limit T] [--out DIR] [--no-trajectory]
                         [--option KEY=VALUE ...] [--json] [--quiet | --verbose]
     ftamp list                                   built-in problems and solvers
+    ftamp check PROBLEM [--json]                 check a problem's initial state (exit 0 / 2)
     ftamp show SOLUTION [--problem P] [--out FILE]      write the browser viewer (HTML)
     ftamp validate SOLUTION [--problem P]        run the independent validator
     ftamp graph PROBLEM --plan "a;b;c" [--out FILE] [--trajectories] [--hide TYPE ...]
@@ -38,6 +39,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse  # noqa: E402
 import json  # noqa: E402
 import logging  # noqa: E402
+import math  # noqa: E402
 import sys  # noqa: E402
 import threading  # noqa: E402
 import time  # noqa: E402
@@ -172,7 +174,9 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--solver", default=None, help="solver name (default: fnpp_trng if "
                         "available, else single_plan; see `ftamp list`)")
         sp.add_argument("--seed", type=int, default=0)
-        sp.add_argument("--time-limit", type=float, default=100.0, metavar="SECONDS")
+        sp.add_argument("--time-limit", type=_seconds, default=100.0, metavar="SECONDS",
+                        help="seconds for the search (loading and building the problem come "
+                        "before it and are not counted; the summary prints them as setup)")
         sp.add_argument("--no-trajectory", action="store_true",
                         help="stop at feasible keyframes (no trajectory optimisation)")
         sp.add_argument("--nlp-workers", type=int, default=None, metavar="N",
@@ -199,6 +203,12 @@ def _parser() -> argparse.ArgumentParser:
     ls = sub.add_parser("list", help="list built-in problems and solvers")
     ls.add_argument("--solver", metavar="NAME",
                     help="list this solver's options (--option KEY=VALUE) with their defaults")
+
+    ck = sub.add_parser("check", help="check a problem file's initial state (clearances, "
+                        "robots at q_init, joint limits)", epilog=_EPILOG,
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
+    ck.add_argument("problem", help="built-in problem name or problem file (YAML/JSON)")
+    ck.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
     sh = sub.add_parser("show", help="write the browser viewer of a solution")
     sh.add_argument("solution", type=Path)
@@ -231,7 +241,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="comma-separated built-in names or files (default: lab_1..lab_5)")
     b.add_argument("--solvers", default="fnpp_trng", help="comma-separated solver names")
     b.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1 (default 10)")
-    b.add_argument("--time-limit", type=float, default=100.0, metavar="SECONDS")
+    b.add_argument("--time-limit", type=_seconds, default=100.0, metavar="SECONDS")
     b.add_argument("--store", type=Path, default=Path("out/bench/results.jsonl"),
                    help="JSON-lines result store; an interrupted run resumes from it")
     b.add_argument("--workers", type=int, default=2, help="local processes (default 2)")
@@ -293,6 +303,76 @@ def _parse_options(items) -> dict:
     return options
 
 
+def _seconds(text: str) -> float:
+    """``--time-limit``: a positive, finite number of seconds (``inf``/``nan`` are refused)."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = math.nan
+    if not (0.0 < v < math.inf):
+        raise argparse.ArgumentTypeError(f"must be a positive, finite number of seconds, "
+                                         f"got {text!r}")
+    return v
+
+
+def _solution_file(path: Path) -> Path:
+    """Refuse (InputError, exit 2) a SOLUTION argument that is not a readable text file, or
+    that is a problem file, before :meth:`Solution.load` reads it; never echoes its contents."""
+    src = str(path)
+    if path.is_dir():
+        raise InputError("is a folder, not a solution file (solution.json inside it?)", source=src)
+    if not path.exists():
+        raise InputError("solution file not found", source=src)
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+    except OSError as exc:
+        raise InputError(f"cannot read the solution file: {exc.strerror or type(exc).__name__}",
+                         source=src) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not a solution file: not UTF-8 text (binary? byte {exc.start})",
+                         source=src) from None
+    if "\x00" in text:
+        raise InputError("not a solution file: binary data (a NUL byte)", source=src)
+    hint = ("this is a problem file, not a solution; use `ftamp check PROBLEM` to check it or "
+            "`ftamp solve PROBLEM` to solve it")
+    if path.suffix.lower() in (".yaml", ".yml"):
+        raise InputError(hint, source=src)
+    try:
+        d = json.loads(text)
+    except (ValueError, RecursionError):
+        return path   # Solution.load says what is wrong (without the contents)
+    if isinstance(d, dict) and (d.get("format") == "ftamp-problem/1"
+                                or ("format" not in d and "robots" in d and "goal" in d)):
+        raise InputError(hint, source=src)
+    return path
+
+
+def _cmd_check(args) -> int:
+    from ftamp import api
+
+    rep = api.check(args.problem)
+    where = rep.source or rep.problem
+    if args.json:
+        sys.stdout.write(json.dumps({
+            "ok": rep.ok, "problem": rep.problem, "problem_file": rep.source,
+            "collision_margin": rep.margin,
+            "findings": [{"kind": f.kind, "entities": list(f.entities), "value": f.value,
+                          "limit": f.limit, "field": f.field, "message": f.message}
+                         for f in rep.findings]}) + "\n")
+    elif rep.ok:
+        sys.stdout.write(f"{rep}\n")
+    else:
+        for f in rep.findings:
+            sys.stdout.write(f"{where}: {f.field + ': ' if f.field else ''}{f}\n")
+        n = len(rep.findings)
+        _err(f"{where}: {n} problem{'s' if n != 1 else ''} in the initial state (no plan can "
+             f"start from it)")
+    return EXIT_SOLVED if rep.ok else EXIT_BAD_INPUT
+
+
 def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, as_json, quiet,
                verbose, nlp_workers: int | None = None, options: dict | None = None,
                plan: str | None = None) -> int:
@@ -319,11 +399,14 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
         get_solver(name)  # unknown name: exit 2 before anything else
     if out is not None and out.exists() and not out.is_dir():
         raise InputError("output path exists and is not a folder", field="--out", value=str(out))
+    t_setup = time.perf_counter()
     with _Progress(sys.stderr, quiet=quiet, verbose=verbose, limit=time_limit) as prog:
         sol = api.solve(prob, solver=None if actions is not None else name, seed=seed,
                         time_limit=time_limit, trajectory=trajectory, progress=prog,
                         workers=nlp_workers, plan=actions,
                         **({"options": options} if options else {}))
+    # the time limit covers the search only: checking and building the problem come before it
+    setup_s = max(0.0, time.perf_counter() - t_setup - float(sol.time_s))
     validated, rep = _validated(prob, sol, nlp_workers)
     why = None
     if actions is not None and not sol.solved and sol.conflicts:
@@ -350,12 +433,15 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
             "seed": seed, "solver": name, "problem": prob.name,
             "problem_file": sol.problem_file, "message": sol.message,
             "out": None if out is None else str(out), "exit_code": code,
+            "setup_s": round(setup_s, 4),
         }
         if actions is not None:
             obj["explanation"] = None if why is None else why.to_dict()
         sys.stdout.write(json.dumps(obj) + "\n")
     elif not quiet:
         sys.stdout.write(api.summary_text(sol, validated=validated))
+        sys.stdout.write(f"setup:      {setup_s:.2f} s (checking and building the problem, "
+                         f"before the time limit's clock)\n")
         if rep is not None and not rep.ok:
             for v in list(rep.violations)[:20]:
                 sys.stdout.write(f"  violation: {v}\n")
@@ -408,7 +494,7 @@ def _cmd_show(args) -> int:
     from ftamp import api
     from ftamp.viz.viewer import write_viewer
 
-    sol = api.load_solution(args.solution)
+    sol = api.load_solution(_solution_file(args.solution))
     prob = _problem_for(sol, args.problem)
     out = args.out or (args.solution.parent / "viewer.html")
     if out.suffix.lower() not in (".html", ".htm"):
@@ -421,7 +507,7 @@ def _cmd_show(args) -> int:
 def _cmd_validate(args) -> int:
     from ftamp import api
 
-    sol = api.load_solution(args.solution)
+    sol = api.load_solution(_solution_file(args.solution))
     prob = _problem_for(sol, args.problem)
     if not api.validator_available():
         _err("the validator (ftamp.validate) is not available in this installation")
@@ -554,6 +640,8 @@ def main(argv: list[str] | None = None) -> int:
                               quiet=args.quiet, verbose=args.verbose)
         if args.cmd == "list":
             return _cmd_list(args)
+        if args.cmd == "check":
+            return _cmd_check(args)
         if args.cmd == "show":
             return _cmd_show(args)
         if args.cmd == "validate":

@@ -71,7 +71,9 @@ the parent). The shorthand ``{at: [x, y], yaw: θ}`` is the object resting uprig
 capsule stick). The full form ``{xyz: [x, y, z], rpy: ...}`` gives the relative pose explicitly.
 Either way the object's centre (x, y) must lie over the parent's top face, and no two initial
 objects may interpenetrate by more than 1 mm, nor an object and a surface or obstacle (touching is
-fine: a block resting on a table or on another block).
+fine: a block resting on a table or on another block). Before a solve, the initial state must
+also keep ``collision_margin`` between bodies (``ftamp check``,
+:mod:`ftamp.validate.initial_state`).
 
 ``<goal>`` (a partial assignment of the thesis' SAS+ variables)::
 
@@ -110,7 +112,8 @@ mapping ``name: {restrictions}`` (``name: {}`` or ``name: null`` for none). Name
 
 YAML notes: numbers like ``1e-3`` are read as floats (YAML 1.2 rule; PyYAML's 1.1 rule would make
 them strings); duplicate keys are errors; ``yes``/``no``/``on``/``off`` are booleans, so quote such
-names.
+names. Aliases: at most :data:`MAX_ALIASES`, none recursive, at most :data:`MAX_NODES` nodes once
+expanded; files: at most :data:`MAX_FILE_BYTES`. Error messages never print the file's text.
 """
 
 from __future__ import annotations
@@ -119,6 +122,7 @@ import json
 import math
 import os
 import re
+import reprlib
 from collections.abc import Mapping
 from typing import Any
 
@@ -131,9 +135,18 @@ from ftamp.scene.problem import (
     suggest,
 )
 
-__all__ = ["FORMAT", "load_problem", "problem_from_dict", "problem_from_text"]
+__all__ = ["FORMAT", "MAX_ALIASES", "MAX_FILE_BYTES", "MAX_NODES", "load_problem",
+           "problem_from_dict", "problem_from_text"]
 
 FORMAT = "ftamp-problem/1"
+
+#: a problem file (or text) larger than this is refused before it is parsed [bytes]
+MAX_FILE_BYTES = 16 * 2**20
+#: YAML aliases (``*name``) one problem file may use
+MAX_ALIASES = 1000
+#: YAML nodes of the document with every alias expanded (a "billion laughs" file is refused
+#: while it is still a small graph, before anything expands it)
+MAX_NODES = 1_000_000
 
 _TOP = ("format", "name", "description", "robots", "surfaces", "obstacles", "objects", "goal",
         "actions", "settings")
@@ -152,8 +165,27 @@ _NO = object()
 # YAML with duplicate-key detection, YAML 1.2 floats and node positions
 # ----------------------------------------------------------------------------------------------
 
+class _LimitError(Exception):
+    """A YAML document over one of the loader's limits (aliases, expanded size, recursion)."""
+
+
 class _Loader(yaml.SafeLoader):
-    """Safe loader that rejects duplicate keys and reads ``1e-3`` as a float."""
+    """Safe loader that rejects duplicate keys, reads ``1e-3`` as a float and limits aliases:
+    at most :data:`MAX_ALIASES` of them, no recursive one, and at most :data:`MAX_NODES` nodes
+    once every alias is expanded (checked on the composed graph, which shares aliased nodes)."""
+
+    def __init__(self, stream) -> None:
+        super().__init__(stream)
+        self._aliases = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > MAX_ALIASES:
+                mark = self.peek_event().start_mark
+                raise _LimitError(f"more than {MAX_ALIASES} YAML aliases (*name), at line "
+                                  f"{mark.line + 1}")
+        return super().compose_node(parent, index)
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -183,22 +215,60 @@ _Loader.add_implicit_resolver(
     list("-+0123456789"))
 
 
-def _node_lines(node, prefix: str, out: dict[str, int], depth: int = 0) -> None:
-    """Record the line of every key / item path; aliases may make the node graph cyclic, and
-    the schema is shallow, so stop at depth 16."""
-    if depth > 16:
+def _expanded_size(root) -> int:
+    """Nodes of the document with every alias expanded, counted on the shared graph (each
+    node once); raises :class:`_LimitError` over :data:`MAX_NODES` or for a recursive alias."""
+    memo: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(node) -> int:
+        k = id(node)
+        if k in memo:
+            return memo[k]
+        if k in active:
+            raise _LimitError(f"a recursive YAML alias (an anchor used inside itself), at line "
+                              f"{node.start_mark.line + 1}")
+        active.add(k)
+        n = 1
+        if isinstance(node, yaml.MappingNode):
+            n += sum(size(a) + size(b) for a, b in node.value)
+        elif isinstance(node, yaml.SequenceNode):
+            n += sum(size(c) for c in node.value)
+        active.discard(k)
+        if n > MAX_NODES:
+            raise _LimitError(f"more than {MAX_NODES} YAML nodes once its aliases are expanded "
+                              f"(an alias bomb?), at line {node.start_mark.line + 1}")
+        memo[k] = n
+        return n
+
+    return size(root)
+
+
+def _node_lines(node, prefix: str, out: dict[str, int], depth: int = 0,
+                seen: set[int] | None = None) -> None:
+    """Record the line of every key / item path; a node reached again through an alias is
+    not walked again (its paths keep no line), and the schema is shallow: stop at depth 16."""
+    seen = set() if seen is None else seen
+    if depth > 16 or id(node) in seen:
         return
+    seen.add(id(node))
     if isinstance(node, yaml.MappingNode):
         for k, v in node.value:
             key = k.value if isinstance(k, yaml.ScalarNode) else "?"
             p = f"{prefix}.{key}" if prefix else str(key)
             out.setdefault(p, k.start_mark.line + 1)
-            _node_lines(v, p, out, depth + 1)
+            _node_lines(v, p, out, depth + 1, seen)
     elif isinstance(node, yaml.SequenceNode):
         for i, v in enumerate(node.value):
             p = f"{prefix}[{i}]"
             out.setdefault(p, v.start_mark.line + 1)
-            _node_lines(v, p, out, depth + 1)
+            _node_lines(v, p, out, depth + 1, seen)
+
+
+def _short(text: str, n: int = 200) -> str:
+    """A parser's message, cut short (it may quote a piece of the file)."""
+    text = str(text)
+    return text if len(text) <= n else text[:n] + "…"
 
 
 def _parse_yaml(text: str, source: str) -> tuple[Any, dict[str, int]]:
@@ -206,7 +276,11 @@ def _parse_yaml(text: str, source: str) -> tuple[Any, dict[str, int]]:
     try:
         loader = _Loader(text)
         node = loader.get_single_node()
+        if node is not None:
+            _expanded_size(node)
         data = loader.construct_document(node) if node is not None else None
+    except _LimitError as e:
+        raise ProblemFileError(f"refused: {e}", source=source) from None
     except yaml.reader.ReaderError as e:
         raise ProblemFileError(f"YAML syntax error at character {e.position}: "
                                f"unacceptable character #x{e.character:04x}" if isinstance(e.character, int)
@@ -214,10 +288,10 @@ def _parse_yaml(text: str, source: str) -> tuple[Any, dict[str, int]]:
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = e.problem or e.context or "invalid YAML"
+        problem = _short(e.problem or e.context or "invalid YAML")
         raise ProblemFileError(f"YAML syntax error{where}: {problem}", source=source) from None
-    except yaml.YAMLError as e:
-        raise ProblemFileError(f"YAML error: {e}", source=source) from None
+    except yaml.YAMLError as e:  # no mark: the message alone (never the file's text)
+        raise ProblemFileError(f"YAML error ({type(e).__name__})", source=source) from None
     except RecursionError:
         raise ProblemFileError("YAML nesting too deep", source=source) from None
     finally:
@@ -256,12 +330,17 @@ def load_problem(path: str | os.PathLike) -> Problem:
     """Read a problem file (``.json`` as JSON, anything else as YAML)."""
     source = os.fspath(path)
     try:
+        if os.path.isdir(source):
+            raise ProblemFileError("is a folder, not a problem file", source=source)
         with open(source, "rb") as fh:
-            raw = fh.read()
+            raw = fh.read(MAX_FILE_BYTES + 1)
     except FileNotFoundError:
         raise ProblemFileError("problem file not found", source=source) from None
     except OSError as e:
         raise ProblemFileError(f"cannot read the problem file: {e.strerror or e}", source=source) from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ProblemFileError(f"refused: larger than {MAX_FILE_BYTES // 2**20} MiB (the limit "
+                               f"of a problem file)", source=source)
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -280,6 +359,9 @@ def problem_from_text(text: str, source: str = "<string>", fmt: str = "yaml",
                                field="fmt", value=fmt)
     if not isinstance(text, str):
         raise ProblemFileError("problem text must be a str", source=source, value=type(text).__name__)
+    if len(text) > MAX_FILE_BYTES:
+        raise ProblemFileError(f"refused: larger than {MAX_FILE_BYTES // 2**20} MiB (the limit "
+                               f"of a problem file)", source=source)
     if fmt == "json":
         data, lines = _parse_json(text, source), {}
     else:
@@ -307,6 +389,32 @@ def _join(prefix: str, field: str | None) -> str | None:
     return prefix + field if field.startswith("[") else f"{prefix}.{field}"
 
 
+class _Elided(str):
+    """A value too long to print whole, shown shortened (its repr is the text itself)."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+_REPR = reprlib.Repr()
+_REPR.maxstring, _REPR.maxother, _REPR.maxlevel = 80, 80, 3
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = 8
+
+
+def _brief(value: Any) -> Any:
+    """``value`` itself, or for a long string / a big list or mapping an :class:`_Elided`
+    summary: an error names the value without printing a whole file's worth of it."""
+    if isinstance(value, str):
+        if len(value) <= 200:
+            return value
+        return _Elided(f"{value[:60]!r}… ({len(value)} characters)")
+    if isinstance(value, (list, tuple, dict, Mapping)):
+        r = _REPR.repr(value)
+        if "..." in r:
+            return _Elided(f"{r} ({type(value).__name__} of {len(value)} items)")
+    return value
+
+
 class _Parser:
     def __init__(self, source: str | None, base_dir: str | None, lines: dict[str, int]):
         self.source = source
@@ -328,7 +436,7 @@ class _Parser:
     def err(self, message: str, field: str | None, value: Any = _NO) -> ProblemFileError:
         has = value is not _NO
         return ProblemFileError(message + self._line(field), source=self.source, field=field,
-                                value=value if has else None, has_value=has)
+                                value=_brief(value) if has else None, has_value=has)
 
     def build(self, prefix: str, fn, *args, **kw):
         """Call a validating constructor; re-raise its error with the file and the full path."""
@@ -370,6 +478,9 @@ class _Parser:
     def problem(self, d: Any) -> Problem:
         if d is None:
             raise self.err("the problem file is empty", None)
+        if not isinstance(d, Mapping):
+            raise self.err(f"the top level must be a mapping with keys {list(_TOP)} (it is a "
+                           f"{type(d).__name__})", None)
         d = self.mapping(d, "", _TOP, required=("name", "robots", "goal"))
         if "format" in d and d["format"] != FORMAT:
             raise self.err(f"unsupported format, expected '{FORMAT}'", "format", d["format"])

@@ -914,16 +914,33 @@ class Problem:
         for f, cls in (("surfaces", SurfaceSpec), ("obstacles", ObstacleSpec)):
             for e in getattr(self, f):
                 statics.append((f[:-1], e.name, Box(e.size).to_coal(), tf(e.pose.matrix())))
-        for a in range(len(bodies)):
+        # bounding spheres prove most pairs apart (a file of many objects would otherwise cost
+        # a coal call per pair): only the others within reach of each body are tested
+        n_obj = len(bodies)
+        centre = np.array([self._init_world[o.name][:3, 3] for o in self.objects]).reshape(-1, 3)
+        radius = np.array([o.shape().bounding_radius for o in self.objects])
+        s_centre = np.array([e.pose.xyz for _, e in self._statics()]).reshape(-1, 3)
+        s_radius = np.array([0.5 * float(np.linalg.norm(e.size)) for _, e in self._statics()])
+        reach = TOUCH_TOLERANCE + 1e-6
+        for a in range(n_obj):
             _, i, name, ga, ta = bodies[a]
-            others = [(("object", bodies[b][2]), bodies[b][3], bodies[b][4]) for b in range(a)]
-            others += [((k, n), g, t) for k, n, g, t in statics]
+            near_o = np.nonzero(np.linalg.norm(centre[:a] - centre[a], axis=1)
+                                <= radius[:a] + radius[a] + reach)[0] if a else ()
+            near_s = np.nonzero(np.linalg.norm(s_centre - centre[a], axis=1)
+                                <= s_radius + radius[a] + reach)[0] if len(statics) else ()
+            others = [(("object", bodies[b][2]), bodies[b][3], bodies[b][4]) for b in near_o]
+            others += [((statics[j][0], statics[j][1]), statics[j][2], statics[j][3])
+                       for j in near_s]
             for (k, n), gb, tb in others:
                 res = coal.CollisionResult()
                 if coal.collide(ga, ta, gb, tb, req, res):
                     raise spec_error(f"the initial placement of '{name}' intersects {k} '{n}' "
                                      f"(by more than {TOUCH_TOLERANCE * 1000:g} mm)",
                                      f"objects[{i}].init_pose", self.objects[i].init_pose)
+
+    def _statics(self):
+        """(kind, spec) of the surfaces then the obstacles, in file order."""
+        return [("surface", e) for e in self.surfaces] + [("obstacle", e) for e in self.obstacles]
 
     # --- helpers ------------------------------------------------------------------------------
     @property

@@ -14,7 +14,8 @@ and waypoints alone it recomputes, with fresh forward kinematics (pinocchio) and
    obtained through the parent of state k−1 (static parent: unchanged; robot or block parent:
    unchanged relative pose). This is kinematic consistency at switches and constancy between
    them (``pose_continuity``);
-3. **joint limits** of every keyframe and waypoint (``joint_limit``);
+3. **joint limits** of every keyframe and waypoint (``joint_limit``), and every robot starting
+   at its ``q_init``: keyframe 0 within ``start`` of it, max over joints (``start``);
 4. **collisions** (``collision``) with the URDF meshes' convex hulls, at every keyframe and along
    every phase at ``substeps`` linear joint-space sub-steps between consecutive waypoints, held
    objects moving rigidly with the gripper;
@@ -23,8 +24,11 @@ and waypoints alone it recomputes, with fresh forward kinematics (pinocchio) and
    its contact with that surface is allowed, so the collision check alone would not see it
    sink into it or be lifted;
 6. **trajectory boundaries** (``trajectory_boundary``): a phase's first waypoint equals keyframe
-   k−1, its last keyframe k; the largest joint step is reported in ``metrics`` (and is a
-   ``joint_step`` violation only if ``max_joint_step`` is set).
+   k−1, its last keyframe k; **joint steps** (``joint_step``): no joint moves more than
+   ``max_joint_step`` (default :data:`DEFAULT_MAX_JOINT_STEP` = 0.5 rad, metres for a mobile
+   base's x, y) between two consecutive waypoints — the collision checks between waypoints
+   interpolate linearly, which only means something for small steps. The largest step is
+   reported in ``metrics["max_joint_step"]``; ``max_joint_step=None`` turns the check off.
 
 Malformed solutions (wrong lengths, NaN, missing robots in a phase) give ``structure``
 violations; a solution of another problem (other robot or object names) raises
@@ -65,10 +69,21 @@ from ftamp.geometry.shapes import Box, Sphere
 from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_placement, inv,
                                             pose_error, shape_distance)
 
-__all__ = ["ValidationTolerances", "Violation", "ValidationReport", "validate_solution", "KINDS"]
+__all__ = ["DEFAULT_MAX_JOINT_STEP", "ValidationTolerances", "Violation", "ValidationReport",
+           "validate_solution", "KINDS"]
 
 #: pairs the bounding spheres prove at least this far apart [m] are not measured exactly
 EXACT_BELOW = 0.1
+
+#: default bound of one joint's change between consecutive waypoints [rad; m for a mobile
+#: base's x, y]: the collision checks between waypoints interpolate linearly (``substeps``), so
+#: a larger step is a motion nobody checked. Measured (fnpp_trng, seed 0, the default 20
+#: waypoints per phase): the largest steps of the solutions are 0.048 (pick_place), 0.124
+#: (two_robot_stack), 0.122 (lab_1), 0.235 (field_1, mobile), 0.216 (field_3), 0.176 (lab_3),
+#: 0.146 (blocks_1), 0.136 (hanoi_0), 0.105 (work_1), 0.103 (push_1): the bound is twice the
+#: largest. Coarser trajectories come close to it (``SolverConfig(waypoints=5)``: 0.23 on
+#: pick_place, 0.44 on two_robot_stack); validate those with a larger bound or ``None``.
+DEFAULT_MAX_JOINT_STEP = 0.5
 
 log = logging.getLogger(__name__)
 
@@ -86,8 +101,8 @@ def _distance_bounds(geometry, T: np.ndarray, ia: np.ndarray, ib: np.ndarray) ->
 
 #: every violation kind the validator reports
 KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
-         "placement", "push", "joint_limit", "collision", "trajectory_boundary", "joint_step",
-         "check_error")
+         "placement", "push", "joint_limit", "start", "collision", "trajectory_boundary",
+         "joint_step", "check_error")
 
 
 @dataclass(frozen=True)
@@ -106,10 +121,12 @@ class ValidationTolerances:
     placement_com: float = 1e-3       #: centre of mass outside the top face by at most this
     joint_limit: float = 1e-4         #: beyond a joint limit by at most this
     boundary: float = 1e-3            #: |first/last waypoint − keyframe| (max over joints)
+    start: float = 1e-3               #: |keyframe 0 − q_init| (max over joints)
     penetration: float = 2e-3         #: signed distance below −penetration is a collision
     substeps: int = 4                 #: linear sub-steps per waypoint interval (collisions)
     contact_waypoints: int = 3        #: waypoints at a phase end where switch contacts are allowed
-    max_joint_step: float | None = None  #: if set, a larger waypoint-to-waypoint step is reported
+    #: a larger waypoint-to-waypoint step of one joint is reported (None: not checked)
+    max_joint_step: float | None = DEFAULT_MAX_JOINT_STEP
 
     def __post_init__(self) -> None:
         for name, v in self.__dict__.items():
@@ -247,6 +264,7 @@ class _Validator:
         self._section(self.setup_geometry)
         self._section(self.check_objects)
         self._section(self.check_keyframe_limits)
+        self._section(self.check_start)
         self._section(self.check_keyframe_collisions)
         self._section(self.check_trajectories)
 
@@ -510,6 +528,21 @@ class _Validator:
             for r, q in qs.items():
                 self._limits(r, q, k)
 
+    def check_start(self) -> None:
+        """Every robot starts at its initial configuration (keyframe 0 = ``q_init``)."""
+        if not self.Q:
+            return
+        for r, q in self.Q[0].items():
+            q0 = np.asarray(self.w.robots[r].q_init, dtype=float)
+            self.checked["start_configs"] += 1
+            dq = np.abs(q - q0)
+            j = int(np.argmax(dq))
+            if dq[j] > self.tol.start:
+                jn = self.w.robots[r].model.joint_names[j]
+                self.add("start", 0, (r, jn), dq[j] - self.tol.start,
+                         f"{r} does not start at its q_init: keyframe 0 has {jn} = {q[j]:.4f}, "
+                         f"q_init {q0[j]:.4f} ({dq[j]:.4g} away; max over joints)")
+
     # -- 4. collisions ---------------------------------------------------------------------------
     def _exclusions(self, k_mode: int, switches: list[tuple[str, str | None, str | None]]):
         """Excluded (robot, entity) → links and entity pairs for the mode of state ``k_mode``;
@@ -671,8 +704,13 @@ class _Validator:
                 i = int(np.argmax(steps))
                 max_step = max(max_step, float(steps[i]))
                 if tol.max_joint_step is not None and steps[i] > tol.max_joint_step:
-                    self.add("joint_step", k, (r,), steps[i] - tol.max_joint_step,
-                             f"{r}: joint step {steps[i]:.4g} rad between waypoints {i} and {i + 1}", float(i))
+                    j = int(np.argmax(np.abs(A[i + 1] - A[i])))
+                    self.add("joint_step", k, (r, self.w.robots[r].model.joint_names[j]),
+                             steps[i] - tol.max_joint_step,
+                             f"{r}: {self.w.robots[r].model.joint_names[j]} moves "
+                             f"{steps[i]:.4g} rad between waypoints {i} and {i + 1} of the phase "
+                             f"to keyframe {k} (more than max_joint_step "
+                             f"{tol.max_joint_step:g})", float(i))
             geometry.append((k, W, n))
         # the geometric checks of the phases (pushes, meshes between waypoints: most of the
         # validator's time) are independent: forked workers may run them, merged in phase order

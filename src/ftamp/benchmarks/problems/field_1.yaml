@@ -15,8 +15,8 @@
 # table are >= 2.5 m away. F reaches the bench only (cart >= 1.55 m, side tables >= 2.9 m).
 #
 # Plan lengths N count the thesis' base operators start-move / end-move: 2 actions per base
-# relocation. The `move` action is declared below; today's discrete model (ftamp.pntc.domain)
-# has no move operator yet, so the measured N0 is over pick / place / handover only.
+# relocation. The `move` action declared below gives the discrete model (ftamp.pntc.domain) the
+# operators start_move M / end_move M, so the plans ftamp finds count them too (N = 4 here).
 #
 # Objects: only B1 (the easier version has one block), on the west table at (-2.4, 1.9).
 # Goal: B1 on west_pad. N0 = 2: <pick B1 M, place B1 M west_pad>, infeasible from M's start
