@@ -124,21 +124,32 @@ class Solution:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Solution":
+        """Read a solution file. Anything that is not one — a folder, an unreadable or binary
+        file, other JSON — raises :class:`InputError` naming the file (never its contents)."""
         path = Path(path)
+        if path.is_dir():
+            raise InputError("a folder, not a solution file", source=str(path))
         try:
-            d = json.loads(path.read_text())
+            if path.stat().st_size > MAX_FILE_BYTES:
+                raise InputError(f"larger than {MAX_FILE_BYTES // 2**20} MiB: not a solution file",
+                                 source=str(path))
+            d = json.loads(path.read_bytes().decode("utf-8"))
         except FileNotFoundError:
             raise InputError("solution file not found", source=str(path)) from None
+        except UnicodeDecodeError:
+            raise InputError("not a text file (not UTF-8)", source=str(path)) from None
+        except OSError as e:
+            raise InputError(f"cannot read the file: {e.strerror}", source=str(path)) from None
         except json.JSONDecodeError as e:
             raise InputError(f"not valid JSON: {e.msg} (line {e.lineno})", source=str(path)) from None
         if not isinstance(d, dict) or d.get("format") != FORMAT:
+            got = d.get("format") if isinstance(d, dict) else type(d).__name__
             raise InputError(f"not an {FORMAT} file", source=str(path), field="format",
-                             value=d.get("format") if isinstance(d, dict) else type(d).__name__)
-        known = set(cls.__dataclass_fields__)
-        unknown = set(d) - known
+                             value=_short(got))
+        unknown = sorted(set(d) - set(cls.__dataclass_fields__))
         if unknown:
-            raise InputError("unknown fields", source=str(path), field=sorted(unknown)[0],
-                             value=sorted(unknown))
+            raise InputError("unknown fields", source=str(path), field=_short(unknown[0]),
+                             value=_short(unknown))
         for req in ("problem", "solver", "seed", "status"):
             if req not in d:
                 raise InputError("missing field", source=str(path), field=req)
@@ -147,6 +158,18 @@ class Solution:
         except InputError as exc:
             raise InputError(exc.message, source=str(path), field=exc.field, value=exc.value,
                              has_value=exc.has_value) from None
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"malformed solution: {_short(str(exc))}", source=str(path)) from None
+
+
+#: the largest solution file read (a solution of a long plan with trajectories is a few MB)
+MAX_FILE_BYTES = 256 * 2**20
+
+
+def _short(value, n: int = 80):
+    """A value for an error message, cut to ``n`` characters of its repr."""
+    r = repr(value)
+    return value if len(r) <= n else r[: n - 1] + "…"
 
 
 def pose7_to_matrix(p) -> np.ndarray:
