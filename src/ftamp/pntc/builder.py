@@ -23,7 +23,6 @@ import numpy as np
 from ftamp.constraints.chain import evaluate_chain
 from ftamp.nlp.factor import EvalContext
 from ftamp.pntc.collision_rules import RESTING_MARGIN
-from ftamp.pntc.collision_pairs import body_reach_bounds, reach_bound
 from ftamp.pntc.context import Context
 from ftamp.pntc.domain import Domain, State
 from ftamp.pntc.facts import Facts
@@ -40,6 +39,16 @@ __all__ = ["BuildOptions", "Binding", "FactorOrigin", "PNTCGraph", "Provenance",
 
 #: the former name of :class:`~ftamp.pntc.provenance.Provenance`
 FactorOrigin = Provenance
+
+
+def body_reach_bounds(model) -> np.ndarray:
+    """``model.body_reach_bounds`` (:class:`~ftamp.robots.model.RobotModel`)."""
+    return model.body_reach_bounds
+
+
+def reach_bound(model) -> float:
+    """``model.reach_bound`` (:class:`~ftamp.robots.model.RobotModel`)."""
+    return model.reach_bound
 
 
 def _build(domain: Domain, states: Sequence[State], options: BuildOptions, anchored: bool,

@@ -23,7 +23,7 @@ from ftamp.pntc.facts import Facts
 from ftamp.pntc.options import BuildOptions
 from ftamp.pntc.site import Site
 
-__all__ = ["CollisionPairs", "body_reach_bounds", "reach_bound"]
+__all__ = ["CollisionPairs"]
 
 
 class CollisionPairs:
@@ -50,7 +50,7 @@ class CollisionPairs:
         ent = self.w.robots[r]
         if ent.mobile:
             return None
-        full = body_reach_bounds(ent.model)
+        full = ent.model.body_reach_bounds
         idx = {b.name: i for i, b in enumerate(ent.model.collision_bodies)}
         return np.array([full[idx[b.name.split("/", 1)[1]]] for b in bodies])
 
@@ -60,7 +60,7 @@ class CollisionPairs:
         reach = self._body_reach(r, bodies)
         if reach is None:
             return None
-        base = _base_origin(self.w.robots[r].model)
+        base = self.w.robots[r].model.base_origin
         pairs = []
         for j, sb in enumerate(static):
             e = self.w.entity(sb.name)
@@ -75,7 +75,7 @@ class CollisionPairs:
         ra, rb = self._body_reach(r, ba), self._body_reach(r2, bb)
         if ra is None or rb is None:
             return None
-        d = float(np.linalg.norm(_base_origin(self.w.robots[r].model) - _base_origin(self.w.robots[r2].model)))
+        d = float(np.linalg.norm(self.w.robots[r].model.base_origin - self.w.robots[r2].model.base_origin))
         return [(i, j) for i in range(len(ba)) for j in range(len(bb)) if ra[i] + rb[j] + margin >= d]
 
     def out_of_reach(self, r: str, x: str, k: int) -> bool:
@@ -88,7 +88,7 @@ class CollisionPairs:
         if pos is None:
             return False
         model = self.w.robots[r].model
-        return float(np.linalg.norm(pos - _base_origin(model))) > reach_bound(model) + bounding_radius(
+        return float(np.linalg.norm(pos - model.base_origin)) > model.reach_bound + bounding_radius(
             self.w.objects[x].shape) + self.w.margin + 0.05
 
     def _world_position(self, x: str, k: int) -> np.ndarray | None:
@@ -200,51 +200,5 @@ def _top_face(sf) -> tuple[np.ndarray, np.ndarray, float]:
     return c[:2] - half[:2], c[:2] + half[:2], c[2] + half[2]
 
 
-def _base_origin(model) -> np.ndarray:
-    bp = model.base_pose
-    return np.asarray(bp.translation if hasattr(bp, "translation") else np.asarray(bp)[:3, 3], float)
-
-
 def _point_box_distance(p: np.ndarray, T: np.ndarray, size) -> float:
     return float(point_box_distance(T[:3, :3].T @ (p - T[:3, 3]), np.asarray(size, float) / 2))
-
-
-def body_reach_bounds(model) -> np.ndarray:
-    """For each collision body of a fixed-base robot, an upper bound of the distance from the
-    base origin to any point of the body, valid for every configuration: the offsets of the
-    joints on its chain (triangle inequality) plus its frame offset and bounding radius."""
-    cached = getattr(model, "_body_reach", None)
-    if cached is not None:
-        return cached
-    pm = model.model
-    base = _base_origin(model)
-    out = []
-    for b, fid in zip(model.collision_bodies, model._body_frame_ids):
-        fr = pm.frames[fid]
-        j = fr.parentJoint
-        if j == 0:  # a body on the fixed base: its placement already contains the base pose
-            out.append(float(np.linalg.norm(fr.placement.translation - base)) + bounding_radius(b.shape))
-            continue
-        total = float(np.linalg.norm(fr.placement.translation)) + bounding_radius(b.shape)
-        while j > 0:
-            t = pm.jointPlacements[j].translation
-            total += float(np.linalg.norm(t - base)) if pm.parents[j] == 0 else float(np.linalg.norm(t))
-            j = pm.parents[j]
-        out.append(total)
-    model._body_reach = np.array(out)
-    return model._body_reach
-
-
-def reach_bound(model) -> float:
-    """An upper bound of how far any collision body of a fixed-base robot reaches from its base:
-    the sum of the joint placements' offsets along the tree plus the largest body extent."""
-    cached = getattr(model, "_reach_bound", None)
-    if cached is not None:
-        return cached
-    pm = model.model
-    total = sum(float(np.linalg.norm(pm.jointPlacements[j].translation)) for j in range(1, pm.njoints))
-    ext = 0.0
-    for b, fid in zip(model.collision_bodies, model._body_frame_ids):
-        ext = max(ext, float(np.linalg.norm(pm.frames[fid].placement.translation)) + bounding_radius(b.shape))
-    model._reach_bound = total + ext
-    return model._reach_bound

@@ -14,6 +14,7 @@ Conventions
 
 from __future__ import annotations
 
+import functools
 import logging
 import os
 from collections.abc import Mapping, Sequence
@@ -27,7 +28,7 @@ import pinocchio as pin
 from ftamp.errors import InvalidValueError, RobotModelError
 from ftamp.geometry.distance import sphere_bound
 from ftamp.geometry.se3 import as_se3
-from ftamp.geometry.shapes import Box, Shape
+from ftamp.geometry.shapes import Box, Shape, bounding_radius
 from ftamp.robots.collision_model import CollisionBody, self_collision_pairs
 
 __all__ = ["Kinematics", "MeshDistances", "RobotModel"]
@@ -272,6 +273,48 @@ class RobotModel:
     @property
     def nq(self) -> int:
         return int(self.model.nq)
+
+    @functools.cached_property
+    def base_origin(self) -> np.ndarray:
+        """World position of the base (the origin of the baked base pose)."""
+        out = np.array(self.base_pose.translation, dtype=float)
+        out.flags.writeable = False
+        return out
+
+    @functools.cached_property
+    def body_reach_bounds(self) -> np.ndarray:
+        """For each collision body, an upper bound of the distance from the base origin to any
+        point of the body, valid for every configuration: the offsets of the joints on its
+        chain (triangle inequality) plus its frame offset and bounding radius. Meaningful for a
+        fixed base (a mobile base's planar joints are joints of the chain too)."""
+        pm, base = self.model, self.base_origin
+        out = []
+        for b, fid in zip(self.collision_bodies, self._body_frame_ids):
+            fr = pm.frames[fid]
+            j = fr.parentJoint
+            if j == 0:  # a body on the fixed base: its placement already contains the base pose
+                out.append(float(np.linalg.norm(fr.placement.translation - base)) + bounding_radius(b.shape))
+                continue
+            total = float(np.linalg.norm(fr.placement.translation)) + bounding_radius(b.shape)
+            while j > 0:
+                t = pm.jointPlacements[j].translation
+                total += float(np.linalg.norm(t - base)) if pm.parents[j] == 0 else float(np.linalg.norm(t))
+                j = pm.parents[j]
+            out.append(total)
+        arr = np.array(out)
+        arr.flags.writeable = False
+        return arr
+
+    @functools.cached_property
+    def reach_bound(self) -> float:
+        """An upper bound of how far any collision body reaches from the base: the sum of the
+        joint placements' offsets along the tree plus the largest body extent."""
+        pm = self.model
+        total = sum(float(np.linalg.norm(pm.jointPlacements[j].translation)) for j in range(1, pm.njoints))
+        ext = 0.0
+        for b, fid in zip(self.collision_bodies, self._body_frame_ids):
+            ext = max(ext, float(np.linalg.norm(pm.frames[fid].placement.translation)) + bounding_radius(b.shape))
+        return total + ext
 
     @property
     def frame_names(self) -> tuple[str, ...]:
