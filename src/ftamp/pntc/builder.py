@@ -26,8 +26,7 @@ from ftamp.pntc.collision_rules import RESTING_MARGIN
 from ftamp.pntc.context import Context
 from ftamp.pntc.domain import Domain, State
 from ftamp.pntc.facts import Facts
-from ftamp.pntc.graph import (PNTCGraph, _last_step, merge_stutter, stutter_invariant,
-                              trace_back)
+from ftamp.pntc.graph import PNTCGraph, merge_stutter, stutter_invariant, trace_back
 from ftamp.pntc.options import BuildOptions
 from ftamp.pntc.provenance import Binding, Provenance, Trace
 from ftamp.pntc.rules import RULES, RULES_BY_NAME, STUTTER_SAFE_RULES, Rule, emissions, sites
@@ -35,7 +34,7 @@ from ftamp.pntc.rules import RULES, RULES_BY_NAME, STUTTER_SAFE_RULES, Rule, emi
 __all__ = ["BuildOptions", "Binding", "FactorOrigin", "PNTCGraph", "Provenance", "Trace", "Rule",
            "RULES", "RULES_BY_NAME", "RESTING_MARGIN", "build_graph", "build_partial_graph",
            "trace_back", "merge_stutter", "stutter_invariant", "STUTTER_SAFE_RULES",
-           "object_world_poses", "reach_bound", "body_reach_bounds", "_last_step"]
+           "object_world_poses", "reach_bound", "body_reach_bounds"]
 
 #: the former name of :class:`~ftamp.pntc.provenance.Provenance`
 FactorOrigin = Provenance

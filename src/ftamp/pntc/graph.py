@@ -73,11 +73,6 @@ class PNTCGraph:
         return Trace(offset, tuple(seq), scan.anchored, rep)
 
 
-def _last_step(o: Provenance) -> int:
-    """``o.last_step``; kept for ftamp.solvers.conflicts until it asks ``PNTCGraph.span``."""
-    return o.last_step
-
-
 class _Scan:
     """One pass over a subgraph's factors: the facts per step, the steps read, whether any
     factor is anchored, whether all are stutter-safe, and the steps each factor that is not a

@@ -13,8 +13,8 @@ class BuildOptions:
     waypoints: int = 20
     object_trajectories: bool = False     #: τ for objects (fully determined: zero velocity)
     trajectory_collisions: bool = True
-    #: collision margin at trajectory waypoints (at least the world's margin, 1 cm by
-    #: default); 2 cm made the grasp approaches of lab_1 infeasible
+    #: collision margin at trajectory waypoints; the world's margin applies when it is larger
+    #: (a larger margin makes close grasp approaches infeasible)
     trajectory_margin: float = 0.0
     self_collision: bool = True
     self_collision_margin: float = 0.0   #: the capsules already contain the meshes
