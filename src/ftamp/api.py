@@ -26,13 +26,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ftamp.errors import InputError, UnknownNameError
+from ftamp.errors import FtampError, InputError, UnknownNameError
 from ftamp.scene.problem import Problem
 from ftamp.solution import Solution, SolveStatus, file_sha256
 
 __all__ = ["DEFAULT_PROBLEM", "Solution", "SolveStatus", "check", "default_solver", "load",
            "solution_problem", "explain", "draw_explanation",
-           "load_solution", "render", "save_solution", "summary_text", "snapshots", "solve", "validate", "validator_available",
+           "load_solution", "OutputError", "render", "save_solution", "summary_text", "snapshots", "solve", "validate", "validator_available",
            "write_outputs"]
 
 log = logging.getLogger(__name__)
@@ -95,9 +95,38 @@ def _domain(problem):
     return as_domain(problem)
 
 
-def _check_out(out: Path) -> None:
+def _check_out(out: Path, field: str = "out") -> None:
+    """Raise :class:`~ftamp.errors.InputError` (naming ``field`` and the path) unless ``out`` can
+    become the output folder: it is a folder or does not exist, and the nearest of its parents
+    that exists is a folder this process can create entries in (the missing ones are made, the
+    output is renamed into place there). Checked before solving, so a bad ``--out`` costs no
+    solve."""
+    out = Path(out)
     if out.exists() and not out.is_dir():
-        raise InputError("output path exists and is not a folder", field="out", value=str(out))
+        raise InputError("output path exists and is not a folder", field=field, value=str(out))
+    anc = out.absolute().parent
+    while not anc.exists() and anc != anc.parent:
+        anc = anc.parent
+    if not anc.is_dir():
+        raise InputError(f"cannot create the output folder: {anc} is a file, not a folder",
+                         field=field, value=str(out))
+    if not os.access(anc, os.W_OK | os.X_OK):
+        raise InputError(f"cannot create the output folder: {anc} is not writable",
+                         field=field, value=str(out))
+
+
+class OutputError(FtampError):
+    """:func:`write_outputs` wrote ``solution.json`` and ``summary.txt`` into ``out`` but not
+    every optional output (the viewer, the keyframe pictures). ``failed`` maps each missing
+    output to its error; ``solution`` is the solution that was written."""
+
+    def __init__(self, out: Path, failed: dict[str, str], solution: Solution | None = None):
+        self.out = Path(out)
+        self.failed = dict(failed)
+        self.solution = solution
+        what = "; ".join(f"{name} ({err})" for name, err in self.failed.items())
+        super().__init__(f"{self.out}: not written: {what}; solution.json and summary.txt "
+                         f"were written")
 
 
 def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed: int = 0,
@@ -319,10 +348,15 @@ def write_outputs(problem, solution: Solution, out: str | os.PathLike, *, domain
     atomically (temporary folder next to it, then rename; an existing folder is replaced).
     Without an offscreen OpenGL backend the PNGs are left out (said in ``summary.txt``).
     ``validated``: the validator's verdict for the summary; ``"auto"`` runs the validator when
-    it is available (None: not available)."""
-    from ftamp.viz.render import OffscreenGLError
-    from ftamp.viz.viewer import write_viewer
+    it is available (None: not available).
 
+    The viewer and the pictures are optional outputs: one that fails (a missing package, a
+    renderer that crashes) does not cost the others. ``solution.json`` and ``summary.txt``
+    (which names what failed) are still put in place, a warning is logged and
+    :class:`OutputError` is raised afterwards, naming the failed outputs. An interruption
+    (Ctrl-C, SIGTERM) or a failure of ``solution.json`` itself leaves no ``.<out>.tmp-*``
+    folder and the previous ``out`` untouched. ``out`` that cannot be a folder (a file, a path
+    under a file, an unwritable parent) raises :class:`~ftamp.errors.InputError` first."""
     out = Path(out)
     _check_out(out)
     prob = load(problem)
@@ -332,20 +366,36 @@ def write_outputs(problem, solution: Solution, out: str | os.PathLike, *, domain
             solution.keyframes else None
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.tmp-"))
+    failed: dict[str, str] = {}
+    old = None
     try:
         solution.save(tmp / "solution.json")
         pictures = ""
         if solution.keyframes:
             try:
-                paths = render(solution, domain, tmp)
-                pictures = ", ".join(p.name for p in paths)
-            except OffscreenGLError as exc:
-                log.warning("keyframe pictures not rendered: %s", exc)
-                pictures = f"not rendered (no offscreen OpenGL: {exc})"
-        write_viewer(domain, solution, tmp / "viewer.html")
-        (tmp / "summary.txt").write_text(summary_text(solution, validated=validated,
-                                                      pictures=pictures))
-        old = None
+                from ftamp.viz.render import OffscreenGLError
+
+                try:
+                    paths = render(solution, domain, tmp)
+                    pictures = ", ".join(p.name for p in paths)
+                except OffscreenGLError as exc:
+                    log.warning("keyframe pictures not rendered: %s", exc)
+                    pictures = f"not rendered (no offscreen OpenGL: {exc})"
+            except Exception as exc:  # noqa: BLE001 - an optional output
+                failed["keyframe pictures"] = f"{type(exc).__name__}: {exc}"
+                for p in tmp.glob("keyframe_*.png"):
+                    p.unlink()
+                pictures = f"NOT WRITTEN ({failed['keyframe pictures']})"
+        try:
+            from ftamp.viz.viewer import write_viewer
+
+            write_viewer(domain, solution, tmp / "viewer.html")
+        except Exception as exc:  # noqa: BLE001 - an optional output
+            failed["viewer.html"] = f"{type(exc).__name__}: {exc}"
+            (tmp / "viewer.html").unlink(missing_ok=True)
+        text = summary_text(solution, validated=validated, pictures=pictures)
+        text += "".join(f"NOT WRITTEN: {name}: {err}\n" for name, err in failed.items())
+        (tmp / "summary.txt").write_text(text)
         if out.exists():
             old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
             os.replace(out, old / "x")
@@ -353,6 +403,14 @@ def write_outputs(problem, solution: Solution, out: str | os.PathLike, *, domain
         if old is not None:
             shutil.rmtree(old, ignore_errors=True)
     except BaseException:
+        if old is not None and (old / "x").exists() and not out.exists():
+            os.replace(old / "x", out)   # interrupted between the two renames: put it back
         shutil.rmtree(tmp, ignore_errors=True)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
         raise
+    if failed:
+        for name, err in failed.items():
+            log.warning("%s: %s not written: %s", out, name, err)
+        raise OutputError(out, failed, solution)
     return out

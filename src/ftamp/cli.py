@@ -22,6 +22,8 @@ Exit codes:
     3    the solution failed validation, the validator is not available (validate), or an
          internal error
     130  interrupted (Ctrl-C)
+    143  terminated (SIGTERM): child processes (the planner, forked NLP workers, benchmark jobs)
+         are stopped and temporary files removed before it exits; --out is complete or untouched
 
 Progress goes to stderr: one updating status line on a terminal, plain log lines otherwise;
 ``--quiet`` silences it. ``--json`` prints exactly one JSON object on stdout.
@@ -40,6 +42,7 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import logging  # noqa: E402
 import math  # noqa: E402
+import signal  # noqa: E402
 import sys  # noqa: E402
 import threading  # noqa: E402
 import time  # noqa: E402
@@ -49,13 +52,14 @@ from pathlib import Path  # noqa: E402
 from ftamp.errors import InputError  # noqa: E402
 
 __all__ = ["main", "EXIT_SOLVED", "EXIT_NO_PLAN", "EXIT_BAD_INPUT", "EXIT_FAILED",
-           "EXIT_INTERRUPTED"]
+           "EXIT_INTERRUPTED", "EXIT_TERMINATED"]
 
 EXIT_SOLVED = 0
 EXIT_NO_PLAN = 1
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM
 
 _EPILOG = """exit codes:
   0    solved (validate: the solution is valid)
@@ -63,6 +67,7 @@ _EPILOG = """exit codes:
   2    bad input (malformed file, unknown name, bad option); nothing is written to --out
   3    validation failed, validator unavailable (validate) or internal error
   130  interrupted
+  143  terminated (SIGTERM); child processes stopped, temporary files removed
 """
 
 
@@ -397,8 +402,8 @@ def _run_solve(problem_arg: str, *, solver, seed, time_limit, trajectory, out, a
 
     if actions is None:
         get_solver(name)  # unknown name: exit 2 before anything else
-    if out is not None and out.exists() and not out.is_dir():
-        raise InputError("output path exists and is not a folder", field="--out", value=str(out))
+    if out is not None:  # a file, a path under a file, an unwritable parent: before solving
+        api._check_out(out, field="--out")
     t_setup = time.perf_counter()
     with _Progress(sys.stderr, quiet=quiet, verbose=verbose, limit=time_limit) as prog:
         sol = api.solve(prob, solver=None if actions is not None else name, seed=seed,
@@ -549,9 +554,10 @@ def _cmd_graph(args) -> int:
 # ---------------------------------------------------------------------------------------------
 
 def _cmd_bench(args) -> int:
-    from ftamp.benchmarks import named_problem
-    from ftamp.benchmarks.harness import (format_diverse_table, format_table, run_benchmark,
-                                          run_tag, summarize)
+    import math
+
+    from ftamp.benchmarks.harness import (format_diverse_table, format_table, load_bench_problem,
+                                          run_benchmark, run_tag, summarize)
     from ftamp.benchmarks.thesis import DIVERSE
     from ftamp.solvers import solver_names
 
@@ -562,11 +568,26 @@ def _cmd_bench(args) -> int:
         if s not in known:
             raise InputError(f"unknown solver (known: {', '.join(sorted(known))})",
                              field="--solvers", value=s)
+    # bad input is exit 2 before anything runs: no job, no error record, no store file
+    if not (math.isfinite(args.time_limit) and args.time_limit > 0):
+        raise InputError("must be a positive number of seconds", field="--time-limit",
+                         value=args.time_limit)
+    if args.seeds < 1:
+        raise InputError("must be at least 1 (runs seeds 0..N-1)", field="--seeds",
+                         value=args.seeds)
+    if args.workers < 1:
+        raise InputError("must be at least 1", field="--workers", value=args.workers)
     for p in problems:
-        if not Path(p).suffix:
-            named_problem(p)  # raises UnknownNameError naming the problem
-        elif not Path(p).is_file():
+        if Path(p).suffix in (".yaml", ".yml", ".json") and not Path(p).is_file():
             raise InputError("problem file not found", field="--problems", value=p)
+        load_bench_problem(p)  # an unknown name or a malformed file names itself
+    if args.ray and args.ray != "local":
+        from ftamp.runner import find_ray_cluster
+
+        try:
+            find_ray_cluster(args.ray, hint="start one with `ray start --head` or use --ray local")
+        except InputError as exc:
+            raise InputError(exc.message, field="--ray", value=args.ray) from None
     total = len(problems) * len(solvers) * args.seeds
     if args.nlp_workers < 1:
         raise InputError("must be at least 1", field="--nlp-workers", value=args.nlp_workers)
@@ -612,8 +633,62 @@ def _cmd_bench(args) -> int:
     return EXIT_SOLVED if ok == total else EXIT_NO_PLAN
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised in the main thread by the handler that :func:`main` installs. Like
+    KeyboardInterrupt it is no ``Exception``, so nothing on the way swallows it, and unwinding
+    runs every ``finally`` and context manager there: Fast Downward's process group and the forked
+    NLP workers are killed, the planners' scratch folders and a half-written ``--out`` removed,
+    the benchmark's job workers killed (the records so far stay in its store)."""
+
+
+#: after SIGTERM the clean-up gets this long; then the process exits anyway (its forked workers
+#: and planner processes die with it: they asked the kernel for that, see ftamp.parallel)
+_TERM_GRACE_S = 8.0
+_TERM_MSG = ("terminated (SIGTERM): stopped the child processes and removed the temporary files "
+             "(an --out folder is complete or untouched; ftamp bench resumes from its store)")
+_term_timers: list[threading.Timer] = []
+
+
+def _exit_now() -> None:
+    _err(f"terminated (SIGTERM): the clean-up did not finish within {_TERM_GRACE_S:g} s; "
+         f"exiting now")
+    os._exit(EXIT_TERMINATED)
+
+
+def _on_sigterm(signum, frame) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the clean-up
+    timer = threading.Timer(_TERM_GRACE_S, _exit_now)
+    timer.daemon = True
+    timer.start()
+    _term_timers.append(timer)
+    raise _Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; returns the exit code (see the module docstring)."""
+    """Run the command line; returns the exit code (see the module docstring). While it runs,
+    SIGTERM stops the run cleanly and returns 143."""
+    prev = None
+    if threading.current_thread() is threading.main_thread():
+        prev = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return _main(argv)
+    except _Terminated:
+        _err(_TERM_MSG)
+        return EXIT_TERMINATED
+    finally:
+        while _term_timers:
+            _term_timers.pop().cancel()
+        if prev is not None:
+            signal.signal(signal.SIGTERM, prev)
+
+
+def _output_failed(exc: BaseException) -> bool:
+    from ftamp.api import OutputError
+
+    return isinstance(exc, OutputError)
+
+
+def _main(argv: list[str] | None = None) -> int:
     parser = _parser()
     try:
         args = parser.parse_args(argv)
@@ -659,7 +734,10 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         return EXIT_FAILED
-    except Exception:  # an internal error: say so, with the traceback for the bug report
+    except Exception as exc:  # an internal error: say so, with the traceback for the bug report
+        if _output_failed(exc):  # solution.json is written, the viewer or the pictures are not
+            _err(str(exc))
+            return EXIT_FAILED
         _err("internal error (please report it with the traceback below)")
         traceback.print_exc(file=sys.stderr)
         return EXIT_FAILED

@@ -18,14 +18,25 @@ The planners' own processes run only small helper threads (``ftamp solve``'s pro
 the local pool's parent watch); workers write through fresh stdio objects so that a lock on
 stdout/stderr held by such a thread at the fork cannot block them, and a speculative child that
 does not answer in time is killed (:func:`fork_speculate`'s ``wait_s``).
+
+Workers never outlive the process that forked them. On Linux each one asks the kernel for a
+SIGKILL when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so a parent killed with SIGKILL (or
+by the default action of SIGTERM) takes its workers along at once; elsewhere a watch thread in
+the worker exits when its parent pid changes. When the caller leaves :func:`fork_map` or
+:func:`fork_speculate` with an exception (one of the pieces raised, Ctrl-C, the CLI's SIGTERM
+handler) the workers still computing are killed and reaped, not waited for. Workers ignore
+SIGINT and take SIGTERM's default action: an interrupt is the parent's to handle.
 """
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import multiprocessing as mp
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -34,7 +45,8 @@ from typing import Any
 
 log = logging.getLogger(__name__)
 
-__all__ = ["fork_map", "fork_speculate", "fork_available"]
+__all__ = ["fork_map", "fork_speculate", "fork_available", "die_with_parent",
+           "set_parent_death_signal"]
 
 _JOB: Callable[[int], Any] | None = None
 _IN_WORKER = False
@@ -44,9 +56,59 @@ def fork_available() -> bool:
     return "fork" in mp.get_all_start_methods() and not _IN_WORKER
 
 
-def _init_worker() -> None:
+_PR_SET_PDEATHSIG = 1   # <linux/prctl.h>
+
+
+def _load_prctl():
+    """libc's ``prctl`` (Linux), looked up once in the parent (not between fork and exec)."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        fn = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    fn.restype = ctypes.c_int
+    return fn
+
+
+_PRCTL = _load_prctl()
+
+
+def set_parent_death_signal(sig: int = signal.SIGKILL) -> bool:
+    """Ask the kernel to send ``sig`` to this process when its parent dies (Linux
+    ``PR_SET_PDEATHSIG``; strictly: when the parent *thread* that forked it exits). Safe to call
+    between fork and exec. Returns whether it is in force."""
+    if _PRCTL is None:
+        return False
+    return _PRCTL(_PR_SET_PDEATHSIG, ctypes.c_ulong(int(sig)), ctypes.c_ulong(0),
+                  ctypes.c_ulong(0), ctypes.c_ulong(0)) == 0
+
+
+def _watch_parent(parent_pid: int) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(0.5)
+    os._exit(1)
+
+
+def die_with_parent(parent_pid: int | None) -> None:
+    """Make this (forked) process exit when ``parent_pid`` dies: the kernel's parent-death
+    signal where there is one, else a daemon thread that polls the parent pid. If the parent is
+    already gone (it died between the fork and this call), exit now."""
+    if not set_parent_death_signal(signal.SIGKILL) and parent_pid is not None:
+        threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True,
+                         name="ftamp-parent-watch").start()
+    if parent_pid is not None and os.getppid() != parent_pid:
+        os._exit(1)
+
+
+def _init_worker(parent_pid: int | None = None) -> None:
     global _IN_WORKER
     _IN_WORKER = True
+    die_with_parent(parent_pid)
+    # the parent's handlers were inherited at the fork (the CLI's SIGTERM handler raises in the
+    # main thread): a worker just dies on SIGTERM and leaves Ctrl-C to its parent, which kills it
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     # another thread of the parent (the CLI's status line) may have held the lock of
     # sys.stdout / sys.stderr at the fork: write through fresh objects (a warning printed by a
     # worker would otherwise wait for that lock forever)
@@ -62,10 +124,27 @@ def _run(i: int):
     return _JOB(i)
 
 
+def _stop_pool(ex: ProcessPoolExecutor) -> None:
+    """Kill the pool's workers (SIGKILL) and reap them, without waiting for their pieces."""
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    for p in procs:
+        try:
+            p.kill()
+        except (OSError, ValueError, AttributeError):
+            pass
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        try:
+            p.join(5.0)
+        except (OSError, ValueError, AssertionError):
+            pass
+
+
 def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> list:
     """``[fn(i) for i in items]``, computed by up to ``workers`` forked processes (results in
     the order of ``items``; pieces handed out in that order, so put the longest first). ``fn``
-    may be a closure; its results must pickle. Exceptions raised by ``fn`` reach the caller.
+    may be a closure; its results must pickle. Exceptions raised by ``fn`` reach the caller (the
+    other workers are killed rather than waited for; so they are when the caller is interrupted).
     A worker that dies (killed, crashed) breaks the pool; the pieces are then computed here, one
     by one, rather than waited for forever."""
     global _JOB
@@ -74,19 +153,29 @@ def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> li
     if n <= 1 or not fork_available():
         return [fn(i) for i in items]
     _JOB = fn
+    broken = None
     try:
-        with ProcessPoolExecutor(n, mp_context=mp.get_context("fork"),
-                                 initializer=_init_worker) as ex:
-            return list(ex.map(_run, items))
-    except BrokenProcessPool as exc:
-        log.warning("worker pool broken (%s); computing the %d pieces here", exc, len(items))
-        return [fn(i) for i in items]
+        ex = ProcessPoolExecutor(n, mp_context=mp.get_context("fork"), initializer=_init_worker,
+                                 initargs=(os.getpid(),))
+        try:
+            out = list(ex.map(_run, items))
+        except BrokenProcessPool as exc:
+            _stop_pool(ex)
+            broken = exc
+        except BaseException:
+            _stop_pool(ex)
+            raise
+        else:
+            ex.shutdown(wait=True)
+            return out
     finally:
         _JOB = None
+    log.warning("worker pool broken (%s); computing the %d pieces here", broken, len(items))
+    return [fn(i) for i in items]
 
 
-def _child(fn, i, conn) -> None:
-    _init_worker()
+def _child(fn, i, conn, parent_pid) -> None:
+    _init_worker(parent_pid)
     try:
         out = ("ok", fn(i))
     except BaseException as exc:  # noqa: BLE001 - reported to the parent, which re-raises
@@ -124,7 +213,7 @@ def fork_speculate(fn: Callable[[int], Any], items: Sequence[int],
     kids = []
     for i in items[1:]:
         recv, send = ctx.Pipe(duplex=False)
-        p = ctx.Process(target=_child, args=(fn, i, send), daemon=True)
+        p = ctx.Process(target=_child, args=(fn, i, send, os.getpid()), daemon=True)
         p.start()
         send.close()
         kids.append((i, p, recv))

@@ -4,17 +4,52 @@ Each run is solved in its own process with a time limit, validated by the indepe
 (a run counts as solved only if it passes), and appended to a JSON-lines store as it finishes; an
 interrupted run resumes without losing or duplicating results. The table puts ours beside the
 thesis' numbers.
+
+Job keys
+--------
+A job's key names every setting that changes its result, so that one store holds runs with other
+settings side by side and a rerun with other settings never reports the old records::
+
+    PROBLEM/SOLVER[+KEY=VALUE ...][+nlp_workers=N]/time_limit=T[+no_trajectory]/seed=S
+
+for example ``lab_1/fnpp_trng/time_limit=100/seed=3`` or
+``lab_2/mbts+soft_conflicts=2/time_limit=50+no_trajectory/seed=0``. ``PROBLEM`` is the name or
+path as given; the solver options (``--option``) come sorted by name; ``+nlp_workers=N`` only when
+N > 1 (it changes times); ``T`` is the time limit in seconds, written as short as it reads back
+exactly (``100``, ``0.5``); ``+no_trajectory`` when trajectories are not optimised.
+
+Stores written before the settings were part of the key hold ``PROBLEM/SOLVER[+...]/seed=S``.
+They stay readable and their records keep those keys: such a record stands for a job only when
+the settings it ran with (its ``kwargs``: time limit, trajectory, options, NLP workers) are the
+job's own; otherwise the job runs again and its record gets the key above.
 """
 
 from __future__ import annotations
 
+import math
 import statistics
 from collections import defaultdict
 from pathlib import Path
 
+from ftamp.errors import InputError
+
 from ftamp.benchmarks.thesis import BASELINES_SOLVE, FNPP_TRNG, REAL_WORLD, TABLE_5, TABLE_5_SOLVERS, table_5
 
-__all__ = ["run_one", "run_tag", "make_jobs", "run_benchmark", "summarize", "format_table"]
+__all__ = ["run_one", "run_tag", "settings_tag", "job_key", "legacy_job_key", "make_jobs",
+           "load_bench_problem", "run_benchmark", "summarize", "format_table"]
+
+
+def load_bench_problem(problem: str):
+    """A problem of the harness: a path ending in ``.yaml``/``.yml``/``.json`` or a built-in name.
+    Raises :class:`~ftamp.errors.InputError` (a missing or malformed file, an unknown name)."""
+    from ftamp.benchmarks import named_problem
+    from ftamp.scene import load_problem
+
+    if Path(problem).suffix in (".yaml", ".yml", ".json"):
+        if not Path(problem).is_file():
+            raise InputError("problem file not found", source=str(problem))
+        return load_problem(Path(problem))
+    return named_problem(problem)
 
 
 def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory: bool = True,
@@ -23,13 +58,10 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
     ``nlp_workers``: processes for an NLP's independent components (``SolverConfig.workers``)."""
     import time
 
-    from ftamp.benchmarks import named_problem
     from ftamp.pntc.from_problem import domain_from_problem
-    from ftamp.scene import load_problem
     from ftamp.solvers import SolverConfig, get_solver
 
-    is_file = Path(problem).suffix in (".yaml", ".yml", ".json")
-    prob = load_problem(Path(problem)) if is_file else named_problem(problem)
+    prob = load_bench_problem(problem)
     dom = domain_from_problem(prob)
     t = time.perf_counter()
     sol = get_solver(solver).solve(dom, SolverConfig(time_limit=time_limit, seed=seed,
@@ -67,14 +99,59 @@ def run_tag(options: dict | None = None, nlp_workers: int = 1) -> str:
     return tag + (f"+nlp_workers={int(nlp_workers)}" if nlp_workers > 1 else "")
 
 
+def _short_float(x: float) -> str:
+    """``x`` as short as it reads back exactly: ``100``, ``0.5``, ``12.25``."""
+    x = float(x)
+    g = f"{x:g}"
+    return g if float(g) == x else repr(x)
+
+
+def settings_tag(time_limit: float, trajectory: bool = True) -> str:
+    """The part of a job key that names the run settings: ``time_limit=T[+no_trajectory]``."""
+    return f"time_limit={_short_float(time_limit)}" + ("" if trajectory else "+no_trajectory")
+
+
+def job_key(problem: str, solver: str, seed: int, time_limit: float, trajectory: bool = True,
+            options: dict | None = None, nlp_workers: int = 1) -> str:
+    """The key of a job (the module docstring gives its format)."""
+    return (f"{problem}/{solver}{run_tag(options, nlp_workers)}/"
+            f"{settings_tag(time_limit, trajectory)}/seed={seed}")
+
+
+def legacy_job_key(kwargs: dict) -> str:
+    """The key that a job with these ``kwargs`` had before the settings were part of it:
+    ``problem/solver[+options][+nlp_workers=N]/seed=S``."""
+    return (f"{kwargs['problem']}/{kwargs['solver']}"
+            f"{run_tag(kwargs.get('options'), kwargs.get('nlp_workers', 1))}/seed={kwargs['seed']}")
+
+
+def _check_settings(seeds, time_limit, nlp_workers) -> list[int]:
+    if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) \
+            or not math.isfinite(time_limit) or time_limit <= 0:
+        raise InputError("the time limit must be a positive number of seconds",
+                         field="time_limit", value=time_limit, has_value=True)
+    seeds = list(seeds)
+    for s in seeds:
+        if isinstance(s, bool) or not isinstance(s, int) or s < 0:
+            raise InputError("seeds must be integers >= 0", field="seeds", value=s,
+                             has_value=True)
+    if isinstance(nlp_workers, bool) or not isinstance(nlp_workers, int) or nlp_workers < 1:
+        raise InputError("must be an integer >= 1", field="nlp_workers", value=nlp_workers,
+                         has_value=True)
+    return seeds
+
+
 def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = True,
               options: dict | None = None, nlp_workers: int = 1):
-    """Jobs keyed ``problem/solver[+options]/seed=S`` (options change the key, so runs with
-    other options never mix in one store; so does ``nlp_workers`` > 1, which changes times)."""
+    """One job per (problem, solver, seed), keyed by :func:`job_key`: the settings (options,
+    ``nlp_workers`` > 1, time limit, trajectory) are part of the key, so runs with other settings
+    never mix in one store. Raises :class:`~ftamp.errors.InputError` for a time limit that is not
+    positive, a negative or non-integer seed or ``nlp_workers`` < 1."""
     from ftamp.runner import Job
 
+    seeds = _check_settings(seeds, time_limit, nlp_workers)
     opt = dict(options or {})
-    tag = run_tag(opt, nlp_workers)
+    trajectory = bool(trajectory)
     jobs = []
     for p in problems:
         for s in solvers:
@@ -85,28 +162,53 @@ def make_jobs(problems, solvers, seeds, time_limit: float, trajectory: bool = Tr
                     kw["options"] = opt
                 if nlp_workers > 1:
                     kw["nlp_workers"] = int(nlp_workers)
-                jobs.append(Job(f"{p}/{s}{tag}/seed={seed}", "ftamp.benchmarks.harness:run_one", kw,
+                jobs.append(Job(job_key(p, s, seed, time_limit, trajectory, opt, nlp_workers),
+                                "ftamp.benchmarks.harness:run_one", kw,
                                 timeout_s=time_limit * 1.5 + 60))
     return jobs
+
+
+def _legacy_records(jobs, store) -> dict:
+    """{job key: record} for the jobs that a record of an older store (legacy key, see the
+    module docstring) stands for: same function and the same kwargs, settings included."""
+    found = {}
+    for j in jobs:
+        if j.key in store:
+            continue
+        rec = store.get(legacy_job_key(j.kwargs))
+        if rec is not None and rec.get("fn") == j.fn and rec.get("kwargs") == j.kwargs:
+            found[j.key] = rec
+    return found
 
 
 def run_benchmark(problems, solvers, seeds, time_limit: float, store: str | Path, *,
                   workers: int = 2, ray: str | None = None, progress=None, trajectory: bool = True,
                   options: dict | None = None, nlp_workers: int = 1):
-    """Run (resuming from ``store``) and return the records of these jobs."""
-    from ftamp.runner import LocalPool, RayExecutor, ResultStore, run_jobs
+    """Run (resuming from ``store``) and return the records of these jobs (a record of an older
+    store stands for a job whose settings it has, see the module docstring). Bad settings and a
+    Ray cluster that is not there raise :class:`~ftamp.errors.InputError` before the store is
+    opened (or created)."""
+    from ftamp.runner import LocalPool, RayExecutor, ResultStore, find_ray_cluster, run_jobs
 
     jobs = make_jobs(problems, solvers, seeds, time_limit, trajectory, options, nlp_workers)
     env = {"OPENBLAS_NUM_THREADS": "1"}  # one BLAS thread per run (see ftamp.cli)
     if ray:
+        if ray != "local":
+            find_ray_cluster(ray)
         ex = RayExecutor(None if ray == "local" else ray, env=env)
     else:
         ex = LocalPool(workers=workers, env=env)
     store = Path(store)
     store.parent.mkdir(parents=True, exist_ok=True)
     with ResultStore(store) as st:
-        run_jobs(jobs, st, ex, progress=progress)
-        keys = {j.key for j in jobs}
+        legacy = _legacy_records(jobs, st)
+        todo = [j for j in jobs if j.key not in legacy]
+        wrapped = None
+        if progress is not None:
+            def wrapped(done, n, rec):
+                progress(done + len(legacy), n + len(legacy), rec)
+        run_jobs(todo, st, ex, progress=wrapped)
+        keys = {j.key for j in todo} | {r["key"] for r in legacy.values()}
         return [r for r in st.records() if r["key"] in keys]
 
 

@@ -5,7 +5,8 @@
 * :class:`ResultStore` -- append-only JSON-lines file, fsync'ed per record, torn last line
   dropped on open, single writer, no duplicate keys.
 * :func:`run_jobs` with an :class:`Executor`: :class:`LocalPool` (embedded subprocess pool) or
-  :class:`RayExecutor` (Ray remote tasks, ``import ray`` only when used).
+  :class:`RayExecutor` (Ray remote tasks, ``import ray`` only when used);
+  :func:`find_ray_cluster` tells before a run whether the cluster it names is there.
 
 Example::
 
@@ -15,8 +16,8 @@ Example::
 """
 
 from ftamp.runner.executors import (Executor, LocalPool, ProgressCallback, RayExecutor,
-                                    RunSummary, run_job_in_subprocess, run_jobs,
-                                    sweep_stale_job_dirs)
+                                    RunSummary, find_ray_cluster, run_job_in_subprocess,
+                                    run_jobs, sweep_stale_job_dirs)
 from ftamp.runner.jobs import (RECORD_FIELDS, STATUS_ERROR, STATUS_OK, STATUS_TIMEOUT, STATUSES,
                                TIMING_FIELDS, Job, make_record, resolve_fn, strip_timing)
 from ftamp.runner.store import ResultStore, read_records
@@ -25,5 +26,5 @@ __all__ = [
     "Executor", "Job", "LocalPool", "ProgressCallback", "RECORD_FIELDS", "RayExecutor",
     "ResultStore", "RunSummary", "STATUSES", "STATUS_ERROR", "STATUS_OK", "STATUS_TIMEOUT",
     "TIMING_FIELDS", "make_record", "read_records", "resolve_fn", "run_job_in_subprocess",
-    "run_jobs", "strip_timing", "sweep_stale_job_dirs",
+    "run_jobs", "strip_timing", "sweep_stale_job_dirs", "find_ray_cluster",
 ]

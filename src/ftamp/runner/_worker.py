@@ -9,6 +9,10 @@ The worker is started as the leader of a new session / process group by its laun
 that whole group on timeout. A daemon thread watches the parent: if the launcher dies (e.g. it was
 SIGKILLed), the worker removes the job's temporary folder and kills its own process group, so no job outlives the run
 that started it.
+
+SIGTERM (what an aborted run sends to the group before SIGKILL) raises in the worker's main
+thread, so the job unwinds like on Ctrl-C: its planner process group is killed and its scratch
+folders removed before the worker exits.
 """
 
 from __future__ import annotations
@@ -47,8 +51,18 @@ def _write_atomic(path: str, payload: dict) -> None:
     os.replace(tmp, path)
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the worker's main thread (no ``Exception``: nothing swallows it)."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one is enough; the clean-up runs undisturbed
+    raise Terminated("the job was stopped (SIGTERM)")
+
+
 def main(argv: list[str]) -> int:
     job_path, out_path, parent_pid = argv[0], argv[1], int(argv[2])
+    signal.signal(signal.SIGTERM, _on_sigterm)
     job_dir = os.path.dirname(os.path.abspath(job_path))
     threading.Thread(target=_watch_parent, args=(parent_pid, job_dir), daemon=True,
                      name="ftamp-parent-watch").start()

@@ -8,7 +8,10 @@ group is killed too. If the launcher itself dies, the worker notices (its parent
 kills its own group within about 0.2 s (and removes the job's temporary folder; folders that a
 killed launcher leaves behind otherwise are swept by the next run, see
 :func:`sweep_stale_job_dirs`). The launcher detects the exit with ``waitid(WNOWAIT)``
-before it reaps, so the group id cannot have been reused when it is killed.
+before it reaps, so the group id cannot have been reused when it is killed. A run that is
+aborted (an exception in ``on_result``, Ctrl-C, the CLI's SIGTERM handler) first sends SIGTERM to
+the groups of its running jobs, so that each job unwinds and cleans up (a planner's process group
+and scratch folder, forked NLP workers), and SIGKILLs what is left after :data:`ABORT_GRACE_S`.
 
 Two executors share that launcher, so they produce the same records (apart from the timing fields,
 :data:`ftamp.runner.jobs.TIMING_FIELDS`):
@@ -37,6 +40,7 @@ import os
 import re
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -59,6 +63,9 @@ logger = logging.getLogger(__name__)
 ProgressCallback = Callable[[int, int, dict], None]
 
 _OUTPUT_TAIL_CHARS = 4000
+
+#: seconds an aborted run gives its running jobs between SIGTERM and SIGKILL
+ABORT_GRACE_S = 3.0
 
 
 # ------------------------------------------------------------------------------------------------
@@ -263,6 +270,15 @@ class _JobProcess:
         except (OSError, TypeError):
             return ""
 
+    def terminate(self) -> None:
+        """Send SIGTERM to the job's process group (the worker unwinds and cleans up)."""
+        if self._proc is None or self._proc.returncode is not None:
+            return
+        try:
+            os.killpg(self._proc.pid, signal.SIGTERM)
+        except (ProcessLookupError, PermissionError):
+            pass
+
     def kill(self) -> None:
         """Kill the job's process group and reap the worker (for aborting a run)."""
         if self._proc is not None and self._proc.returncode is None:
@@ -302,7 +318,7 @@ def run_job_in_subprocess(job: Job, *, timeout_s: float | None = None,
                 return rec
             time.sleep(poll_interval_s)
     finally:
-        proc.kill()
+        _abort([proc])
 
 
 def _run_job_dict(job: dict, timeout_s: float | None, pythonpath: list[str],
@@ -392,8 +408,20 @@ class LocalPool(Executor):
                 if not finished:
                     time.sleep(self.poll_interval_s)
         finally:
-            for proc in running:
-                proc.kill()
+            _abort(running)
+
+
+def _abort(procs: Sequence[_JobProcess], grace_s: float = ABORT_GRACE_S) -> None:
+    """Stop running jobs: SIGTERM to every group, up to ``grace_s`` for the workers to exit,
+    then SIGKILL to the groups (what is left of them) and reap."""
+    for proc in procs:
+        proc.terminate()
+    deadline = time.monotonic() + grace_s
+    while time.monotonic() < deadline and not all(
+            p._proc is None or p._exited() for p in procs):
+        time.sleep(0.02)
+    for proc in procs:
+        proc.kill()
 
 
 def _import_ray() -> Any:
@@ -402,6 +430,56 @@ def _import_ray() -> Any:
     except ImportError as exc:
         raise ImportError("RayExecutor needs ray: pip install 'ftamp[ray]' (ray==2.61.0)") from exc
     return ray
+
+
+def _split_host_port(address: str) -> tuple[str, int] | None:
+    rest = address.split("://", 1)[-1].rstrip("/")
+    host, sep, port = rest.rpartition(":")
+    if not sep or not host or not port.isdigit():
+        return None
+    return host.strip("[]"), int(port)
+
+
+def find_ray_cluster(address: str = "auto", *, timeout_s: float = 2.0,
+                     hint: str = "start one with `ray start --head`") -> str:
+    """The address of the running Ray cluster that ``address`` names, found without starting or
+    joining one (so a missing cluster is a clear error, not a traceback from ``ray.init``).
+
+    ``"auto"`` is resolved as ``ray.init(address="auto")`` does (``RAY_ADDRESS``, the cluster of
+    the last ``ray start`` on this machine, a GCS process running here); then ``host:port`` (or
+    ``ray://host:port``) must accept a TCP connection within ``timeout_s``. Raises
+    :class:`~ftamp.errors.InputError` ``"no Ray cluster at ADDRESS; <hint>"`` otherwise.
+    """
+    if not isinstance(address, str) or not address:
+        raise InputError("address must be 'auto' or a cluster address", field="address",
+                         value=address, has_value=True)
+    resolved = address
+    if address == "auto":
+        _import_ray()
+        try:
+            from ray._private.services import get_ray_address_from_environment
+        except ImportError:  # pragma: no cover - another ray version: ray.init will tell
+            return address
+        try:
+            resolved = get_ray_address_from_environment("auto", None)
+        except ConnectionError:
+            raise InputError(f"no Ray cluster at auto (RAY_ADDRESS is not set and no cluster "
+                             f"runs on this machine); {hint}", field="address",
+                             value=address) from None
+        if not resolved or resolved == "auto":  # pragma: no cover - defensive
+            raise InputError(f"no Ray cluster at auto; {hint}", field="address", value=address)
+    hp = _split_host_port(resolved)
+    if hp is None:
+        raise InputError("a Ray cluster address must be 'auto', 'host:port' or "
+                         "'ray://host:port'", field="address", value=address)
+    try:
+        with socket.create_connection(hp, timeout=timeout_s):
+            pass
+    except OSError as exc:
+        where = resolved if resolved == address else f"{resolved} (found for {address})"
+        raise InputError(f"no Ray cluster at {where} ({exc.strerror or exc}); {hint}",
+                         field="address", value=address) from None
+    return resolved
 
 
 class RayExecutor(Executor):
@@ -472,7 +550,12 @@ class RayExecutor(Executor):
             kwargs.setdefault("num_cpus", self.num_cpus)
             ray.init(**kwargs)
         else:
-            ray.init(address=self.address, **kwargs)
+            try:
+                ray.init(address=self.address, **kwargs)
+            except ConnectionError as exc:
+                raise InputError(f"no Ray cluster at {self.address} ({exc}); start one with "
+                                 f"`ray start --head`", field="address",
+                                 value=self.address) from None
         return True
 
     def execute(self, jobs: Sequence[Job], on_result: Callable[[dict], None]) -> None:

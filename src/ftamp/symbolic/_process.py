@@ -1,19 +1,31 @@
 """Run an external planner process with a wall-clock limit and a memory limit, leaving no orphans.
 
 The child runs in its own process group; on timeout (or any exception in the caller, including
-KeyboardInterrupt) the whole group is killed with SIGKILL and reaped. The memory limit is an
-``RLIMIT_AS`` set in the child before ``exec``, inherited by its own children.
+KeyboardInterrupt and the CLI's SIGTERM handler) the whole group is killed with SIGKILL and
+reaped. On Linux the child also asks the kernel for a SIGKILL when the calling process dies
+(``PR_SET_PDEATHSIG``, set between fork and exec), so a caller killed with SIGKILL leaves no
+planner running either. The memory limit is an ``RLIMIT_AS`` set in the child before ``exec``,
+inherited by its own children.
+
+The planners' scratch folders are made by :func:`scratch_dir`: ``<prefix><pid>_<random>`` in the
+temporary folder, removed when the call ends (also when it is interrupted). A folder whose
+process was killed with SIGKILL cannot be removed by it; the first call of a later process
+removes those of dead processes (:func:`sweep_scratch_dirs`).
 """
 
 from __future__ import annotations
 
 import os
 import resource
+import shutil
 import signal
 import subprocess
+import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from ftamp.parallel import set_parent_death_signal
 
 TAIL_CHARS = 3000
 
@@ -30,14 +42,63 @@ class ProcessOutcome:
 
 
 def _limit_memory(memory_limit_mb: int | None):
-    if memory_limit_mb is None:
-        return None
-    limit = int(memory_limit_mb) * 1024 * 1024
+    limit = None if memory_limit_mb is None else int(memory_limit_mb) * 1024 * 1024
+    parent = os.getpid()
 
     def _pre() -> None:  # runs in the child between fork and exec
-        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        if limit is not None:
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        set_parent_death_signal(signal.SIGKILL)
+        if os.getppid() != parent:   # the caller died before the line above took effect
+            os._exit(1)
 
     return _pre
+
+
+_SWEPT: set[str] = set()
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def sweep_scratch_dirs(prefix: str, root: str | None = None) -> int:
+    """Remove ``<prefix><pid>_*`` folders of processes that are no longer running (left behind
+    by a process killed with SIGKILL); returns how many were removed."""
+    root = root or tempfile.gettempdir()
+    removed = 0
+    try:
+        entries = list(os.scandir(root))
+    except OSError:
+        return 0
+    for e in entries:
+        if not e.name.startswith(prefix):
+            continue
+        pid, sep, _ = e.name[len(prefix):].partition("_")
+        if not sep or not pid.isdigit() or int(pid) == os.getpid() or _pid_alive(int(pid)):
+            continue
+        try:
+            if e.is_dir(follow_symlinks=False):
+                shutil.rmtree(e.path, ignore_errors=True)
+                removed += not os.path.exists(e.path)
+        except OSError:
+            pass
+    return removed
+
+
+def scratch_dir(prefix: str) -> tempfile.TemporaryDirectory:
+    """A temporary folder ``<prefix><pid>_<random>`` (a context manager, removed on exit). The
+    first call for a prefix in a process sweeps the folders of dead processes."""
+    if prefix not in _SWEPT:
+        _SWEPT.add(prefix)
+        sweep_scratch_dirs(prefix)
+    return tempfile.TemporaryDirectory(prefix=f"{prefix}{os.getpid()}_")
 
 
 def _kill_group(proc: subprocess.Popen) -> None:

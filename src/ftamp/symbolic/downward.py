@@ -5,6 +5,10 @@ tasks); the plan comes back through ``--internal-plan-file``. Every returned pla
 against the task; a plan that fails validation is never returned as a plan (status ``CRASH``,
 the plan is listed in ``rejected``).
 
+The binary runs in a scratch folder ``ftamp_fd_<pid>_*`` of the temporary folder, removed when the
+call ends, also when it is interrupted (Ctrl-C, the CLI's SIGTERM handler: the planner's process
+group is killed first, see :mod:`ftamp.symbolic._process`).
+
 Exit codes follow Fast Downward's ``driver/returncodes.py``
 (https://www.fast-downward.org/latest/documentation/exit-codes/).
 """
@@ -14,12 +18,11 @@ from __future__ import annotations
 import enum
 import importlib.util
 import logging
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ftamp.errors import PlannerError
-from ftamp.symbolic._process import run_process, tail
+from ftamp.symbolic._process import run_process, scratch_dir, tail
 from ftamp.symbolic.sas import SASTask, validate_plan
 from ftamp.symbolic.sas_writer import to_sas
 
@@ -188,7 +191,7 @@ def run_fast_downward(task: SASTask, config: FastDownwardConfig | None = None, *
     cfg = config or FastDownwardConfig()
     binary = Path(cfg.binary) if cfg.binary else find_downward_binary()
     text = sas_text if sas_text is not None else to_sas(task)
-    with tempfile.TemporaryDirectory(prefix="ftamp_fd_") as tmp:
+    with scratch_dir("ftamp_fd_") as tmp:
         plan_file = Path(tmp) / "sas_plan"
         cmd = [str(binary), "--search", cfg.search_string, "--internal-plan-file", str(plan_file)]
         try:

@@ -23,12 +23,11 @@ import json
 import logging
 import math
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ftamp.errors import InputError, PlannerError
-from ftamp.symbolic._process import run_process, tail
+from ftamp.symbolic._process import run_process, scratch_dir, tail
 from ftamp.symbolic.downward import (PlannerStatus, RejectedPlan, _package_binary,
                                      numbered_plan_files, parse_plan_text, status_from_exit_code)
 from ftamp.symbolic.pddl_writer import PDDLExport, to_pddl
@@ -117,7 +116,7 @@ def topk_symk(task: SASTask, k: int, *, time_limit_s: float = 60.0,
     cfg = search or (f"symk_bd(simple={str(loopless).lower()},"
                      f"plan_selection=top_k(num_plans={k},dump_plans=false))")
     text = sas_text if sas_text is not None else to_sas(task)
-    with tempfile.TemporaryDirectory(prefix="ftamp_symk_") as tmp:
+    with scratch_dir("ftamp_symk_") as tmp:
         cmd = [str(binary), "--search", cfg, "--internal-plan-file", str(Path(tmp) / "sas_plan")]
         try:
             out = run_process(cmd, stdin_text=text, cwd=tmp, timeout_s=time_limit_s,
@@ -159,7 +158,7 @@ def topk_forbiditerative(task: SASTask, k: int, *, mode: str = "topk",
                          field="mode", value=mode)
     build = _package_binary("forbiditerative", "builds", "release", "bin", "downward").parent
     exp = export or to_pddl(task)
-    with tempfile.TemporaryDirectory(prefix="ftamp_fi_") as tmp:
+    with scratch_dir("ftamp_fi_") as tmp:
         dom, prob, res = Path(tmp, "domain.pddl"), Path(tmp, "problem.pddl"), Path(tmp, "res.json")
         dom.write_text(exp.domain)
         prob.write_text(exp.problem)
