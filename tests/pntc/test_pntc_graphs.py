@@ -9,9 +9,8 @@ import pytest
 from ftamp.nlp import VarType, solve
 from ftamp.pntc.builder import BuildOptions, build_graph, build_partial_graph, trace_back
 
-FIGS = Path(__file__).resolve().parents[3] / "shared" / "seed" / "fig_factored_nlp_graphs.json"
-if not FIGS.exists():  # CI runs in a clone next to shared/
-    FIGS = Path(__file__).resolve().parents[2].parent / "shared" / "seed" / "fig_factored_nlp_graphs.json"
+#: the factor graphs of the thesis' figures (ch. 5, "Factored-NLP"), parsed from their TikZ source
+FIGS = Path(__file__).resolve().parent / "data" / "thesis_fig_factored_nlp_graphs.json"
 
 PLANS = {
     "pick_and_place": ("pick_place", ["pick B Q B_init", "place B Q red_table"]),
@@ -50,7 +49,6 @@ def our_factors(graph):
     return out
 
 
-@pytest.mark.skipif(not FIGS.exists(), reason="thesis figure data (shared/seed) not available")
 @pytest.mark.parametrize("fig", list(PLANS))
 def test_graph_matches_thesis_figure(fig, pick_place_domain, two_robot_domain):
     data = json.loads(FIGS.read_text())[fig]

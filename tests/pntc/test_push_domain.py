@@ -49,7 +49,7 @@ def test_parent_values_and_operators(dom):
     assert validate_plan(dom.task, PLAN).valid
     # no push without holding the stick; no placing the stick while it pushes
     assert not validate_plan(dom.task, PLAN[1:]).valid
-    with pytest.raises(InputError):
+    with pytest.raises(InputError, match="plan is not applicable: step 2: operator .place stick Q table. not applicable"):
         dom.state_sequence(PLAN[:2] + ["place stick Q table"])
     states = dom.state_sequence(PLAN)
     assert states[2]["parent_ball"] == "stick" and states[2]["tool_stick"] == "busy"
