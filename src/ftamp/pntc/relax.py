@@ -1,7 +1,7 @@
 """Relaxations and bounds of a PNTC factored NLP.
 
-Relaxations (thesis ch. 5, "Relaxations", and the appendix of its RA-L 2022 paper) delete variables and factors, so a
-relaxation is a subgraph: if it is infeasible, so is the full graph.
+Relaxations (thesis ch. 5, "Relaxations", and the appendix of its RA-L 2022 paper) delete
+variables and factors, so a relaxation is a subgraph: if it is infeasible, so is the full graph.
 
 * no trajectories — drop trajectory variables and every factor touching them;
 * no collisions   — drop Collision / SelfCollision factors;
