@@ -558,6 +558,7 @@ def _cmd_bench(args) -> int:
 
     from ftamp.benchmarks.harness import (format_diverse_table, format_table, load_bench_problem,
                                           run_benchmark, run_tag, summarize)
+    from ftamp import api
     from ftamp.benchmarks.thesis import DIVERSE
     from ftamp.solvers import solver_names
 
@@ -580,7 +581,9 @@ def _cmd_bench(args) -> int:
     for p in problems:
         if Path(p).suffix in (".yaml", ".yml", ".json") and not Path(p).is_file():
             raise InputError("problem file not found", field="--problems", value=p)
-        load_bench_problem(p)  # an unknown name or a malformed file names itself
+        # an unknown name or a malformed file names itself; an infeasible initial state is
+        # bad input here too (exit 2 before any job runs)
+        api.check(load_bench_problem(p)).raise_for_findings()
     if args.ray and args.ray != "local":
         from ftamp.runner import find_ray_cluster
 

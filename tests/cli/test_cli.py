@@ -289,10 +289,18 @@ def test_api_outputs_are_atomic(tmp_path, monkeypatch):
 
     monkeypatch.setattr(viewer, "write_viewer", boom)
     out = tmp_path / "o"
-    with pytest.raises(RuntimeError, match="disk full"):
+    # a failed optional output keeps the solution: solution.json and summary.txt are written,
+    # the viewer is missing and named, and no temporary folder is left
+    with pytest.raises(api.OutputError, match=r"viewer.*disk full") as e:
         api.write_outputs(prob, sol, out)
-    assert list(tmp_path.iterdir()) == []            # neither the folder nor a temp folder
+    assert e.value.solution == sol
+    assert [p.name for p in tmp_path.iterdir()] == ["o"]
+    assert (out / "solution.json").is_file() and (out / "summary.txt").is_file()
+    assert not (out / "viewer.html").exists()
     monkeypatch.undo()
+    import shutil
+
+    shutil.rmtree(out)
     out.mkdir()
     (out / "old.txt").write_text("x")
     api.write_outputs(prob, sol, out, validated=None)  # an existing folder is replaced whole
