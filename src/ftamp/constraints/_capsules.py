@@ -16,7 +16,7 @@ _REQUEST = coal.DistanceRequest()
 _REQUEST.enable_signed_distance = True
 
 
-def _signed_distance_rt(geo_a, Ra, pa, geo_b, Rb, pb):
+def signed_distance_rt(geo_a, Ra, pa, geo_b, Rb, pb):
     """coal signed distance of two geometries at poses; (d, witness a, witness b, n a→b)."""
     res = coal.DistanceResult()
     d = coal.distance(geo_a, coal.Transform3s(Ra, pa), geo_b, coal.Transform3s(Rb, pb),

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ftamp.constraints._capsules import _signed_distance_rt, box_bounds, capsule_pairs
+from ftamp.constraints._capsules import signed_distance_rt, box_bounds, capsule_pairs
 from ftamp.constraints.chain import Chain, ChainEval, RobotFrame, chain_keys, evaluate_chain, robot_kinematics
 from ftamp.constraints.collision_batch import batch_for, compiled_batch
 from ftamp.geometry.distance import signed_distance
@@ -290,7 +290,7 @@ class Collision(Factor):
                 else:
                     ga_geo, gb_geo = f._geo_a, f._geo_b
                     for row, i, j in zip(off + near, I, J):
-                        d, wa, wb, n = _signed_distance_rt(ga_geo[i], A[1][i], A[0][i], gb_geo[j],
+                        d, wa, wb, n = signed_distance_rt(ga_geo[i], A[1][i], A[0][i], gb_geo[j],
                                                            B[1][j], B[0][j])
                         dsd[row] = -d
                         if jac:

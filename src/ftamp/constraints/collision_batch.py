@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ftamp.constraints._capsules import _signed_distance_rt, box_bounds, capsule_pairs
+from ftamp.constraints._capsules import signed_distance_rt, box_bounds, capsule_pairs
 from ftamp.constraints.chain import ChainSet, PoseVar, RobotFrame, evaluate_chain, robot_kinematics
 from ftamp.errors import NLPStructureError
 from ftamp.nlp.factor import EvalContext
@@ -466,7 +466,7 @@ class CollisionBatch:
             ia = ta[rows]
             ib = tb[rows]
             geo_a, geo_b = self.geo_a, self.geo_b
-            res = [_signed_distance_rt(geo_a[row], R[i], P[i], geo_b[row], R[j], P[j])
+            res = [signed_distance_rt(geo_a[row], R[i], P[i], geo_b[row], R[j], P[j])
                    for row, i, j in zip(rows.tolist(), ia.tolist(), ib.tolist())]
             dsd[rows] = [-d for d, _, _, _ in res]
             if jac:

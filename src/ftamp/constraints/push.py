@@ -42,7 +42,7 @@ import pinocchio as pin
 
 from ftamp.constraints._rot import rot_and_jr, rotated_axis, skew
 from ftamp.constraints.chain import Chain, chain_keys, evaluate_chain
-from ftamp.constraints.collision import _signed_distance_rt
+from ftamp.constraints._capsules import signed_distance_rt
 from ftamp.geometry.shapes import Box, Capsule, Sphere
 from ftamp.nlp.factor import Factor, Kind
 
@@ -119,7 +119,7 @@ class PushContact(Factor):
             return r, [J]
         R, Jr = rot_and_jr(x[3:6])
         To = self.tool_offset
-        d, wa, wb, n = _signed_distance_rt(self._geo[0], To[:3, :3], To[:3, 3], self._geo[1], R, t)
+        d, wa, wb, n = signed_distance_rt(self._geo[0], To[:3, :3], To[:3, 3], self._geo[1], R, t)
         r = np.array([d])
         if not jac:
             return r, None

@@ -143,7 +143,7 @@ class FastDownwardConfig:
         return SEARCH_CONFIGS.get(self.search, self.search)
 
 
-def _package_binary(package: str, *parts: str) -> Path:
+def package_binary(package: str, *parts: str) -> Path:
     spec = importlib.util.find_spec(package)
     if spec is None or not spec.submodule_search_locations:
         raise PlannerError(f"python package {package!r} is not installed")
@@ -155,7 +155,7 @@ def _package_binary(package: str, *parts: str) -> Path:
 
 def find_downward_binary() -> Path:
     """The search binary shipped in up-fast-downward; raises ``PlannerError`` if absent."""
-    return _package_binary("up_fast_downward", "downward", "builds", "release", "bin", "downward")
+    return package_binary("up_fast_downward", "downward", "builds", "release", "bin", "downward")
 
 
 def parse_plan_text(text: str) -> tuple[str, ...]:

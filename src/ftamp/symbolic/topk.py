@@ -28,7 +28,7 @@ from pathlib import Path
 
 from ftamp.errors import InputError, PlannerError
 from ftamp.symbolic._process import run_process, scratch_dir, tail
-from ftamp.symbolic.downward import (PlannerStatus, RejectedPlan, _package_binary,
+from ftamp.symbolic.downward import (PlannerStatus, RejectedPlan, package_binary,
                                      numbered_plan_files, parse_plan_text, status_from_exit_code)
 from ftamp.symbolic.pddl_writer import PDDLExport, to_pddl
 from ftamp.symbolic.sas import SASTask, validate_plan
@@ -65,7 +65,7 @@ class TopKResult:
 
 def find_symk_binary() -> Path:
     """The SymK search binary shipped in up-symk; raises ``PlannerError`` if absent."""
-    return _package_binary("up_symk", "symk", "builds", "release", "bin", "downward")
+    return package_binary("up_symk", "symk", "builds", "release", "bin", "downward")
 
 
 def _check_k(k: int) -> None:
@@ -156,7 +156,7 @@ def topk_forbiditerative(task: SASTask, k: int, *, mode: str = "topk",
     if mode not in _FI_PLANNERS:
         raise InputError(f"unknown forbiditerative mode (known: {sorted(_FI_PLANNERS)})",
                          field="mode", value=mode)
-    build = _package_binary("forbiditerative", "builds", "release", "bin", "downward").parent
+    build = package_binary("forbiditerative", "builds", "release", "bin", "downward").parent
     exp = export or to_pddl(task)
     with scratch_dir("ftamp_fi_") as tmp:
         dom, prob, res = Path(tmp, "domain.pddl"), Path(tmp, "problem.pddl"), Path(tmp, "res.json")
