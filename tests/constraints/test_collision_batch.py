@@ -256,7 +256,7 @@ def test_box_bound_is_a_lower_bound():
     proves many pairs apart that the bounding spheres do not."""
     import pinocchio as pin
 
-    from ftamp.constraints._capsules import _signed_distance_rt, box_bounds
+    from ftamp.constraints._capsules import signed_distance_rt, box_bounds
     from ftamp.geometry.shapes import Box, Capsule, bounding_radius
 
     rng = np.random.default_rng(0)
@@ -279,7 +279,7 @@ def test_box_bound_is_a_lower_bound():
             args = ((cap.to_coal(), RB[i], PB[i], box.to_coal(), RA[i], PA[i]) if swap else
                     (box.to_coal(), RA[i], PA[i], cap.to_coal(), RB[i], PB[i]))
             if bnd[i] > 0:
-                assert bnd[i] <= _signed_distance_rt(*args)[0] + 1e-9
+                assert bnd[i] <= signed_distance_rt(*args)[0] + 1e-9
         assert np.all(np.isfinite(bnd))
         assert np.sum((bnd > 0.06) & (sphere <= 0.06)) > N // 20
     both = box_bounds(PA, RA, h, yes, np.full(N, r_box), PB, RB, h, yes, np.full(N, r_box))

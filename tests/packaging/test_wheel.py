@@ -41,7 +41,7 @@ NOT_IMPORTED = {
     "example-robot-data": "the Panda URDF and meshes, found on disk (ftamp.robots.panda)",
 }
 #: calls whose first argument (a string) names a package that ftamp uses by name
-_BY_NAME = {"find_spec", "import_module", "_package_binary"}
+_BY_NAME = {"find_spec", "import_module", "package_binary"}
 
 
 def _canon(name: str) -> str:
