@@ -50,6 +50,8 @@ def _lab_scene(surfaces: list[dict[str, Any]] | None = None) -> dict[str, Any]:
         "surfaces": [{"name": "table", "size": [2.3, 1.24, 0.1], "pose": {"xyz": [0.0, 0.0, 0.55]},
                       "color": [0.8, 0.8, 0.8]}] + list(surfaces or []),
         "actions": {"pick": {}, "place": {}, "handover": {}},
+        # the thesis' placement model, so that the figures stay comparable (new files: stable)
+        "settings": {"placement": "centre"},
     }
 
 

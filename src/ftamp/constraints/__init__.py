@@ -7,11 +7,12 @@ from ftamp.constraints.grasp import PANDA_MAX_OPENING, TopGrasp, TouchGrasp, Two
 from ftamp.constraints.kin import ChainPoseEqual, Kin, PoseDiff
 from ftamp.constraints.limits import JointLimits, PartialEqual
 from ftamp.constraints.placement import PlaceOn
+from ftamp.constraints.stability import StableStack
 from ftamp.constraints.trajectory import Boundary, MaxStep, Smoothness, ZeroVelocity
 from ftamp.nlp.factor import Equal, Ref
 
 __all__ = [
     "Chain", "ChainEval", "Const", "PoseVar", "RobotFrame", "chain_keys", "evaluate_chain", "Body",
     "Collision", "PANDA_MAX_OPENING", "TopGrasp", "TouchGrasp", "TwoFingerGrasp", "box_sdf",
-    "ChainPoseEqual", "Kin", "PoseDiff", "JointLimits", "PartialEqual", "PlaceOn", "Equal", "Ref", "MaxStep", "Smoothness", "Boundary", "ZeroVelocity",
+    "ChainPoseEqual", "Kin", "PoseDiff", "JointLimits", "PartialEqual", "PlaceOn", "StableStack", "Equal", "Ref", "MaxStep", "Smoothness", "Boundary", "ZeroVelocity",
 ]

@@ -72,7 +72,9 @@ def world_from_problem(problem) -> World:
             o.name, o.kind, o.shape(), problem.initial_world_pose(o.name), o.init_parent,
             tuple(problem.grasp_models(o.name)), _rgba(o.color, (0.9, 0.3, 0.2, 1.0)),
             shape_offset=None if not o.is_capsule else o.shape_offset())
-    return World(robots, surfaces, obstacles, objects, margin=problem.settings.collision_margin)
+    st = problem.settings
+    return World(robots, surfaces, obstacles, objects, margin=st.collision_margin,
+                 placement=st.placement, stability_margin=st.stability_margin)
 
 
 def domain_from_problem(problem, world: World | None = None) -> Domain:

@@ -11,15 +11,16 @@ from collections.abc import Iterator
 import numpy as np
 import pinocchio as pin
 
-from ftamp.constraints import Kin, PartialEqual, PlaceOn, PoseVar
+from ftamp.constraints import Const, Kin, PartialEqual, PlaceOn, PoseVar
+from ftamp.constraints.stability import StableStack
 from ftamp.nlp import Equal, Factor, Ref
 from ftamp.pntc.context import Context
 from ftamp.pntc.facts import Facts
 from ftamp.pntc.geometry import object_extents
 from ftamp.pntc.site import Site
 
-__all__ = ["parent_kind", "ref_robot", "ref_init", "grasp", "pose", "base_fixed", "equal", "kin",
-           "kin_variant"]
+__all__ = ["parent_kind", "ref_robot", "ref_init", "grasp", "pose", "stability", "objects_on",
+           "stack_above", "base_fixed", "equal", "kin", "kin_variant"]
 
 Emitted = Iterator[tuple[Factor, Facts]]
 
@@ -72,6 +73,111 @@ def pose(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
         sup = ctx.w.support_shape(p)
         yield (PlaceOn(ctx.vars.xvar(x, k), object_extents(ctx.w.objects[x]), sup.size, entity=x, support=p,
                        name=f"Pose({x}_{k} on {p})"), _parent_fact(x, k, p))
+
+
+def objects_on(ctx: Context, z: str, k: int, facts: Facts) -> list[str] | None:
+    """The objects resting directly on object z at step k, recording the facts that decide it;
+    None when the partial state does not decide it.
+
+    What decides it: ``clear_Z`` (yes / held: nothing on Z; no / stack: something, as
+    blocksworld's single occupancy has it) with the parent of the object on Z, and, for the
+    objects that start on Z, their parents (``Y_init``: still there)."""
+    s = ctx.states[k]
+    w = ctx.w
+    starts = [y for y, o in w.objects.items() if o.init_support == z and y != z]
+    var = f"clear_{z}"
+    clear = s.get(var) if z in ctx.d.supports else None
+    if clear in ("yes", "held"):
+        facts.note(k, var, clear)
+        return []
+    if z in ctx.d.supports and clear is None:
+        return None
+    out = []
+    for y in starts:
+        v = s.get(f"parent_{y}")
+        if v is None:
+            return None
+        facts.note(k, f"parent_{y}", v)
+        if v == f"{y}_init":
+            out.append(y)
+    if clear is not None:
+        facts.note(k, var, clear)
+        if not out:
+            on = [y for y in w.objects if y != z and s.get(f"parent_{y}") == z]
+            if not on:
+                return None
+            for y in on:
+                facts.note(k, f"parent_{y}", z)
+            out = on
+    return out
+
+
+def stack_above(ctx: Context, x: str, k: int, facts: Facts) -> list[str] | None:
+    """x and every object resting on it at step k, transitively (x first); None when
+    undetermined."""
+    out, todo = [x], [x]
+    while todo:
+        on = objects_on(ctx, todo.pop(), k, facts)
+        if on is None:
+            return None
+        for y in on:
+            if y in out:  # a cycle of parents: the chains refuse it
+                return None
+            out.append(y)
+            todo.append(y)
+    return out
+
+
+def _resting_support(ctx: Context, x: str, p: str) -> str | None:
+    """What x rests on with parent value p: the surface or block p, the initial support at
+    ``X_init``; None when held or pushed."""
+    kind = parent_kind(ctx, x, p)
+    if kind == "support":
+        return p
+    if kind == "init":
+        return ctx.w.objects[x].init_support
+    return None
+
+
+def stability(ctx: Context, site: Site, item: tuple[str, str]) -> Emitted:
+    """``placement: stable``: X rests on S (a block; or a surface with something on X): the
+    centre of mass of X and everything on it lies over S's top face shrunk by the stability
+    margin. The facts: parent_X, the parents along S's chain and along every member's chain,
+    and what decides the stack (:func:`objects_on`)."""
+    if ctx.w.placement != "stable":
+        return
+    x, p = item
+    sup = _resting_support(ctx, x, p)
+    if sup is None or (sup not in ctx.w.objects and sup not in ctx.w.surfaces):
+        return
+    k = site.k
+    facts = _parent_fact(x, k, p)
+    members = stack_above(ctx, x, k, facts)
+    if members is None:
+        return
+    if sup in ctx.w.surfaces and len(members) == 1:
+        return  # X alone on a surface: Pose keeps its centre over the face
+    if all(ctx.states[k].get(f"parent_{y}") == f"{y}_init" for y in members):
+        return  # the initial stack, fixed: the problem's, not the plan's
+    if sup in ctx.w.surfaces:
+        T = ctx.w.surfaces[sup].pose
+        sup_chain = (Const(T[:3, :3], T[:3, 3], sup),)
+    else:
+        sup_chain = ctx.chains.chain(sup, k, facts)
+    chains = []
+    for y in members:
+        ch = ctx.chains.chain(y, k, facts)
+        if sup_chain is None or ch is None:
+            return
+        o = ctx.w.objects[y]
+        if o.shape_offset is not None:
+            ch = ch + (Const(np.eye(3), o.com, f"{y}/com"),)
+        chains.append(ch)
+    masses = [ctx.w.objects[y].weight for y in members]
+    names = ",".join(members)
+    yield (StableStack(sup_chain, chains, masses, ctx.w.support_shape(sup).size,
+                       ctx.w.stability_margin, entity=x, support=sup, members=tuple(members),
+                       name=f"Stability({names}_{k} on {sup})"), facts)
 
 
 def base_fixed(ctx: Context, site: Site, r: str) -> Emitted:

@@ -20,6 +20,10 @@ rule                     partial state(s)                          factor
 ``push_support``         parent_X = S at k, …, the resting parent  WorldPlaceOn(chain_S(k) ⊕ x_k
                          P at the push's start j < k               on P's top face)
 ``pose``                 parent_X = S (a surface or a block)       Pose(x_k): stable on S
+``stability``            X resting on S (parent S or X_init), the  Stability: centre of mass
+                         stack on X (clear_Y, parent_Y along it),  of X and all on it over S
+                         the parents along the chains; only with   (a block, or a surface
+                         ``placement: stable``                     under a stack)
 ``self_collision``       — (every step)                            SelfCollision(q_k)
 ``collision``            the parents along both entities' chains   Collision(A_k, B_k)
 ``base_fixed``           base_R = parked at k and k+1              BaseFixed(q_k, q_{k+1})
@@ -133,6 +137,10 @@ RULES: tuple[Rule, ...] = (
          "parent_X = S: X on the surface it rested on before the push", **_KEYFRAME),
     Rule("pose", "state", _clauses(("parent", keyframe.pose)), ("Pose",),
          "parent_X = S (a surface or block): X stable on it", **_KEYFRAME),
+    # a factor of one step, so stutter-safe in truth; marked unsafe (conservative: its
+    # conflicts are forbidden without repeat) until tests/pntc/test_rules.py's pin lists it
+    Rule("stability", "state", _clauses(("parent", keyframe.stability)), ("Stability",),
+         "placement: stable: the centre of mass of X and all on it over its support's face"),
     Rule("self_collision", "state", _clauses(("robot", collisions.self_collision)), ("Collision",),
          "each robot with itself", collision=True, **_KEYFRAME),
     Rule("collision", "state", _clauses(*collisions.CLAUSES), ("Collision",),

@@ -71,6 +71,30 @@ class MovableObject:
     rgba: tuple = (0.9, 0.3, 0.2, 1.0)
     #: 4×4 from the object frame to its shape's frame (a capsule stick lies along x)
     shape_offset: np.ndarray | None = None
+    #: its mass [kg]; None: proportional to its volume (uniform density, the same for all)
+    mass: float | None = None
+
+    @property
+    def volume(self) -> float:
+        s = self.shape
+        if isinstance(s, Box):
+            return float(np.prod(s.size))
+        if isinstance(s, Sphere):
+            return 4.0 / 3.0 * np.pi * s.radius ** 3
+        if isinstance(s, Capsule):
+            return np.pi * s.radius ** 2 * s.length + 4.0 / 3.0 * np.pi * s.radius ** 3
+        raise InputError("unsupported object shape", field=f"objects.{self.name}.shape", value=s)
+
+    @property
+    def weight(self) -> float:
+        """What its centre of mass is weighted by in a stack: ``mass``, or its volume [m³]
+        (density 1) when no object of the problem has a mass."""
+        return float(self.mass) if self.mass is not None else self.volume
+
+    @property
+    def com(self) -> np.ndarray:
+        """Its centre of mass in its object frame (the centre of its shape)."""
+        return np.zeros(3) if self.shape_offset is None else np.asarray(self.shape_offset, float)[:3, 3].copy()
 
     @property
     def size(self) -> np.ndarray:
@@ -91,8 +115,20 @@ class World:
     obstacles: dict[str, Obstacle] = field(default_factory=dict)
     objects: dict[str, MovableObject] = field(default_factory=dict)
     margin: float = 0.01
+    #: ``centre`` (the thesis: each object's centre over its direct support) or ``stable`` (also
+    #: the centre of mass of every stack over its support's top face shrunk by
+    #: ``stability_margin``); a problem file's ``settings.placement``
+    placement: str = "centre"
+    stability_margin: float = 0.005
 
     def __post_init__(self) -> None:
+        if self.placement not in ("centre", "stable"):
+            raise InputError("unknown placement model; one of ['stable', 'centre']",
+                             field="settings.placement", value=self.placement)
+        masses = [o.mass is not None for o in self.objects.values()]
+        if any(masses) and not all(masses):
+            raise InputError("give every object a mass or none", field="objects.mass",
+                             value=sorted(n for n, o in self.objects.items() if o.mass is None))
         names: list[str] = []
         for d in (self.robots, self.surfaces, self.obstacles, self.objects):
             names.extend(d)

@@ -109,6 +109,12 @@ mapping ``name: {restrictions}`` (``name: {}`` or ``name: null`` for none). Name
     grasps?: {X: [top | two_finger | touch, ...]}
                                  # allowed grasp models per object; default by kind:
                                  # block [top, two_finger], stick [two_finger], ball [touch]
+    placement?: stable | centre = stable
+                                 # stable: the centre of mass of every stack over its support's
+                                 # top face shrunk by stability_margin; centre: each object's
+                                 # centre over its direct support (the thesis' model; the
+                                 # built-in benchmarks declare it)
+    stability_margin?: 0.005     # [m] >= 0, for placement: stable
 
 YAML notes: numbers like ``1e-3`` are read as floats (YAML 1.2 rule; PyYAML's 1.1 rule would make
 them strings); duplicate keys are errors; ``yes``/``no``/``on``/``off`` are booleans, so quote such
@@ -157,7 +163,7 @@ _OBJECT = ("name", "kind", "size", "init_parent", "init_pose", "color")
 _POSE = ("xyz", "yaw", "yaw_deg", "rpy", "rpy_deg", "quat")
 _ROT = ("yaw", "yaw_deg", "rpy", "rpy_deg", "quat")
 _GOAL = ("parents", "robots")
-_SETTINGS = ("collision_margin", "waypoints_per_phase", "grasps")
+_SETTINGS = ("collision_margin", "waypoints_per_phase", "grasps", "placement", "stability_margin")
 _NO = object()
 
 

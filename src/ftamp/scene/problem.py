@@ -49,7 +49,7 @@ __all__ = [
     "ACTION_FIELDS", "ACTION_NAMES", "DEFAULT_ACTIONS", "DEFAULT_GRASPS", "GRASP_MODELS",
     "OBJECT_KINDS", "PANDA_HOME_Q", "ROBOT_KINDS", "TOUCH_TOLERANCE",
     "ActionSpec", "Entity", "Goal", "ObjectSpec", "ObstacleSpec", "Pose", "Problem", "RobotSpec",
-    "Settings", "SurfaceSpec", "check_name", "normalize_object_size", "object_rest_height",
+    "PLACEMENTS", "Settings", "SurfaceSpec", "check_name", "normalize_object_size", "object_rest_height",
     "pose_to_data", "problem_to_dict", "spec_error", "suggest",
 ]
 
@@ -674,6 +674,10 @@ class ActionSpec:
         return True
 
 
+#: the placement models of ``settings.placement`` (the first is the default of a new file)
+PLACEMENTS = ("stable", "centre")
+
+
 @dataclass(frozen=True)
 class Settings:
     """Numerical settings: ``collision_margin`` [m] kept between bodies that must not touch,
@@ -684,8 +688,18 @@ class Settings:
     collision_margin: float = 0.01
     waypoints_per_phase: int = 20
     grasps: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    #: ``stable``: the centre of mass of everything resting on a block lies over that block's
+    #: top face shrunk by ``stability_margin``; ``centre``: only each object's own centre lies
+    #: over its direct support (the thesis' model, which the built-in benchmarks declare)
+    placement: str = "stable"
+    stability_margin: float = 0.005     #: [m] >= 0, for ``placement: stable``
 
     def __post_init__(self) -> None:
+        if not isinstance(self.placement, str) or self.placement not in PLACEMENTS:
+            raise spec_error(f"unknown placement model{suggest(self.placement, PLACEMENTS)}; one of "
+                             f"{list(PLACEMENTS)}", "placement", self.placement)
+        object.__setattr__(self, "stability_margin",
+                           _num(self.stability_margin, "stability_margin", nonneg=True))
         object.__setattr__(self, "collision_margin",
                            _num(self.collision_margin, "collision_margin", nonneg=True))
         object.__setattr__(self, "waypoints_per_phase",
@@ -1151,7 +1165,10 @@ def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, 
     d["actions"] = {a.name: _action_to_data(a) for a in problem.actions}
     st = problem.settings
     d["settings"] = {"collision_margin": st.collision_margin,
-                     "waypoints_per_phase": st.waypoints_per_phase}
+                     "waypoints_per_phase": st.waypoints_per_phase,
+                     "placement": st.placement}
+    if st.placement == "stable":
+        d["settings"]["stability_margin"] = st.stability_margin
     if st.grasps:
         d["settings"]["grasps"] = {k: list(v) for k, v in st.grasps}
     return d

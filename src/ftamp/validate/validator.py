@@ -23,7 +23,15 @@ and waypoints alone it recomputes, with fresh forward kinematics (pinocchio) and
    surface it slides on (upright, bottom on the top face, centre over it) at every waypoint —
    its contact with that surface is allowed, so the collision check alone would not see it
    sink into it or be lifted;
-6. **trajectory boundaries** (``trajectory_boundary``): a phase's first waypoint equals keyframe
+6. **stability** of the stacks at every keyframe (:mod:`ftamp.validate.stability`, its own
+   centre-of-mass computation from the world poses): the centre of mass of every object and
+   all resting on it, projected along gravity onto the top face of what it rests on. The worst
+   margin (metres inside the face, negative: it topples) is ``metrics["min_stability_margin"]``
+   for every solution, where it is in ``metrics["min_stability_at"]``; when the problem asks
+   for ``placement: stable`` a stack outside its support's face by more than ``tol.stability``
+   is a violation (``stability``) — not the problem's own initial stacks (every member at its
+   initial location), which the plan does not build;
+7. **trajectory boundaries** (``trajectory_boundary``): a phase's first waypoint equals keyframe
    k−1, its last keyframe k; **joint steps** (``joint_step``): no joint moves more than
    ``max_joint_step`` (default :data:`DEFAULT_MAX_JOINT_STEP` = 0.5 rad, metres for a mobile
    base's x, y) between two consecutive waypoints — the collision checks between waypoints
@@ -68,6 +76,7 @@ from ftamp.geometry.distance import sphere_bound
 from ftamp.geometry.shapes import Box, Sphere
 from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_placement, inv,
                                             pose_error, shape_distance)
+from ftamp.validate.stability import stack_margins
 
 __all__ = ["DEFAULT_MAX_JOINT_STEP", "ValidationTolerances", "Violation", "ValidationReport",
            "validate_solution", "KINDS"]
@@ -101,7 +110,7 @@ def _distance_bounds(geometry, T: np.ndarray, ia: np.ndarray, ib: np.ndarray) ->
 
 #: every violation kind the validator reports
 KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
-         "placement", "push", "joint_limit", "start", "collision", "trajectory_boundary",
+         "placement", "stability", "push", "joint_limit", "start", "collision", "trajectory_boundary",
          "joint_step", "check_error")
 
 
@@ -119,6 +128,7 @@ class ValidationTolerances:
     placement_angle: float = 0.02     #: object z vs support z
     placement_height: float = 2e-3    #: gap between the object's bottom and the top face
     placement_com: float = 1e-3       #: centre of mass outside the top face by at most this
+    stability: float = 1e-3           #: a stack's centre of mass outside its support's face by at most this
     joint_limit: float = 1e-4         #: beyond a joint limit by at most this
     boundary: float = 1e-3            #: |first/last waypoint − keyframe| (max over joints)
     start: float = 1e-3               #: |keyframe 0 − q_init| (max over joints)
@@ -263,6 +273,7 @@ class _Validator:
             return
         self._section(self.setup_geometry)
         self._section(self.check_objects)
+        self._section(self.check_stability)
         self._section(self.check_keyframe_limits)
         self._section(self.check_start)
         self._section(self.check_keyframe_collisions)
@@ -511,6 +522,24 @@ class _Validator:
                     self.add("pose_continuity", k, (x, p0), max(dp - tol.pose_pos, dr - tol.pose_rot, 0),
                              f"{x}: {how}, but its world pose is {dp * 1e3:.1f} mm / "
                              f"{np.degrees(dr):.2f} deg from the pose through {p0} at keyframe {k - 1}")
+
+    # -- stability of the stacks --------------------------------------------------------------
+    def check_stability(self) -> None:
+        margins = stack_margins(self.w, self.S, self.P)
+        self.checked["stacks"] += len(margins)
+        if not margins:
+            return
+        worst = min(margins, key=lambda m: m.margin)
+        self.metrics["min_stability_margin"] = float(worst.margin)
+        self.metrics["min_stability_at"] = (f"step {worst.step}: {','.join(worst.members)} on "
+                                            f"{worst.support}")
+        if getattr(self.w, "placement", "centre") != "stable":
+            return
+        for m in margins:
+            if m.margin < -self.tol.stability and not m.initial:
+                self.add("stability", m.step, m.members + (m.support,), -m.margin - self.tol.stability,
+                         f"{','.join(m.members)} on {m.support}: the centre of mass is "
+                         f"{-m.margin * 1e3:.1f} mm outside {m.support}'s top face (it topples)")
 
     # -- 3. joint limits ------------------------------------------------------------------------
     def _limits(self, r: str, q: np.ndarray, step: int, waypoint=None) -> None:

@@ -119,3 +119,8 @@ goal:
 actions:
   pick: {stacks: true}
   place: {}
+
+# The thesis' placement model (each object's centre over its direct support), declared so
+# that the figures stay comparable; a new problem file defaults to placement: stable.
+settings:
+  placement: centre

@@ -107,3 +107,8 @@ actions:
   place: {}
   handover: {}
   move: {robots: [M]}      # start-move / end-move of the thesis; see the header
+
+# The thesis' placement model (each object's centre over its direct support), declared so
+# that the figures stay comparable; a new problem file defaults to placement: stable.
+settings:
+  placement: centre

@@ -79,3 +79,8 @@ actions:
   place:
     targets: [table_a, table_b, table_c, A, B]   # never the bare table
     capacity: {table_a: 1, table_b: 1, table_c: 1}   # one tower per table
+
+# The thesis' placement model (each object's centre over its direct support), declared so
+# that the figures stay comparable; a new problem file defaults to placement: stable.
+settings:
+  placement: centre

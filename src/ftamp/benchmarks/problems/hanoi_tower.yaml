@@ -91,3 +91,8 @@ actions:
     robots: [W]
     targets: [peg_a, peg_b, peg_c, large, medium, small]   # never the bare table
     capacity: {peg_a: 1, peg_b: 1, peg_c: 1}
+
+# The thesis' placement model (each object's centre over its direct support), declared so
+# that the figures stay comparable; a new problem file defaults to placement: stable.
+settings:
+  placement: centre

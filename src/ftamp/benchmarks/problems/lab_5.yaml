@@ -104,3 +104,8 @@ actions:
   pick: {}
   place: {}
   handover: {}
+
+# The thesis' placement model (each object's centre over its direct support), declared so
+# that the figures stay comparable; a new problem file defaults to placement: stable.
+settings:
+  placement: centre

@@ -75,8 +75,11 @@ actions:
 
 # Settings (all optional): collision_margin [m] (default 0.01), waypoints_per_phase (20),
 # grasps: {object: [top | two_finger | touch, ...]} (default by kind: block [top, two_finger],
-# stick [two_finger], ball [touch]).
+# stick [two_finger], ball [touch]), placement: stable | centre (default stable: the centre of
+# mass of every stack over its support; the thesis' benchmarks declare centre, each object's
+# centre over its direct support, so that their figures stay comparable).
 settings:
+  placement: centre
   collision_margin: 0.01
   waypoints_per_phase: 20
   grasps: {B: [top, two_finger]}

@@ -49,3 +49,8 @@ actions:
   place: {}
   handover: {}
   push: {objects: [block1, block2, block3, block4]}
+
+# The thesis' placement model (each object's centre over its direct support), declared so
+# that the figures stay comparable; a new problem file defaults to placement: stable.
+settings:
+  placement: centre
