@@ -1166,9 +1166,7 @@ def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, 
     st = problem.settings
     d["settings"] = {"collision_margin": st.collision_margin,
                      "waypoints_per_phase": st.waypoints_per_phase,
-                     "placement": st.placement}
-    if st.placement == "stable":
-        d["settings"]["stability_margin"] = st.stability_margin
+                     "placement": st.placement, "stability_margin": st.stability_margin}
     if st.grasps:
         d["settings"]["grasps"] = {k: list(v) for k, v in st.grasps}
     return d
