@@ -9,6 +9,7 @@ from collections.abc import Callable
 
 from ftamp.errors import UnknownNameError
 from ftamp.solvers import diverse, fnpp
+from ftamp.solvers import meta
 from ftamp.solvers.context import Solver
 from ftamp.solvers.mbts import DESCRIPTIONS as MBTS_DESCRIPTIONS
 from ftamp.solvers.mbts import MultiBoundTreeSearch
@@ -38,6 +39,9 @@ SOLVERS: dict[str, tuple[str, Callable[[], Solver]]] = {
     "mbts_0": (MBTS_DESCRIPTIONS[0], lambda: MultiBoundTreeSearch(0)),
     "mbts_1": (MBTS_DESCRIPTIONS[1], lambda: MultiBoundTreeSearch(1)),
     "mbts_2": (MBTS_DESCRIPTIONS[2], lambda: MultiBoundTreeSearch(2)),
+    "meta": (meta.DESCRIPTIONS["meta"], lambda: meta.MetaSolver("meta")),
+    "meta_opt": (meta.DESCRIPTIONS["opt"], lambda: meta.MetaSolver("opt")),
+    "meta_sampling": (meta.DESCRIPTIONS["sampling"], lambda: meta.MetaSolver("sampling")),
     "one_way": (OneWayTopK.description, OneWayTopK),
     "single_plan": (SinglePlanSolver.description, SinglePlanSolver),
 }

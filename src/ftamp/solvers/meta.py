@@ -1,0 +1,335 @@
+"""The TAMP meta-solver on the TAMP Computation Tree (thesis ch. 7, Algorithm "TAMP meta-solver").
+
+A best-first search over *computational states* ``N = (s, x, X̃, Φ)`` (thesis §"The TAMP
+Computation Tree"), read on the PNTC factored NLP of the node's plan prefix π = a_1..a_K:
+
+* ``s`` — the discrete SAS+ state reached by π (``SASTask.successor`` from ``s_0``);
+* ``x`` — the *fixed* continuous states: the keyframe values of steps 0..j (``N.values``,
+  ``N.fixed = j``), assigned by the last numeric expansion on the path from the root (step 0,
+  the initial state, is fixed from the start: the ``Ref`` factors of step 0 pin it);
+* ``X̃`` — the *free* continuous states: the keyframe variables of the steps j+1..K of π;
+* ``Φ`` — the factors of π's keyframe graph (``keyframes_nlp(build_graph(domain, π))``) that
+  touch a free variable.
+
+Operations (the computation tree's two edges):
+
+* **discrete expansion** with an applicable operator a: the child ``(succ(s, a), x, X̃ ∪ x̃',
+  Φ ∪ φ')`` — prefix π + a, the same fixed values. Its cost is zero: no NLP is built.
+* **numeric expansion**: the NLP of the free states. Its factors are those of π's keyframe
+  graph that touch a free variable (or a variable with no value yet), its variables the keys
+  those factors touch; every variable whose value is already fixed is pinned by a ``Ref``
+  factor (the NLP solver's compaction substitutes it). It is solved with
+  :meth:`~ftamp.solvers.context.RunContext.solve_nlp` from a fresh seed, derived from the
+  run's seed and a counter of numeric expansions, so a node tried again gets a new attempt.
+  A solution is then checked against *all* factors of π's keyframe graph at the joint values
+  (a factor on fixed variables only that appears in the longer prefix counts too); a
+  violation there is a FAIL like an infeasible solve. On success the new node
+  ``(s, x', ∅, ∅)`` fixes every step of π (g_c = K).
+
+Score (thesis eq. f-score): ``f(N) = [c_TASK(s) + g_TAMP(N) + l(N), −g_c(N)]``, lowest first,
+with ``c_TASK(s)`` the length of a Fast Downward plan from ``s`` (the run's planner chain,
+:func:`~ftamp.solvers.planning.plan_once`, on the task with ``s`` as initial state; cached per
+discrete state — and each state on the plan found is cached with the rest of that plan's
+length, which is exact for an optimal planner and saves one call per state; a state with no
+plan is dropped, and an unreachable goal ends the run at the first call, on ``s_0``),
+``g_TAMP`` the prefix length K, ``l`` the computational level and ``g_c`` the number of fixed
+steps j. Remaining ties go to a random number drawn from the run's seed when the entry is
+pushed, then to the push order: the search is deterministic for a seed.
+
+The loop is the thesis' Algorithm, with the level rules as written there: a numeric expansion
+of N (success or FAIL) increments l(N) and reinserts N; its numeric child inherits the level
+N had; discrete children inherit N's current level. Three policies of the one search:
+
+* ``meta`` (Algorithm "TAMP meta-solver"): a node with free states is numerically expanded
+  whenever it is chosen; after a *successful* numeric expansion it is also discretely expanded
+  (its children keep the free states: joint optimisation of consecutive steps), after a FAIL
+  it is not. A node without free states is discretely expanded.
+* ``opt`` (optimisation-based): numeric expansion only at nodes that reach the discrete goal —
+  all keyframes of a candidate plan jointly; other nodes are discretely expanded.
+* ``sampling`` (sampling-based): numeric expansion of every node with free states, and discrete
+  expansion only of nodes without them — never two consecutive free states.
+
+Choices where the thesis is silent: a node is discretely expanded at most once (the
+pseudocode would add the same children again each time a reinserted node is expanded
+successfully); a node whose level would exceed ``max_level`` is not reinserted, and a prefix
+of ``max_depth`` actions is not expanded further, so the tree is finite and an exhausted tree
+is ``no_plan``; the root (no free states) is discretely expanded.
+
+A node at the discrete goal with every step fixed ends the run through
+:func:`~ftamp.solvers.trajectory.finish_with_trajectory` (the keyframes alone when
+``config.trajectory`` is off); if its trajectory fails, the node is dropped and the search goes
+on. Counters (``stats``): ``numeric_expansions`` (``numeric_inner`` of them at nodes not at the
+discrete goal, ``numeric_goal`` at the goal), ``numeric_failures``, ``numeric_time`` (seconds
+in numeric expansions: the thesis' compute metric), ``discrete_expansions``, ``nodes``
+(created), ``max_level`` (highest level reached), ``task_heuristic_calls``.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ftamp.errors import InputError
+from ftamp.nlp import FactoredNLP, Values
+from ftamp.nlp.assembly import Assembly
+from ftamp.nlp.factor import Ref
+from ftamp.pntc.builder import build_graph
+from ftamp.pntc.relax import keyframes_nlp
+from ftamp.solution import Solution, SolveStatus
+from ftamp.solvers.context import RunContext, Solver, planner_failure
+from ftamp.solvers.options import PlanningOptions
+from ftamp.solvers.planning import plan_once
+from ftamp.solvers.trajectory import finish_with_trajectory
+from ftamp.symbolic import PlannerStatus, SASTask
+
+__all__ = ["MetaOptions", "MetaSolver", "POLICIES", "DESCRIPTIONS"]
+
+POLICIES = ("meta", "opt", "sampling")
+
+DESCRIPTIONS = {
+    "meta": "TAMP meta-solver on the TAMP Computation Tree (numeric expansion chosen by the score)",
+    "opt": "TAMP Computation Tree, optimisation-based policy (numeric expansion of complete plans)",
+    "sampling": "TAMP Computation Tree, sampling-based policy (one free state at a time)",
+}
+
+#: the seed of the n-th numeric expansion of a run with seed s: s + _SEED_STRIDE · (n + 1)
+_SEED_STRIDE = 104_729
+
+
+@dataclass(frozen=True)
+class MetaOptions(PlanningOptions):
+    """The TAMP meta-solver (thesis ch. 7). Its variants differ in the policy."""
+
+    #: which expansions the search may choose: meta (the thesis' meta-solver), opt (numeric
+    #: expansion only at the discrete goal) or sampling (no two consecutive free states)
+    #: (default meta)
+    policy: str = "meta"
+    #: the longest plan prefix, in actions, that is expanded further (default 40)
+    max_depth: int = 40
+    #: the highest computational level of a node: a node whose level would exceed it is not
+    #: reinserted (default 20)
+    max_level: int = 20
+
+    def check(self) -> None:
+        super().check()
+        if self.policy not in POLICIES:
+            raise InputError(f"unknown policy {self.policy!r} (known: {', '.join(POLICIES)})",
+                             field="options.policy", value=self.policy)
+        if self.max_depth < 1:
+            raise InputError(f"max_depth must be a positive integer, got {self.max_depth}",
+                             field="options.max_depth", value=self.max_depth)
+        if self.max_level < 0:
+            raise InputError(f"max_level must be a non-negative integer, got {self.max_level}",
+                             field="options.max_level", value=self.max_level)
+
+
+@dataclass(eq=False)
+class _Node:
+    """A computational state: discrete state, prefix, fixed values (steps 0..fixed), level."""
+
+    state: tuple
+    plan: tuple
+    values: Values
+    fixed: int
+    level: int = 0
+    expanded: bool = False
+
+    @property
+    def n_free(self) -> int:
+        """|X̃|: the steps of the prefix whose keyframes are not assigned."""
+        return len(self.plan) - self.fixed
+
+
+class _Counters:
+    def __init__(self):
+        self.numeric_expansions = 0
+        self.numeric_inner = 0
+        self.numeric_goal = 0
+        self.numeric_failures = 0
+        self.numeric_time = 0.0
+        self.discrete_expansions = 0
+        self.nodes = 0
+        self.max_level = 0
+        self.task_heuristic_calls = 0
+
+    def to_dict(self) -> dict:
+        return dict(vars(self))
+
+
+class _Stop(Exception):
+    """The task planner ended the run (timeout or crash on a heuristic call)."""
+
+    def __init__(self, status: PlannerStatus):
+        self.status = status
+
+
+class MetaSolver(Solver):
+    """One search over the TAMP Computation Tree; ``policy`` picks the expansions allowed."""
+
+    default_options = MetaOptions()
+
+    def __init__(self, policy: str = "meta", name: str | None = None,
+                 options: MetaOptions | None = None):
+        if policy not in POLICIES:
+            raise InputError(f"unknown policy {policy!r} (known: {', '.join(POLICIES)})",
+                             field="policy", value=policy)
+        self.name = name or ("meta" if policy == "meta" else f"meta_{policy}")
+        self.description = DESCRIPTIONS[policy]
+        self.default_options = options or MetaOptions(policy=policy)
+
+    def _solve(self, domain, ctx: RunContext) -> Solution:
+        opts: MetaOptions = ctx.options
+        task = domain.task
+        counters = _Counters()
+        ctx.add_stats(counters.to_dict)
+        # c_TASK(s_0): an unreachable goal ends the run at this one planner call
+        res = plan_once(task, ctx)
+        if res.status is not PlannerStatus.SOLVED:
+            return ctx.planner_failed(res.status)
+        h_cache: dict[tuple, int | None] = {}
+        self._cache_plan(task, task.init, res.plan, h_cache)
+
+        def c_task(state) -> int | None:
+            if state not in h_cache:
+                counters.task_heuristic_calls += 1
+                sub = SASTask.derived(task.variables, task.operators, state, task.goal,
+                                      name=task.name)
+                r = plan_once(sub, ctx)
+                if r.status is PlannerStatus.SOLVED:
+                    self._cache_plan(task, state, r.plan, h_cache)
+                elif r.status is PlannerStatus.UNSOLVABLE:
+                    h_cache[state] = None
+                else:
+                    raise _Stop(r.status)
+            return h_cache[state]
+
+        rng = np.random.default_rng(ctx.seed)
+        order = itertools.count()
+        open_list: list = []
+
+        def push(node: _Node) -> None:
+            h = c_task(node.state)
+            if h is None:
+                return
+            counters.max_level = max(counters.max_level, node.level)
+            heapq.heappush(open_list, (h + len(node.plan) + node.level, -node.fixed,
+                                       float(rng.random()), next(order), node))
+
+        def reinsert(node: _Node) -> None:
+            node.level += 1
+            if node.level <= opts.max_level:
+                push(node)
+
+        graphs: dict[tuple, FactoredNLP] = {}
+
+        def kf_graph(plan: tuple) -> FactoredNLP:
+            g = graphs.get(plan)
+            if g is None:
+                g = keyframes_nlp(build_graph(domain, list(plan)))
+                graphs[plan] = g
+            return g
+
+        def numeric(node: _Node) -> _Node | None:
+            """Numeric_Expansion(N): all free states jointly, or None (FAIL)."""
+            t0 = time.perf_counter()
+            seed = ctx.seed + _SEED_STRIDE * (counters.numeric_expansions + 1)
+            counters.numeric_expansions += 1
+            if task.is_goal(node.state):
+                counters.numeric_goal += 1
+            else:
+                counters.numeric_inner += 1
+            try:
+                values = self._assign(kf_graph(node.plan), node, ctx, seed)
+            finally:
+                counters.numeric_time += time.perf_counter() - t0
+            ctx.report("nlp", plan=list(node.plan), feasible=values is not None)
+            if values is None:
+                counters.numeric_failures += 1
+                return None
+            counters.nodes += 1
+            return _Node(node.state, node.plan, values, len(node.plan), node.level)
+
+        def discrete(node: _Node) -> None:
+            if node.expanded or len(node.plan) >= opts.max_depth:
+                return
+            node.expanded = True
+            counters.discrete_expansions += 1
+            for op in task.applicable_operators(node.state):
+                counters.nodes += 1
+                push(_Node(task.successor(node.state, op), node.plan + (op.name,), node.values,
+                           node.fixed, node.level))
+
+        try:
+            counters.nodes += 1
+            push(_Node(task.init, (), Values(), 0))
+            while open_list:
+                if ctx.deadline.expired:
+                    return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
+                node = heapq.heappop(open_list)[-1]
+                goal = task.is_goal(node.state)
+                if goal and node.n_free == 0 and node.plan:
+                    plan = list(node.plan)
+                    ctx.stats.plans_tried += 1
+                    motion = finish_with_trajectory(domain, plan, node.values, ctx)
+                    if motion is not None:
+                        ctx.report("solved", plan=plan)
+                        return ctx.finish(SolveStatus.SOLVED, plan=plan, motion=motion)
+                    continue
+                if node.n_free > 0 and (opts.policy != "opt" or goal):
+                    child = numeric(node)
+                    if child is None:
+                        reinsert(node)
+                        continue
+                    push(child)
+                    reinsert(node)
+                if node.n_free == 0 or opts.policy != "sampling":
+                    discrete(node)
+        except _Stop as stop:
+            st, msg = planner_failure(stop.status)
+            return ctx.finish(st, msg)
+        if ctx.deadline.expired:
+            return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
+        return ctx.finish(SolveStatus.NO_PLAN, "computation tree exhausted (depth ≤ "
+                          f"{opts.max_depth}, level ≤ {opts.max_level})")
+
+    @staticmethod
+    def _cache_plan(task, state, plan, cache: dict) -> None:
+        """c_TASK of ``state`` and of every state along ``plan`` from it (the rest's length)."""
+        n = len(plan)
+        cache[state] = n
+        s = state
+        for i, op in enumerate(plan):
+            s = task.successor(s, op)
+            cache.setdefault(s, n - i - 1)
+
+    @staticmethod
+    def _assign(kf: FactoredNLP, node: _Node, ctx: RunContext, seed: int) -> Values | None:
+        """The values of every keyframe variable of ``kf`` with those of ``node`` kept, or
+        None: the factors touching a variable without a value (a free state), the valued
+        variables they touch pinned by ``Ref``, solved from ``seed``; then every factor of
+        ``kf`` checked at the joint values."""
+        known = node.values
+        unknown = {v.key for v in kf.variables
+                   if v.key not in known or (v.time is not None and v.time > node.fixed)}
+        sub = kf.subgraph(lambda f: any(k in unknown for k in f.keys))
+        pins = [Ref(k, known[k], name=f"Fixed({k})") for k in sub.keys if k not in unknown]
+        nlp = FactoredNLP(sub.variables, list(sub.factors) + pins, f"numeric({len(node.plan)})")
+        res = ctx.solve_nlp(nlp, seed=seed)
+        if not res.feasible:
+            return None
+        values = known.copy()
+        values.update({k: res.values[k] for k in unknown})
+        missing = [k for k in kf.keys if k not in values]
+        if missing:        # a variable no factor touches: not expected from Π, but keep it whole
+            return None
+        asm = Assembly(kf)
+        ev = asm.evaluate(asm.to_vector(values), jac=False)
+        if ev.bad_factor >= 0:
+            return None
+        viol = asm.factor_violations(ev.r)
+        tol = 2.0 * ctx.config.nlp.tol
+        return values if viol.size == 0 or float(np.max(viol)) <= tol else None
