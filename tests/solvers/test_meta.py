@@ -147,3 +147,19 @@ def test_unsolvable_geometry_is_a_result_within_the_time_limit(out_of_reach, nam
         sol.stats["numeric_failures"] == sol.stats["numeric_expansions"]
     if name != "meta_opt":       # the block is never picked: one node, tried at levels 0..2
         assert sol.status == SolveStatus.NO_PLAN and sol.stats["numeric_expansions"] == 3
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_unreachable_goal_is_no_plan_at_the_first_planner_call(tmp_path, name):
+    from ftamp.benchmarks import problem_path
+
+    text = problem_path("pick_place").read_text()
+    closed = text.replace("place: {targets: [table, red_table]}", "place: {targets: [table]}")
+    assert closed != text
+    p = tmp_path / "closed.yaml"
+    p.write_text(closed)
+    sol = get_solver(name).solve(_domain(p), SolverConfig(trajectory=False, time_limit=30.0),
+                                 problem_name="closed")
+    assert sol.status == SolveStatus.NO_PLAN and "unreachable" in sol.message
+    assert sol.stats["planner_calls"] == 1 and sol.stats["nlp_calls"] == 0
+    assert sol.stats["numeric_expansions"] == 0 and sol.time_s < 10.0

@@ -80,6 +80,7 @@ from ftamp.nlp.factor import Ref
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
+from ftamp.solvers.base import OutOfTime
 from ftamp.solvers.context import RunContext, Solver, planner_failure
 from ftamp.solvers.options import PlanningOptions
 from ftamp.solvers.planning import plan_once
@@ -195,6 +196,8 @@ class MetaSolver(Solver):
 
         def c_task(state) -> int | None:
             if state not in h_cache:
+                if ctx.deadline.expired:       # a wide expansion: one planner call per child
+                    raise OutOfTime
                 counters.task_heuristic_calls += 1
                 sub = SASTask.derived(task.variables, task.operators, state, task.goal,
                                       name=task.name)
