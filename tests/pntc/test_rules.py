@@ -26,7 +26,7 @@ def field_graphs():
 def test_the_derived_rule_sets():
     assert STUTTER_SAFE_RULES == {"ref_init", "ref_robot", "equal", "kin", "grasp", "pose",
                                   "collision", "self_collision", "base_fixed", "push_contact",
-                                  "push_support", "push_direction"}
+                                  "push_support", "push_direction", "stability"}
     assert STUTTER_TIES == {"equal", "base_fixed"}
     assert TWO_STEP_RULES == {"equal", "kin", "base_fixed"}
     assert COLLISION_RULES == {"collision", "self_collision", "traj_collision", "self_traj_collision"}

@@ -137,10 +137,9 @@ RULES: tuple[Rule, ...] = (
          "parent_X = S: X on the surface it rested on before the push", **_KEYFRAME),
     Rule("pose", "state", _clauses(("parent", keyframe.pose)), ("Pose",),
          "parent_X = S (a surface or block): X stable on it", **_KEYFRAME),
-    # a factor of one step, so stutter-safe in truth; marked unsafe (conservative: its
-    # conflicts are forbidden without repeat) until tests/pntc/test_rules.py's pin lists it
     Rule("stability", "state", _clauses(("parent", keyframe.stability)), ("Stability",),
-         "placement: stable: the centre of mass of X and all on it over its support's face"),
+         "placement: stable: the centre of mass of X and all on it over its support's face",
+         **_KEYFRAME),
     Rule("self_collision", "state", _clauses(("robot", collisions.self_collision)), ("Collision",),
          "each robot with itself", collision=True, **_KEYFRAME),
     Rule("collision", "state", _clauses(*collisions.CLAUSES), ("Collision",),
