@@ -20,7 +20,8 @@ from trust_helpers import domain, live_children, wait_gone
 LIMIT = 1.0
 MARGIN = 5.0
 SOLVERS = ["single_plan", "fnpp_t", "fnpp_trng", "mbts", "mbts_1", "mbts_2", "one_way",
-           "diverse_n1_eager", "diverse_n4_meta", "diverse_n4_meta_patterns"]
+           "diverse_n1_eager", "diverse_n4_meta", "diverse_n4_meta_patterns", "meta", "meta_opt",
+           "meta_sampling"]
 
 
 def test_every_registered_solver_is_covered():
@@ -55,7 +56,7 @@ def test_tiny_time_limit_stops_with_timeout_and_stats(solver):
         assert isinstance(st.get(key), (int, float)) and st[key] >= 0, key
     assert st["nlp_feasible"] + st["nlp_infeasible"] == st["nlp_calls"]
     assert sum(st["nlp_by_size"].values()) == st["nlp_calls"]
-    if solver.startswith(("fnpp", "single", "one_way", "diverse")):
+    if solver.startswith(("fnpp", "single", "one_way", "diverse", "meta")):
         assert st["planner_calls"] >= 1                # they start with a task planner call
     else:
         assert st["planner_calls"] == 1                # MBTS: one reachability check
