@@ -6,7 +6,8 @@ below are written on the gripper origin expressed in the object frame, p = −R�
 axes expressed in the object frame, which makes their meaning read directly off the box.
 
 * :class:`TopGrasp` — approach from above (gripper z = −object z), fingers across the slide
-  axis, the tool point ``depth`` below the top face, sliding within the box along ``axis``.
+  axis, the tool point ``depth`` below the top face (by default :func:`top_grasp_depth` of the
+  object's height: 2 cm, less for objects under 5 cm), sliding within the box along ``axis``.
 * :class:`TwoFingerGrasp` — the fingers close along object axis ``axis`` (either sign), the tool
   point centred between them and inside the box along the two other axes (any approach
   direction perpendicular to the fingers).
@@ -23,9 +24,22 @@ import numpy as np
 from ftamp.constraints._rot import local_in_parent, rotated_axis_inverse, rot_and_jr
 from ftamp.nlp.factor import Factor, Kind
 
-__all__ = ["TopGrasp", "TwoFingerGrasp", "TouchGrasp", "PANDA_MAX_OPENING", "box_sdf"]
+__all__ = ["TopGrasp", "TwoFingerGrasp", "TouchGrasp", "PANDA_MAX_OPENING", "GRASP_DEPTH",
+           "GRASP_CLEARANCE", "box_sdf", "top_grasp_depth"]
 
 PANDA_MAX_OPENING = 0.08  #: Franka hand: 2 × 0.04 m finger travel
+GRASP_DEPTH = 0.02        #: [m] tool point below the top face of a top grasp (objects >= 5 cm)
+GRASP_CLEARANCE = 0.005   #: [m] tool point above the half height of a low object
+
+
+def top_grasp_depth(height: float, depth: float = GRASP_DEPTH,
+                    clearance: float = GRASP_CLEARANCE) -> float:
+    """Depth of the tool point below the top face for an object of ``height``:
+    ``min(depth, height/2 − clearance)`` (never below 0). An object 5 cm tall or more is held
+    2 cm below its top as before; a lower one at its upper half, ``clearance`` above its middle,
+    so that the fingertips (≈1 cm beyond the tool point) stay off the surface it rests on — a
+    4 cm cube is held 1.5 cm below its top, 2.5 cm above its support."""
+    return float(max(min(depth, 0.5 * float(height) - clearance), 0.0))
 
 _AX = {"x": 0, "y": 1, "z": 2}
 _E = np.eye(3)
@@ -58,14 +72,16 @@ class TopGrasp(_RelativePoseFactor):
     ftype = "Grasp"
     __slots__ = ("axis", "depth", "margin", "opening")
 
-    def __init__(self, key: str, size, axis: str | int = "x", depth: float = 0.02, margin: float = 0.01,
-                 opening: float = PANDA_MAX_OPENING, entity: str = "", name: str | None = None):
+    def __init__(self, key: str, size, axis: str | int = "x", depth: float | None = None,
+                 margin: float = 0.01, opening: float = PANDA_MAX_OPENING, entity: str = "",
+                 name: str | None = None):
         self.size = np.asarray(size, dtype=float)
         self.axis = _axis(axis)
         if self.axis == 2:
             from ftamp.errors import InputError
             raise InputError("a top grasp slides along 'x' or 'y'", field="axis", value=axis)
-        self.depth = float(depth)
+        # None: fitted to the object's height (top_grasp_depth)
+        self.depth = top_grasp_depth(self.size[2]) if depth is None else float(depth)
         self.margin = float(margin)
         self.opening = float(opening)
         self.entity = entity

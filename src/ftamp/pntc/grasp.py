@@ -7,6 +7,7 @@ import numpy as np
 import pinocchio as pin
 
 from ftamp.constraints import TopGrasp, TouchGrasp, TwoFingerGrasp
+from ftamp.constraints.grasp import PANDA_MAX_OPENING, top_grasp_depth
 from ftamp.geometry.shapes import Sphere
 from ftamp.nlp import Factor
 from ftamp.pntc.geometry import object_extents
@@ -48,13 +49,22 @@ class GraspModel:
     def model(self, x: str) -> tuple[str, int]:
         """The grasp model of object x and its axis (top: the slide axis; two-finger: the axis
         the fingers close along; touch: -1). The most general allowed model: two-finger grasps
-        include top grasps."""
+        include top grasps.
+
+        Two-finger grasps close along the object's thinnest horizontal axis (x or y) when it
+        fits the gripper's opening: an object rests on its support with its z axis up, so
+        closing along z would need a finger under it (a 6×6×5 cm box could not be picked from a
+        table). Only an object too wide for the opening along x and y (a plate lying flat) is
+        gripped along z."""
         obj = self.w.objects[x]
         size = object_extents(obj)
         g = next((m for m in ("two_finger", "top", "touch") if m in obj.grasps), "top")
         if g == "top":
             return g, 0 if size[0] >= size[1] else 1
         if g == "two_finger":
+            horizontal = 0 if size[0] <= size[1] else 1
+            if size[horizontal] <= PANDA_MAX_OPENING:
+                return g, horizontal
             return g, int(np.argmin(size))
         return g, -1
 
@@ -84,7 +94,8 @@ class GraspModel:
         g, axis = self.model(x)
         name = f"Grasp({key})"
         if g == "top":
-            return TopGrasp(key, size, axis=axis, entity=x, name=name)
+            return TopGrasp(key, size, axis=axis, depth=top_grasp_depth(size[2]), entity=x,
+                            name=name)
         if g == "two_finger":
             return TwoFingerGrasp(key, size, axis=axis, entity=x, name=name)
         radius = obj.shape.radius if isinstance(obj.shape, Sphere) else None

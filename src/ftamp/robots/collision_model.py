@@ -3,9 +3,13 @@
 The optimiser never sees the URDF meshes (≈6.5 µs per mesh–box query even in C++); it sees a small
 set of primitive shapes rigidly attached to link frames, each of which *contains* its link's
 collision mesh (conservative: a distance computed on the approximation is never larger than the
-true one). The Panda uses one capsule per link (11 bodies incl. hand and fingers), fitted to the
-mesh vertices (see :func:`fit_capsule`); capsules follow a link's elongated shape with ≈1.5–2 cm
-of bloat, where a similar count of spheres would be far looser.
+true one). The Panda uses one body per link (11 bodies incl. hand and fingers): a capsule per
+arm link, fitted to the mesh vertices (see :func:`fit_capsule`) — capsules follow a link's
+elongated shape with ≈1.5–2 cm of bloat, where a similar count of spheres would be far looser —
+and a box each for the hand and the fingers, the bounding box of the link's collision geometry
+in the link frame (see :func:`fit_box`): these are block-shaped, and they are what meets the
+object held and the table under it; any capsule containing a finger reaches ≥ 4 mm further
+beyond its tip, the hand's reached 1.5 cm further towards the fingers.
 
 Self-collision pair rule (:func:`self_collision_pairs`): two bodies are checked unless
 (a) they hang on the same pinocchio joint or on joints at tree distance 1 (adjacent links: they
@@ -23,10 +27,10 @@ import pinocchio as pin
 
 from ftamp.errors import InvalidValueError
 from ftamp.geometry.distance import signed_distance
-from ftamp.geometry.shapes import Capsule, Shape
+from ftamp.geometry.shapes import Box, Capsule, Shape
 
-__all__ = ["CollisionBody", "capsule_between", "fit_capsule", "segment_distances",
-           "self_collision_pairs"]
+__all__ = ["CollisionBody", "box_between", "capsule_between", "fit_box", "fit_capsule",
+           "segment_distances", "self_collision_pairs"]
 
 
 @dataclass(frozen=True)
@@ -61,6 +65,33 @@ def capsule_between(a, b, radius: float) -> tuple[np.ndarray, Capsule]:
         # rotation taking e_z to z (Rodrigues about e_z × z)
         T[:3, :3] = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), z).matrix()
     return T, Capsule(length, radius)
+
+
+def box_between(lo, hi) -> tuple[np.ndarray, Box]:
+    """Local pose (4×4, axes of the frame, origin at the centre) and box of the axis-aligned box
+    with corners ``lo`` and ``hi`` (in the frame's coordinates)."""
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    T = np.eye(4)
+    T[:3, 3] = 0.5 * (lo + hi)
+    return T, Box(tuple((hi - lo).tolist()))
+
+
+def fit_box(points, margin: float = 1e-4, step: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
+    """Corners ``(lo, hi)`` of an axis-aligned box containing every point: the points' bounding
+    box grown by ``margin`` and rounded outwards to multiples of ``step`` (conservative by
+    construction). Used offline to produce the Panda finger constants in
+    :mod:`ftamp.robots.panda`."""
+    P = np.asarray(points, dtype=float)
+    if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] < 1:
+        raise InvalidValueError("need an (N, 3) array of points, N >= 1", field="points",
+                                value=P.shape)
+    lo = P.min(axis=0) - margin
+    hi = P.max(axis=0) + margin
+    if step > 0:
+        lo = np.floor(lo / step + 1e-9) * step
+        hi = np.ceil(hi / step - 1e-9) * step
+    return lo, hi
 
 
 def segment_distances(points, a, b) -> np.ndarray:

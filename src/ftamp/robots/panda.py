@@ -3,12 +3,21 @@
 * ``q`` = the 7 arm joints (``panda(...)``) or ``[x, y, θ] + 7 arm joints`` (``mobile_panda``).
   The finger joints are locked at ``finger_opening`` (default 0.04 m each, fully open).
 * Gripper frame: ``panda_hand_tcp`` (0.1034 m in front of the flange ``panda_hand``).
-* Collision bodies: one capsule per link (link0…link7, hand, two fingers = 11), fitted offline
-  with :func:`ftamp.robots.collision_model.fit_capsule` to the vertices of the URDF collision
-  meshes (convex hulls, ≤152 vertices) and the finger boxes, endpoints rounded to 0.1 mm and
-  the radius recomputed exactly and rounded *up* to 1 mm (≥0.5 mm margin). Bloat over the
-  meshes is ≈1.5–2 cm on the arm links, ≈0.5 cm on the fingers. A test samples the mesh
-  vertices and triangle points at random configurations and checks they lie inside.
+* Collision bodies (11): one capsule per arm link (link0…link7, :data:`PANDA_CAPSULES`), fitted
+  offline with :func:`ftamp.robots.collision_model.fit_capsule` to the vertices of the URDF
+  collision meshes (convex hulls, ≤152 vertices), endpoints rounded to 0.1 mm and the radius
+  recomputed exactly and rounded *up* to 1 mm (≥0.5 mm margin); bloat over the meshes is
+  ≈1.5–2 cm. One box each for the hand and the two fingers (:data:`PANDA_BOXES`), the bounding
+  box in the link frame of the hand's mesh (102 vertices) and of a finger's four URDF collision
+  boxes, grown by 0.1 mm and rounded outwards to 0.1 mm
+  (:func:`ftamp.robots.collision_model.fit_box`). Hand: 63.6 × 204.7 × 92.2 mm, its bottom
+  (the finger side) 3.7 cm above the tool point ``panda_hand_tcp``; fingers: 22.2 × 26.3 ×
+  54.4 mm, their tips 9.6 mm beyond the tool point. The capsules they replace reached 2.2 cm
+  above and 16.9 mm beyond it: with a 1 cm collision margin a top grasp 2 cm deep put the palm
+  into the held object, and the fingertips stayed off a table only for grasps more than 2.7 cm
+  above it (small boxes at the edge of the workspace could not be picked).
+  Tests sample the mesh vertices and triangle points at random configurations and check they
+  lie inside (tests/robots/test_collision_model.py, tests/robots/test_finger_model.py).
 """
 
 from __future__ import annotations
@@ -21,10 +30,10 @@ import pinocchio as pin
 
 from ftamp.errors import RobotModelError
 from ftamp.geometry.se3 import as_se3
-from ftamp.robots.collision_model import CollisionBody, capsule_between
+from ftamp.robots.collision_model import CollisionBody, box_between, capsule_between
 from ftamp.robots.model import RobotModel, load_urdf
 
-__all__ = ["PANDA_CAPSULES", "PANDA_HOME", "mobile_panda", "panda", "panda_collision_bodies",
+__all__ = ["PANDA_BOXES", "PANDA_CAPSULES", "PANDA_HOME", "mobile_panda", "panda", "panda_collision_bodies",
            "panda_package_dir", "panda_urdf_path"]
 
 #: (link, segment start, segment end, radius) in the link frame; see the module docstring.
@@ -37,9 +46,15 @@ PANDA_CAPSULES: tuple[tuple[str, tuple[float, float, float], tuple[float, float,
     ("panda_link5", (-0.0002, 0.0637, 0.0035), (0.0002, 0.0103, -0.2451), 0.068),
     ("panda_link6", (0.0213, 0.0106, 0.0042), (0.0855, 0.0078, -0.0005), 0.076),
     ("panda_link7", (-0.005, -0.0052, 0.073), (0.0325, 0.034, 0.0818), 0.05),
-    ("panda_hand", (-0.0002, -0.0756, 0.0213), (-0.0002, 0.06, 0.0314), 0.05),
-    ("panda_leftfinger", (0.0, 0.014, 0.0068), (0.0, 0.0104, 0.0439), 0.018),
-    ("panda_rightfinger", (0.0, -0.014, 0.0068), (0.0, -0.0104, 0.0439), 0.018),
+)
+
+#: (link, lower corner, upper corner) of the hand's and each finger's box in the link frame
+#: (z: towards the tool point, which is at z = 0.1034 in the hand frame and z = 0.045 in the
+#: finger frames); see the module docstring
+PANDA_BOXES: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float]], ...] = (
+    ("panda_hand", (-0.0318, -0.1041, -0.0261), (0.0318, 0.1006, 0.0661)),
+    ("panda_leftfinger", (-0.0111, -0.0002, 0.0002), (0.0111, 0.0261, 0.0546)),
+    ("panda_rightfinger", (-0.0111, -0.0261, 0.0002), (0.0111, 0.0002, 0.0546)),
 )
 
 #: Franka's "ready" configuration of the 7 arm joints.
@@ -65,11 +80,16 @@ def panda_urdf_path() -> Path:
 
 
 def panda_collision_bodies(prefix: str = "") -> list[CollisionBody]:
-    """The 11 capsules of :data:`PANDA_CAPSULES` as collision bodies on the link frames."""
+    """The 8 capsules of :data:`PANDA_CAPSULES` and the 3 boxes (hand, fingers) of
+    :data:`PANDA_BOXES` as collision bodies on the link frames (in that order)."""
     out = []
     for link, a, b, r in PANDA_CAPSULES:
         T, cap = capsule_between(a, b, r)
         out.append(CollisionBody(name=prefix + link, frame=prefix + link, local_pose=T, shape=cap,
+                                 link=prefix + link))
+    for link, lo, hi in PANDA_BOXES:
+        T, box = box_between(lo, hi)
+        out.append(CollisionBody(name=prefix + link, frame=prefix + link, local_pose=T, shape=box,
                                  link=prefix + link))
     return out
 
