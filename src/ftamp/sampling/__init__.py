@@ -1,12 +1,21 @@
 """Sampling many diverse solutions of one factored NLP: MCTS over assignment orders (thesis
-ch. 6, "Learning Efficient Constraint Graph Sampling"). This layer sits on :mod:`ftamp.nlp` and
-:mod:`ftamp.pntc` only (no solvers, no torch)."""
+ch. 6, "Learning Efficient Constraint Graph Sampling").
+
+>>> from ftamp.sampling import SamplingProblem, generate_solutions, UCTPolicy, GenerateConfig
+>>> problem = SamplingProblem.from_plan(domain, "pick B Q B_init;place B Q red_table")  # doctest: +SKIP
+>>> result = generate_solutions(problem, UCTPolicy(), GenerateConfig(budget_s=10), seed=0)  # doctest: +SKIP
+>>> len(result.samples), result.samples_per_s  # doctest: +SKIP
+
+This layer sits on :mod:`ftamp.nlp` and :mod:`ftamp.pntc` only (no solvers, no torch).
+"""
 
 from ftamp.sampling.problem import SampleCheck, SamplingProblem, parse_plan
 from ftamp.sampling.structure import (MAX_VARIABLES, AssignmentStructure, FactorSpec, PruneReason,
                                       PruningRules, TransitionGraph, VariableSpec)
+from ftamp.sampling.transitions import ConditionalSampler, Operation, SamplerConfig, ambient_sample
 
 __all__ = [
     "AssignmentStructure", "VariableSpec", "FactorSpec", "PruningRules", "PruneReason",
     "TransitionGraph", "MAX_VARIABLES", "SamplingProblem", "SampleCheck", "parse_plan",
+    "ConditionalSampler", "SamplerConfig", "Operation", "ambient_sample",
 ]
