@@ -82,6 +82,7 @@ def test_the_old_centre_reproduces_the_local_minimum(monkeypatch):
     _, nlp = _tower()
     init = sample_values(nlp, np.random.default_rng(0))
     r = AugmentedLagrangian(ALConfig()).solve(nlp, init=init, seed=0)
-    assert not r.feasible and 1e-4 < r.max_violation < 1e-3
-    worst = nlp.factors[int(np.argmax(r.violations))]
-    assert worst.name == "SelfCollision(Q@8)", worst.name
+    assert not r.feasible and r.max_violation > 1e-4
+    # stalled in a grasp on the wrong side: a pick's kinematics and grasp stay violated
+    worst = [nlp.factors[int(i)].name for i in np.argsort(-r.violations)[:3]]
+    assert any(n.startswith("Kin(") and "pick" in n for n in worst), worst

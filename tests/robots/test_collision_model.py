@@ -56,10 +56,14 @@ def test_capsules_contain_link_meshes(make):
                 Pw = P @ np.asarray(data.oMi[jid].rotation).T + np.asarray(data.oMi[jid].translation)
                 inside = np.zeros(len(Pw), dtype=bool)
                 for i in idx:
-                    cap = robot.collision_bodies[i].shape
-                    a = pos[i] - 0.5 * cap.length * rot[i][:, 2]
-                    b = pos[i] + 0.5 * cap.length * rot[i][:, 2]
-                    inside |= segment_distances(Pw, a, b) <= cap.radius + TOL
+                    shape = robot.collision_bodies[i].shape
+                    if isinstance(shape, Box):   # the hand and the fingers
+                        local = (Pw - pos[i]) @ rot[i]
+                        inside |= np.all(np.abs(local) <= np.asarray(shape.size) / 2 + TOL, axis=1)
+                        continue
+                    a = pos[i] - 0.5 * shape.length * rot[i][:, 2]
+                    b = pos[i] + 0.5 * shape.length * rot[i][:, 2]
+                    inside |= segment_distances(Pw, a, b) <= shape.radius + TOL
                 assert inside.all(), f"{link}: {np.sum(~inside)} of {len(Pw)} points outside"
 
 
@@ -105,16 +109,18 @@ def test_capsule_box_gradient_through_robot_jacobian(arm):
     rng = np.random.default_rng(2)
     box_T = pose_vec_to_matrix(np.array([0.6, 0.2, 0.4, 0.3, 0.1, 0.2]))
     h = np.array([0.1, 0.15, 0.05])
-    L = np.array([b.shape.length for b in arm.collision_bodies])
-    r = np.array([b.shape.radius for b in arm.collision_bodies])
+    caps = [i for i, b in enumerate(arm.collision_bodies) if not isinstance(b.shape, Box)]
+    L = np.array([arm.collision_bodies[i].shape.length for i in caps])
+    r = np.array([arm.collision_bodies[i].shape.radius for i in caps])
 
     def dist(q):
         pos, rot = arm.fk(q).collision_poses()
-        return capsule_box_distances(box_T[:3, :3], box_T[:3, 3], h, rot, pos, L, r)
+        return capsule_box_distances(box_T[:3, :3], box_T[:3, 3], h, rot[caps], pos[caps], L, r)
 
     q = arm.home + 0.1 * rng.normal(size=7)
     res = dist(q)
     _, _, J = arm.fk(q).collision_jacobians()
+    J = J[caps]
     g = np.einsum("ni,nij->nj", res.grad_b, J)
     eps = 1e-6
     fd = np.stack([(dist(q + e).d - dist(q - e).d) / (2 * eps) for e in np.eye(7) * eps], axis=1)
