@@ -9,6 +9,10 @@ ch. 6, "Learning Efficient Constraint Graph Sampling").
 This layer sits on :mod:`ftamp.nlp` and :mod:`ftamp.pntc` only (no solvers, no torch).
 """
 
+from ftamp.sampling.mcts import (WARM_START_FORMAT, WARM_START_VERSION, GenerateConfig, Policy,
+                                 RandomPolicy, Sample, SamplingResult, SequencePolicy, UCTPolicy,
+                                 WarmStart, expert_joint, expert_one_by_one, generate_solutions,
+                                 one_by_one_order)
 from ftamp.sampling.problem import SampleCheck, SamplingProblem, parse_plan
 from ftamp.sampling.structure import (MAX_VARIABLES, AssignmentStructure, FactorSpec, PruneReason,
                                       PruningRules, TransitionGraph, VariableSpec)
@@ -17,5 +21,8 @@ from ftamp.sampling.transitions import ConditionalSampler, Operation, SamplerCon
 __all__ = [
     "AssignmentStructure", "VariableSpec", "FactorSpec", "PruningRules", "PruneReason",
     "TransitionGraph", "MAX_VARIABLES", "SamplingProblem", "SampleCheck", "parse_plan",
-    "ConditionalSampler", "SamplerConfig", "Operation", "ambient_sample",
+    "ConditionalSampler", "SamplerConfig", "Operation", "ambient_sample", "GenerateConfig",
+    "Sample", "SamplingResult", "Policy", "UCTPolicy", "SequencePolicy", "RandomPolicy",
+    "WarmStart", "WARM_START_FORMAT", "WARM_START_VERSION", "generate_solutions",
+    "expert_joint", "expert_one_by_one", "one_by_one_order",
 ]
