@@ -74,9 +74,12 @@ def test_uct_rewards_and_lambda(toy):
     pol = UCTPolicy(c=1.0)
     res = generate_solutions(toy, pol, GenerateConfig(max_rollouts=30), seed=0)
     assert res.rollouts == 30 and len(res.samples) >= 20
-    costs = [o.work * GenerateConfig().seconds_per_work for o in res.operations]
-    # ĉ is the mean cost of a rollout, λ = 1/(ĉ+1)
-    assert pol.c_hat == pytest.approx(sum(costs) / 30)
+    cfg = GenerateConfig()
+    costs = [cfg.seconds_per_operation + cfg.seconds_per_work * o.work for o in res.operations]
+    assert costs == [cfg.operation_cost(o) for o in res.operations]
+    # ĉ is the compute cost per valid sample, λ = 1/(ĉ+1)
+    assert pol.goals == len(res.samples)
+    assert pol.c_hat == pytest.approx(sum(costs) / len(res.samples))
     assert pol.lam == pytest.approx(1 / (pol.c_hat + 1))
     root = pol.root
     assert root.m == 30

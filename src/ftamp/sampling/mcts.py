@@ -14,13 +14,20 @@ transitions, no learning).
 
 Rewards. A transition costs ``r_t`` (its compute time); reaching the full assignment earns
 ``r_g = 1``; a node's value is ``Q = (1−λ)·P(goal) − λ·E[cost to the end]`` with
-``λ = 1/(ĉ+1)`` and ``ĉ`` the running mean cost of a rollout. Each node keeps the sums of its
-rollouts' goal indicators and costs, so ``Q`` always uses the current ``λ``. UCT picks the child
-maximising ``Q + c·(1−λ)·√(ln M / m)`` (``c`` in units of the goal reward ``1−λ``).
+``λ = 1/(ĉ+1)``. ``ĉ`` is the running estimate of the compute cost *of one valid sample* (all
+cost so far / samples so far; all cost so far before the first): then ``Q/(1−λ) = P − C/ĉ``,
+Dinkelbach's scalarisation of the ratio "samples per second", whose optimum is the order that
+maximises the sample rate — the chapter's claim for its λ. Reading ``ĉ`` as the mean cost of a
+*rollout* (failed ones included) has a degenerate fixed point: a cheap first step that always
+fails downstream scores near 0 and beats every order that succeeds at above-average cost (seen
+on pick_place: ``∅ → {Q_2}`` chosen 136 times in 20 s, nothing after it ever succeeding). Each
+node keeps the sums of its rollouts' goal indicators and costs, so ``Q`` always uses the
+current ``λ``. UCT picks the child maximising ``Q + c·(1−λ)·√(ln M / m)`` (``c`` in units of
+the goal reward ``1−λ``).
 
-The cost of an operation is, by default, its *work* (the solver's residual evaluations × the
-subproblem's rows, × ``seconds_per_work`` to read as seconds): then every decision is a function
-of the seed alone, and a run with the same seed repeats the same operations — a wall-clock
+The cost of an operation is, by default, a model of its time from its *work* (a fixed part plus
+the solver's residual evaluations × the subproblem's rows, in seconds): then every decision is a
+function of the seed alone, and a run with the same seed repeats the same operations — a wall-clock
 budget only decides how many. ``cost="time"`` uses the measured wall time, as the thesis does
 (decisions then depend on the machine's timing).
 """
@@ -65,10 +72,12 @@ class GenerateConfig:
     max_samples: int | None = None
     #: cost of an operation: ``"work"`` (deterministic) or ``"time"`` (measured wall time)
     cost: str = "work"
-    #: seconds per unit of work (evaluation × row) when ``cost="work"``: only the unit costs
-    #: are read in — λ = 1/(ĉ+1) makes every decision independent of it (3e-5, measured on
-    #: pick_place: 2-core VM, collision-dominated evaluations)
-    seconds_per_work: float = 3e-5
+    #: ``cost="work"``: an operation costs ``seconds_per_operation + seconds_per_work × work``
+    #: (work = evaluations × rows) — fitted on pick_place's operations (2-core VM: 19–28 µs per
+    #: evaluation × row for the collision-heavy ones, ~3 ms fixed for the light ones)
+    seconds_per_work: float = 2.5e-5
+    #: the fixed part of an operation's cost when ``cost="work"`` (3e-3)
+    seconds_per_operation: float = 3e-3
     #: the conditional sampling operations
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
     #: pruning of the transitions the policies choose from
@@ -88,6 +97,15 @@ class GenerateConfig:
         if not self.seconds_per_work > 0:
             raise InputError("seconds_per_work must be positive", field="seconds_per_work",
                              value=self.seconds_per_work)
+        if not self.seconds_per_operation >= 0:
+            raise InputError("seconds_per_operation must be non-negative",
+                             field="seconds_per_operation", value=self.seconds_per_operation)
+
+    def operation_cost(self, op: "Operation") -> float:
+        """The cost ``r_t`` of an executed operation, in seconds."""
+        if self.cost == "time":
+            return op.time_s
+        return self.seconds_per_operation + self.seconds_per_work * op.work
 
 
 @dataclass(frozen=True)
@@ -224,6 +242,7 @@ class UCTPolicy(Policy):
         super().reset(graph, rng)
         self.root = _Node()
         self.rollouts = 0
+        self.goals = 0
         self.total_cost = 0.0
         if self.warm_start is not None:
             self.warm_start.require(graph.structure)
@@ -232,9 +251,10 @@ class UCTPolicy(Policy):
     # -- λ and Q ---------------------------------------------------------------------------
     @property
     def c_hat(self) -> float:
-        """ĉ: the mean cost of a rollout so far (the warm start's before the first)."""
+        """ĉ: the compute cost per valid sample so far — all cost / samples (all cost before
+        the first sample); the warm start's before the first rollout."""
         if self.rollouts:
-            return self.total_cost / self.rollouts
+            return self.total_cost / max(1, self.goals)
         if self.warm_start is not None:
             return self.warm_start.mean_cost
         return 0.0
@@ -270,6 +290,7 @@ class UCTPolicy(Policy):
 
     def update(self, history, costs, goal):
         self.rollouts += 1
+        self.goals += int(bool(goal))
         total = float(sum(costs))
         self.total_cost += total
         n = self.root
@@ -324,7 +345,7 @@ class UCTPolicy(Policy):
 @dataclass(frozen=True)
 class WarmStart:
     """Per tree node (a sequence of variable groups), the mean goal indicator and mean cost of
-    previous problems of one family; ``mean_cost`` is their ĉ. A small versioned JSON file
+    previous problems of one family; ``mean_cost`` is their ĉ (cost per valid sample). A small versioned JSON file
     (:meth:`save`, :meth:`load`) tied to the structure's signature."""
 
     signature: str
@@ -498,7 +519,7 @@ def generate_solutions(problem: SamplingProblem, policy: Policy | None = None,
             op = sampler.run(state, target, values, rng_ops)
             ops.append(op)
             compute += op.time_s
-            costs.append(op.time_s if cfg.cost == "time" else op.work * cfg.seconds_per_work)
+            costs.append(cfg.operation_cost(op))
             if not op.success:
                 ok = False
                 break
