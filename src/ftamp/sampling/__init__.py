@@ -9,6 +9,7 @@ ch. 6, "Learning Efficient Constraint Graph Sampling").
 This layer sits on :mod:`ftamp.nlp` and :mod:`ftamp.pntc` only (no solvers, no torch).
 """
 
+from ftamp.sampling.coverage import CELL_SIZES, cell_sizes, normalised_coverage, projected_coverage
 from ftamp.sampling.mcts import (WARM_START_FORMAT, WARM_START_VERSION, GenerateConfig, Policy,
                                  RandomPolicy, Sample, SamplingResult, SequencePolicy, UCTPolicy,
                                  WarmStart, expert_joint, expert_one_by_one, generate_solutions,
@@ -24,5 +25,6 @@ __all__ = [
     "ConditionalSampler", "SamplerConfig", "Operation", "ambient_sample", "GenerateConfig",
     "Sample", "SamplingResult", "Policy", "UCTPolicy", "SequencePolicy", "RandomPolicy",
     "WarmStart", "WARM_START_FORMAT", "WARM_START_VERSION", "generate_solutions",
-    "expert_joint", "expert_one_by_one", "one_by_one_order",
+    "expert_joint", "expert_one_by_one", "one_by_one_order", "CELL_SIZES", "cell_sizes",
+    "projected_coverage", "normalised_coverage",
 ]
