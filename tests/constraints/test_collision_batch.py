@@ -192,6 +192,20 @@ def _central_differences(f, x, h):
     return np.array(cols).T
 
 
+def _capsule_only(f):
+    """``f`` restricted to its capsule bodies (None when it has no such pair or is all
+    capsules already)."""
+    from ftamp.geometry.shapes import Capsule
+
+    ia = [i for i, b in enumerate(f.bodies_a) if isinstance(b.shape, Capsule)]
+    ib = [j for j, b in enumerate(f.bodies_b) if isinstance(b.shape, Capsule)]
+    pairs = [(ia.index(i), ib.index(j)) for i, j in f.pairs if i in ia and j in ib]
+    if f._capsules is not None or not pairs:
+        return None
+    return Collision([f.bodies_a[i] for i in ia], [f.bodies_b[j] for j in ib], f.margin,
+                     pairs=pairs, cull=f.cull, entities=f.entities, name=f"{f.name}[capsules]")
+
+
 def test_jacobian_matches_finite_differences(keyframe_graph):
     """The compiled Jacobian is the derivative of the compiled residual, on the rows that are
     live: pairs whose exact distance (``distances``, no culling) is at least 1 mm inside
@@ -202,7 +216,16 @@ def test_jacobian_matches_finite_differences(keyframe_graph):
     n_live = {"capsule": 0, "coal": 0}
     for seed in range(3):
         vals = sample_values(nlp, np.random.default_rng(seed))
-        for f, x in zip(*_collisions(nlp, vals)):
+        fs, xs = _collisions(nlp, vals)
+        # the Panda's hand and fingers are boxes, so its factors go through coal; their arm
+        # links alone (all capsules) exercise the capsule pass
+        for f, x in list(zip(fs, xs)):
+            g = _capsule_only(f)
+            if g is not None:
+                at = dict(zip(f.keys, x))
+                fs.append(g)
+                xs.append([at[k] for k in g.keys])
+        for f, x in zip(fs, xs):
             live = f.distances(dict(zip(f.keys, x))) < f.margin + f.cull - 1e-3
             if not live.any():
                 continue
@@ -215,7 +238,7 @@ def test_jacobian_matches_finite_differences(keyframe_graph):
             np.testing.assert_allclose(J / scale, fd / scale, rtol=tol, atol=tol,
                                        err_msg=f"{f.name}, seed {seed}")
             n_live["capsule" if f._capsules is not None else "coal"] += int(live.sum())
-    assert n_live["capsule"] >= 50 and n_live["coal"] >= 10, n_live  # 79 and 16
+    assert n_live["capsule"] >= 40 and n_live["coal"] >= 50, n_live  # 53 and 95
 
 
 def test_compaction_checks_fixed_collisions_without_compiling_batches(traj_graph, monkeypatch):

@@ -41,12 +41,13 @@ def test_random_starts_mostly_reach_feasibility(problem, plan, need):
 
 
 def test_small_initial_damping_falls_into_the_folded_arm_minimum():
-    """The handover from random start 11: the old initial damping stalls at centimetres with
-    a collision, the Kin and the grasp of the pick violated; the default converges."""
+    """The handover from random start 34 (of 0..39, 34 and 36 do this with the fitted hand):
+    the old initial damping stalls at centimetres with a collision, the Kin and the grasp of
+    the pick violated; the default converges."""
     nlp = _keyframes("two_robot_stack", ["pick B Q B_init", "handover B Q W", "place B W A"])
-    init = sample_values(nlp, np.random.default_rng(11))
-    old = AugmentedLagrangian(ALConfig(damping0=1e-3)).solve(nlp, init=init, seed=11)
-    new = AugmentedLagrangian(ALConfig()).solve(nlp, init=init, seed=11)
+    init = sample_values(nlp, np.random.default_rng(34))
+    old = AugmentedLagrangian(ALConfig(damping0=1e-3)).solve(nlp, init=init, seed=34)
+    new = AugmentedLagrangian(ALConfig()).solve(nlp, init=init, seed=34)
     assert not old.feasible and old.max_violation > 1e-2
     worst = {nlp.factors[i].ftype for i in np.argsort(-old.violations)[:3]}
     assert worst & {"TwoFingerGrasp", "Kin"}, worst

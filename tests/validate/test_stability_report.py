@@ -85,8 +85,10 @@ def test_a_leaning_centre_tower_is_reported_unstable(stable_solution):
     assert not r.of_kind("stability")
     assert not [v for v in r.of_kind("placement") if v.step == last]
     r = validate_solution(domain_from_problem(_problem("stable")), lean)
-    (v,) = r.of_kind("stability")
-    assert v.step == last and v.entities == ("B", "C", "A")
+    # B and C on A topple (the whole tower on the pad may too, depending on where the solve
+    # put A on the pad)
+    (v,) = [v for v in r.of_kind("stability") if v.entities == ("B", "C", "A")]
+    assert v.step == last
     assert v.magnitude == pytest.approx(0.011 - 1e-3, abs=1e-4)
     assert "topples" in v.message and not r.ok
 
