@@ -31,7 +31,7 @@ from ftamp.scene.problem import Problem
 from ftamp.solution import Solution, SolveStatus, file_sha256
 
 __all__ = ["DEFAULT_PROBLEM", "Solution", "SolveStatus", "check", "default_solver", "load",
-           "solution_problem", "explain", "draw_explanation",
+           "solution_problem", "explain", "draw_explanation", "sample", "SampleRun",
            "load_solution", "OutputError", "render", "save_solution", "summary_text", "snapshots", "solve", "validate", "validator_available",
            "write_outputs"]
 
@@ -218,6 +218,80 @@ def draw_explanation(domain_or_problem, explanation, path: str | os.PathLike) ->
     names = set(explanation.factors)
     return draw_factor_graph(g, path, highlight_factors=[f for f in g.nlp.factors if f.name in names],
                              title="; ".join(explanation.plan)).path
+
+
+@dataclasses.dataclass(frozen=True)
+class SampleRun:
+    """What :func:`sample` produced: the plan sampled, one :class:`Solution` (keyframes) per
+    valid sample, each checked by the independent validator, and the run's figures."""
+
+    plan: tuple[str, ...]
+    solutions: tuple[Solution, ...]
+    validated: int            #: samples the validator accepted (every one, or a bug)
+    samples_per_s: float      #: valid samples per second, the policy's overhead included
+    coverage: float           #: occupied cells over all variables (projected coverage)
+    rollouts: int
+    wall_s: float
+
+    @property
+    def status(self) -> str:
+        return "sampled" if self.solutions else "no_samples"
+
+    def to_dict(self) -> dict:
+        return {"status": self.status, "plan": list(self.plan), "n_samples": len(self.solutions),
+                "samples_per_s": round(self.samples_per_s, 4), "coverage": self.coverage,
+                "validated": self.validated, "rollouts": self.rollouts,
+                "wall_s": round(self.wall_s, 3)}
+
+
+def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | None = None, *,
+           n: int = 100, time_limit: float = 60.0, seed: int = 0,
+           progress: Callable[[dict], None] | None = None) -> SampleRun:
+    """Many diverse keyframe solutions of one plan's factored NLP (thesis ch. 6: MCTS over
+    assignment orders, :mod:`ftamp.sampling`), up to ``n`` within ``time_limit`` seconds.
+    ``plan``: the task plan (default: the first plan the Factored-NLP Planner solves, keyframes
+    only). Every sample is checked by the validator. A plan that does not apply, ``n`` ≤ 0 or a
+    time limit ≤ 0 is bad input; no valid sample within the budget is a result (no samples)."""
+    from ftamp.pntc.builder import build_graph
+    from ftamp.sampling import GenerateConfig, SamplingProblem, UCTPolicy, generate_solutions
+    from ftamp.sampling.coverage import cell_sizes, projected_coverage
+    from ftamp.solution import solution_from_values
+    from ftamp.solvers.given_plan import check_plan
+    from ftamp.validate import validate_solution
+
+    if isinstance(n, bool) or not isinstance(n, int) or n <= 0:
+        raise InputError("the number of samples must be a positive integer", field="n", value=n,
+                         has_value=True)
+    if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) \
+            or not 0 < time_limit < float("inf"):
+        raise InputError("the time limit must be a positive, finite number of seconds",
+                         field="time_limit", value=time_limit, has_value=True)
+    prob = load(problem)
+    domain = _domain(prob)
+    if plan is None:
+        found = solve(prob, seed=seed, time_limit=time_limit, trajectory=False)
+        if not found.solved:
+            return SampleRun((), (), 0, 0.0, 0.0, 0, found.time_s)
+        plan = found.plan
+    if isinstance(plan, str):
+        plan = [a for a in plan.split(";") if a.strip()]
+    plan = check_plan(domain, plan)
+    sp = SamplingProblem.from_plan(domain, list(plan), name=prob.name)
+    res = generate_solutions(sp, UCTPolicy(), GenerateConfig(budget_s=float(time_limit),
+                                                              max_samples=n),
+                             seed=seed, progress=progress)
+    graph = build_graph(domain, list(plan))
+    sols, ok = [], 0
+    for smp in res.samples:
+        sol = solution_from_values(graph, smp.full, problem=prob.name, solver="mcts_sampler",
+                                   seed=seed, plan=list(plan))
+        sol = dataclasses.replace(sol, problem_data=prob.to_dict(),
+                                  problem_sha256=file_sha256(prob.source) if prob.source else None)
+        ok += bool(validate_solution(domain, sol).ok)
+        sols.append(sol)
+    cov = projected_coverage([s.full for s in res.samples], cell_sizes(sp.nlp))
+    return SampleRun(tuple(plan), tuple(sols), ok, res.samples_per_s,
+                     float(sum(cov.values())), res.rollouts, res.wall_s)
 
 
 def solution_problem(solution: Solution, problem: str | os.PathLike | Problem | None = None

@@ -228,6 +228,19 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--problem", default=None)
     v.add_argument("--json", action="store_true")
 
+    sa = sub.add_parser("sample", help="many diverse keyframe solutions of one plan (MCTS, ch. 6)")
+    sa.add_argument("problem", help="built-in problem name or problem file (YAML/JSON)")
+    sa.add_argument("--plan", default=None, metavar='"a;b;c"',
+                    help="the task plan (default: the first plan fnpp_trng solves)")
+    sa.add_argument("--n", type=int, default=100, help="samples wanted (default 100)")
+    sa.add_argument("--time-limit", type=float, default=60.0, metavar="SECONDS",
+                    help="budget in seconds (default 60)")
+    sa.add_argument("--seed", type=int, default=0)
+    sa.add_argument("--out", type=Path, default=None, metavar="DIR",
+                    help="write sample_NNN.json (solution files) and viewers of the first four")
+    sa.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    sa.add_argument("-q", "--quiet", action="store_true")
+
     g = sub.add_parser("graph", help="draw the factored NLP of a task plan")
     g.add_argument("problem")
     g.add_argument("--plan", required=True, help='actions separated by ";", e.g. '
@@ -553,6 +566,44 @@ def _cmd_graph(args) -> int:
 
 # ---------------------------------------------------------------------------------------------
 
+def _cmd_sample(args) -> int:
+    import shutil
+    import tempfile
+
+    from ftamp import api
+    from ftamp.viz.viewer import write_viewer
+
+    if args.out is not None:
+        api._check_out(args.out)
+    prob = api.load(args.problem)
+    run = api.sample(prob, args.plan, n=args.n, time_limit=args.time_limit, seed=args.seed)
+    if args.out is not None and run.solutions:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(dir=args.out.parent, prefix=f".{args.out.name}.tmp-"))
+        try:
+            for i, sol in enumerate(run.solutions):
+                sol.save(tmp / f"sample_{i:03d}.json")
+                if i < 4:
+                    write_viewer(prob, sol, tmp / f"viewer_{i:03d}.html")
+            (tmp / "summary.json").write_text(json.dumps(run.to_dict(), indent=1) + "\n")
+            if args.out.exists():
+                shutil.rmtree(args.out)
+            os.replace(tmp, args.out)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+    code = EXIT_SOLVED if run.solutions and run.validated == len(run.solutions) else (
+        EXIT_NO_PLAN if not run.solutions else EXIT_FAILED)
+    if args.json:
+        sys.stdout.write(json.dumps({**run.to_dict(), "out": None if args.out is None else
+                                     str(args.out), "exit_code": code}) + "\n")
+    elif not args.quiet:
+        sys.stdout.write(f"{len(run.solutions)} samples of {' ; '.join(run.plan) or '(no plan)'} "
+                         f"in {run.wall_s:.1f} s ({run.samples_per_s:.2f}/s), "
+                         f"{run.validated} validated, coverage {run.coverage:.0f} cells\n")
+    return code
+
+
 def _cmd_bench(args) -> int:
     import math
 
@@ -726,6 +777,8 @@ def _main(argv: list[str] | None = None) -> int:
             return _cmd_validate(args)
         if args.cmd == "graph":
             return _cmd_graph(args)
+        if args.cmd == "sample":
+            return _cmd_sample(args)
         if args.cmd == "bench":
             return _cmd_bench(args)
         raise AssertionError(args.cmd)
