@@ -45,7 +45,7 @@ from typing import Any
 
 log = logging.getLogger(__name__)
 
-__all__ = ["fork_map", "fork_speculate", "fork_available", "die_with_parent",
+__all__ = ["pid_alive", "fork_map", "fork_speculate", "fork_available", "die_with_parent",
            "set_parent_death_signal"]
 
 _JOB: Callable[[int], Any] | None = None
@@ -245,3 +245,14 @@ def fork_speculate(fn: Callable[[int], Any], items: Sequence[int],
                 p.kill()
             p.join()
             recv.close()
+
+
+def pid_alive(pid: int) -> bool:
+    """Whether a process with this id exists (one of another user counts as alive)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True

@@ -1,6 +1,8 @@
 """The stability factor (ftamp.constraints.stability): its rows, its Jacobian against finite
 differences, and its rule in Π (placement: stable only; facts that regenerate it)."""
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -16,21 +18,7 @@ BLOCK = (0.05, 0.05, 0.05)
 TABLE_T = np.eye(4)
 TABLE_T[:3, 3] = [0.0, 0.0, 0.55]
 
-TOWER = """
-format: ftamp-problem/1
-name: tower3
-robots:
-  - {name: Q, kind: panda, base: {xyz: [0.0, -0.3, 0.6], yaw_deg: 90}}
-surfaces:
-  - {name: table, size: [1.6, 1.2, 0.1], pose: {xyz: [0.0, 0.0, 0.55]}}
-  - {name: pad, size: [0.08, 0.08, 0.02], pose: {xyz: [0.0, 0.2, 0.61]}}
-objects:
-  - {name: A, kind: block, size: [0.05, 0.05, 0.05], init_parent: table, init_pose: {at: [-0.25, 0.1]}}
-  - {name: B, kind: block, size: [0.05, 0.05, 0.05], init_parent: table, init_pose: {at: [0.25, 0.1]}}
-  - {name: C, kind: block, size: [0.05, 0.05, 0.05], init_parent: table, init_pose: {at: [0.3, 0.3]}}
-goal:
-  parents: {A: pad, B: A, C: B}
-"""
+TOWER = (Path(__file__).resolve().parents[1] / "data" / "tower3.yaml").read_text()
 PLAN = ["pick A Q A_init", "place A Q pad", "pick B Q B_init", "place B Q A", "pick C Q C_init",
         "place C Q B"]
 

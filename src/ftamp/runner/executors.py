@@ -52,6 +52,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from ftamp.errors import InputError
+from ftamp.parallel import pid_alive
 from ftamp.runner.jobs import (STATUS_ERROR, STATUS_OK, STATUS_TIMEOUT, STATUSES, Job,
                                make_record, utc_now_iso)
 from ftamp.runner.store import ResultStore
@@ -102,15 +103,6 @@ def _job_dir_prefix() -> str:
     return f"{_JOB_DIR_PREFIX}{os.getpid()}-"
 
 
-def _pid_running(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
 
 def sweep_stale_job_dirs(tmp_dir: str | None = None) -> int:
     """Remove the temporary job folders (``ftamp-job-<launcher pid>-*``) whose launcher is dead.
@@ -131,7 +123,7 @@ def sweep_stale_job_dirs(tmp_dir: str | None = None) -> int:
         if not entry.name.startswith(_JOB_DIR_PREFIX) or len(parts) < 4 or not parts[2].isdigit():
             continue
         pid = int(parts[2])
-        if pid == os.getpid() or _pid_running(pid):
+        if pid == os.getpid() or pid_alive(pid):
             continue
         shutil.rmtree(entry.path, ignore_errors=True)
         removed += not os.path.exists(entry.path)

@@ -25,7 +25,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ftamp.parallel import set_parent_death_signal
+from ftamp.parallel import pid_alive, set_parent_death_signal
 
 TAIL_CHARS = 3000
 
@@ -58,15 +58,6 @@ def _limit_memory(memory_limit_mb: int | None):
 _SWEPT: set[str] = set()
 
 
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
 
 def sweep_scratch_dirs(prefix: str, root: str | None = None) -> int:
     """Remove ``<prefix><pid>_*`` folders of processes that are no longer running (left behind
@@ -81,7 +72,7 @@ def sweep_scratch_dirs(prefix: str, root: str | None = None) -> int:
         if not e.name.startswith(prefix):
             continue
         pid, sep, _ = e.name[len(prefix):].partition("_")
-        if not sep or not pid.isdigit() or int(pid) == os.getpid() or _pid_alive(int(pid)):
+        if not sep or not pid.isdigit() or int(pid) == os.getpid() or pid_alive(int(pid)):
             continue
         try:
             if e.is_dir(follow_symlinks=False):
