@@ -174,10 +174,7 @@ def solve(problem: str | os.PathLike | Problem, solver: str | None = None, seed:
     if out_path is not None:
         _check_out(out_path)
     domain = _domain(prob)
-    if plan is not None:
-        from ftamp.solvers.given_plan import check_plan
-
-        check_plan(domain, plan)   # an action that does not apply: bad input, before solving
+    # (a given plan that does not apply raises InputError before any NLP: GivenPlanSolver)
     sol = slv.solve(domain, cfg, progress=progress, problem_name=prob.name)
     sol = dataclasses.replace(
         sol, problem_data=prob.to_dict(),

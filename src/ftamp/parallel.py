@@ -34,8 +34,10 @@ import ctypes
 import logging
 import multiprocessing as mp
 import os
+import shutil
 import signal
 import sys
+import tempfile
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -45,7 +47,7 @@ from typing import Any
 
 log = logging.getLogger(__name__)
 
-__all__ = ["pid_alive", "fork_map", "fork_speculate", "fork_available", "die_with_parent",
+__all__ = ["pid_alive", "sweep_dead_owner_dirs", "fork_map", "fork_speculate", "fork_available", "die_with_parent",
            "set_parent_death_signal"]
 
 _JOB: Callable[[int], Any] | None = None
@@ -256,3 +258,29 @@ def pid_alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
+
+
+def sweep_dead_owner_dirs(prefix: str, sep: str, root: str | None = None) -> int:
+    """Remove the folders ``<prefix><pid><sep>…`` in ``root`` (default: the temporary folder)
+    whose owning process ``pid`` is no longer running — left behind by a process killed with
+    SIGKILL. Returns how many were removed."""
+    root = root or tempfile.gettempdir()
+    try:
+        entries = list(os.scandir(root))
+    except OSError:
+        return 0
+    removed = 0
+    for e in entries:
+        if not e.name.startswith(prefix):
+            continue
+        pid, found, rest = e.name[len(prefix):].partition(sep)
+        if not found or not rest or not pid.isdigit() or int(pid) == os.getpid() \
+                or pid_alive(int(pid)):
+            continue
+        try:
+            if e.is_dir(follow_symlinks=False):
+                shutil.rmtree(e.path, ignore_errors=True)
+                removed += not os.path.exists(e.path)
+        except OSError:
+            pass
+    return removed

@@ -52,7 +52,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from ftamp.errors import InputError
-from ftamp.parallel import pid_alive
+from ftamp.parallel import sweep_dead_owner_dirs
 from ftamp.runner.jobs import (STATUS_ERROR, STATUS_OK, STATUS_TIMEOUT, STATUSES, Job,
                                make_record, utc_now_iso)
 from ftamp.runner.store import ResultStore
@@ -113,20 +113,7 @@ def sweep_stale_job_dirs(tmp_dir: str | None = None) -> int:
     folders were removed.
     """
     root = tmp_dir or tempfile.gettempdir()
-    removed = 0
-    try:
-        entries = list(os.scandir(root))
-    except OSError:
-        return 0
-    for entry in entries:
-        parts = entry.name.split("-")
-        if not entry.name.startswith(_JOB_DIR_PREFIX) or len(parts) < 4 or not parts[2].isdigit():
-            continue
-        pid = int(parts[2])
-        if pid == os.getpid() or pid_alive(pid):
-            continue
-        shutil.rmtree(entry.path, ignore_errors=True)
-        removed += not os.path.exists(entry.path)
+    removed = sweep_dead_owner_dirs(_JOB_DIR_PREFIX, "-", root)
     if removed:
         logger.info("removed %d stale job folder(s) from %s", removed, root)
     return removed

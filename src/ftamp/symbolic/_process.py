@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import os
 import resource
-import shutil
 import signal
 import subprocess
 import tempfile
@@ -25,7 +24,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from ftamp.parallel import pid_alive, set_parent_death_signal
+from ftamp.parallel import set_parent_death_signal, sweep_dead_owner_dirs
 
 TAIL_CHARS = 3000
 
@@ -58,29 +57,10 @@ def _limit_memory(memory_limit_mb: int | None):
 _SWEPT: set[str] = set()
 
 
-
 def sweep_scratch_dirs(prefix: str, root: str | None = None) -> int:
     """Remove ``<prefix><pid>_*`` folders of processes that are no longer running (left behind
     by a process killed with SIGKILL); returns how many were removed."""
-    root = root or tempfile.gettempdir()
-    removed = 0
-    try:
-        entries = list(os.scandir(root))
-    except OSError:
-        return 0
-    for e in entries:
-        if not e.name.startswith(prefix):
-            continue
-        pid, sep, _ = e.name[len(prefix):].partition("_")
-        if not sep or not pid.isdigit() or int(pid) == os.getpid() or pid_alive(int(pid)):
-            continue
-        try:
-            if e.is_dir(follow_symlinks=False):
-                shutil.rmtree(e.path, ignore_errors=True)
-                removed += not os.path.exists(e.path)
-        except OSError:
-            pass
-    return removed
+    return sweep_dead_owner_dirs(prefix, "_", root)
 
 
 def scratch_dir(prefix: str) -> tempfile.TemporaryDirectory:
