@@ -10,9 +10,10 @@
 # Choices of this file:
 # * the red table is a pad 2 cm thick standing on the lab table (top at z = 0.62), as in the
 #   Lab problems; placement: centre (each block's centre over the pad), so two 6 cm wide blocks
-#   with the 1 cm collision margin need their centres at least 7 cm apart across their width:
-#   on a 7 cm pad only at opposite edges, parallel (a first block placed anywhere else leaves
-#   no room for the second: conditional sampling fails where joint optimisation does not);
+#   with the 1 cm collision margin need their centres at least 7 cm apart in any orientation:
+#   on a 7 cm pad (centres within +-3.5 cm) only near opposite edges or corners (a first block
+#   placed anywhere else leaves no room for the second: conditional sampling fails where joint
+#   optimisation does not);
 # * places only on the red table (the lab table is no target).
 # Reach: the blocks are 0.5 and 0.58 m from W's base, the red table 0.5 m.
 # Solution: <pick, place> for each block, in either order (4 actions).
