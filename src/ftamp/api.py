@@ -246,8 +246,8 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
            progress: Callable[[dict], None] | None = None) -> SampleRun:
     """Many diverse keyframe solutions of one plan's factored NLP (thesis ch. 6: MCTS over
     assignment orders, :mod:`ftamp.sampling`), up to ``n`` within ``time_limit`` seconds.
-    ``plan``: the task plan (default: the first plan the Factored-NLP Planner solves, keyframes
-    only). Every sample is checked by the validator. A plan that does not apply, ``n`` ≤ 0 or a
+    ``plan``: the task plan (default: the problem file's fixed ``plan``, else the first plan
+    the Factored-NLP Planner solves, keyframes only). Every sample is checked by the validator. A plan that does not apply, ``n`` ≤ 0 or a
     time limit ≤ 0 is bad input; no valid sample within the budget is a result (no samples)."""
     from ftamp.pntc.builder import build_graph
     from ftamp.sampling import GenerateConfig, SamplingProblem, UCTPolicy, generate_solutions
@@ -265,6 +265,9 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
                          field="time_limit", value=time_limit, has_value=True)
     prob = load(problem)
     domain = _domain(prob)
+    from_file = plan is None and bool(prob.plan)
+    if from_file:
+        plan = list(prob.plan)
     if plan is None:
         found = solve(prob, seed=seed, time_limit=time_limit, trajectory=False)
         if not found.solved:
@@ -272,7 +275,13 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
         plan = found.plan
     if isinstance(plan, str):
         plan = [a for a in plan.split(";") if a.strip()]
-    plan = check_plan(domain, plan)
+    try:
+        plan = check_plan(domain, plan)
+    except InputError as e:
+        if not from_file:
+            raise
+        raise InputError(f"the problem's fixed plan: {e.message}", source=prob.source,
+                         field=e.field, value=e.value) from None
     sp = SamplingProblem.from_plan(domain, list(plan), name=prob.name)
     res = generate_solutions(sp, UCTPolicy(), GenerateConfig(budget_s=float(time_limit),
                                                               max_samples=n),

@@ -9,11 +9,13 @@ ch. 6, "Learning Efficient Constraint Graph Sampling").
 This layer sits on :mod:`ftamp.nlp` and :mod:`ftamp.pntc` only (no solvers, no torch).
 """
 
-from ftamp.sampling.coverage import CELL_SIZES, cell_sizes, normalised_coverage, projected_coverage
+from ftamp.sampling.coverage import (CELL_SIZES, cell_sizes, mean_nearest_neighbour,
+                                     nearest_neighbour_distances, normalised_coverage,
+                                     projected_coverage)
 from ftamp.sampling.mcts import (WARM_START_FORMAT, WARM_START_VERSION, GenerateConfig, Policy,
                                  RandomPolicy, Sample, SamplingResult, SequencePolicy, UCTPolicy,
-                                 WarmStart, expert_joint, expert_one_by_one, generate_solutions,
-                                 one_by_one_order)
+                                 WarmStart, expert_joint, expert_keyframes, expert_one_by_one,
+                                 generate_solutions, keyframe_order, one_by_one_order)
 from ftamp.sampling.problem import SampleCheck, SamplingProblem, parse_plan
 from ftamp.sampling.structure import (MAX_VARIABLES, AssignmentStructure, FactorSpec, PruneReason,
                                       PruningRules, TransitionGraph, VariableSpec)
@@ -25,6 +27,8 @@ __all__ = [
     "ConditionalSampler", "SamplerConfig", "Operation", "ambient_sample", "GenerateConfig",
     "Sample", "SamplingResult", "Policy", "UCTPolicy", "SequencePolicy", "RandomPolicy",
     "WarmStart", "WARM_START_FORMAT", "WARM_START_VERSION", "generate_solutions",
-    "expert_joint", "expert_one_by_one", "one_by_one_order", "CELL_SIZES", "cell_sizes",
-    "projected_coverage", "normalised_coverage",
+    "expert_joint", "expert_one_by_one", "one_by_one_order", "expert_keyframes",
+    "keyframe_order", "CELL_SIZES", "cell_sizes",
+    "projected_coverage", "normalised_coverage", "nearest_neighbour_distances",
+    "mean_nearest_neighbour",
 ]

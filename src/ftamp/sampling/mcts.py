@@ -9,7 +9,7 @@ each full sample is then checked on every factor of the keyframe NLP before it i
 
 The policies: :class:`UCTPolicy` (*Tree*; *Tree-warm* with a :class:`WarmStart`),
 :class:`SequencePolicy` (a fixed order: *Expert 1* = every variable jointly,
-*Expert 2* = one variable at a time), :class:`RandomPolicy` (*Rand*: uniform among the pruned
+*Expert 2* = one variable at a time, *Expert 3* = one keyframe at a time), :class:`RandomPolicy` (*Rand*: uniform among the pruned
 transitions, no learning).
 
 Rewards. A transition costs ``r_t`` (its compute time); reaching the full assignment earns
@@ -52,7 +52,8 @@ from ftamp.sampling.transitions import ConditionalSampler, Operation, SamplerCon
 
 __all__ = ["GenerateConfig", "Sample", "SamplingResult", "Policy", "UCTPolicy", "SequencePolicy",
            "RandomPolicy", "WarmStart", "WARM_START_FORMAT", "WARM_START_VERSION",
-           "generate_solutions", "expert_joint", "expert_one_by_one", "one_by_one_order"]
+           "generate_solutions", "expert_joint", "expert_one_by_one", "one_by_one_order",
+           "expert_keyframes", "keyframe_order"]
 
 WARM_START_FORMAT = "ftamp-mcts-warmstart"
 WARM_START_VERSION = 1
@@ -459,6 +460,34 @@ def one_by_one_order(graph: TransitionGraph) -> list[str]:
         raise InputError("no one-by-one order survives the pruning", field="structure",
                          value=s.name)
     return [s.keys[i] for i in got]
+
+
+def keyframe_order(problem: SamplingProblem) -> list[list[str]]:
+    """*Expert 3*'s groups: the variables of one keyframe jointly, keyframe after keyframe (the
+    thesis' Expert 3, "sequential keyframes": Handover ``(q_1, t_q), (q_2, p, w_2, t_w), (w_3)``).
+    A variable's keyframe is the first keyframe of the variables merged into it (a grasp held
+    from keyframe 1 to 2 belongs to keyframe 1); within a group, the structure's key order.
+    InputError if a variable has no keyframe (an NLP that is not a keyframe NLP)."""
+    s = problem.structure
+    first: dict[str, int] = {}
+    for var in problem.original.variables:
+        rep = problem.compacted.rep.get(var.key, var.key)
+        if rep in s.index and var.time is not None:
+            first[rep] = min(first.get(rep, var.time), var.time)
+    missing = [k for k in s.keys if k not in first]
+    if missing:
+        raise InputError("sequential keyframes need every variable's keyframe (Variable.time)",
+                         field="variables", value=missing)
+    groups: dict[int, list[str]] = {}
+    for k in s.keys:
+        groups.setdefault(first[k], []).append(k)
+    return [groups[t] for t in sorted(groups)]
+
+
+def expert_keyframes(problem: SamplingProblem) -> SequencePolicy:
+    """*Expert 3*: the variables of each keyframe jointly, in keyframe order
+    (:func:`keyframe_order`)."""
+    return SequencePolicy(keyframe_order(problem), name="expert3")
 
 
 def expert_joint(structure: AssignmentStructure) -> SequencePolicy:

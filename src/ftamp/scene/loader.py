@@ -21,6 +21,9 @@ Top level::
     objects?: [<object>, ...] = []
     goal: <goal>                 # must not be empty
     actions?: <actions> = [pick, place]
+    plan?: [<action>, ...]       # a fixed task plan, e.g. [pick B Q B_init, place B Q goal]
+                                 # (or one string "a; b; c"); the default plan of ftamp sample,
+                                 # ignored by the planners
     settings?: <settings>
 
 Names are unique over robots, surfaces, obstacles and objects, case-insensitively (PDDL planners
@@ -155,7 +158,7 @@ MAX_ALIASES = 1000
 MAX_NODES = 1_000_000
 
 _TOP = ("format", "name", "description", "robots", "surfaces", "obstacles", "objects", "goal",
-        "actions", "settings")
+        "actions", "plan", "settings")
 _ROBOT = ("name", "kind", "base", "q_init", "urdf", "gripper_frame", "base_limits")
 _SURFACE = ("name", "size", "pose", "placeable", "color")
 _OBSTACLE = ("name", "size", "pose", "color")
@@ -506,6 +509,8 @@ class _Parser:
         actions = self.actions(d["actions"]) if "actions" in d else None
         settings = self.settings(d.get("settings"))
         kw = {} if actions is None else {"actions": actions}
+        if d.get("plan") is not None:
+            kw["plan"] = self.plan(d["plan"])
         return self.build("", Problem, name=name, description=description, robots=robots,
                           surfaces=surfaces, obstacles=obstacles, objects=objects, goal=goal,
                           settings=settings, source=self.source, **kw)
@@ -598,6 +603,17 @@ class _Parser:
             r = {} if r is None else self.mapping(r, p, ACTION_FIELDS[name])
             out.append(self.build(p, ActionSpec, name, **r))
         return out
+
+    def plan(self, v: Any) -> list[str]:
+        """``plan``: a list of actions, or one string of actions separated by ';'."""
+        if isinstance(v, str):
+            steps = [a.strip() for a in v.split(";") if a.strip()]
+        else:
+            steps = [self.string(a, f"plan[{i}]") for i, a in enumerate(self.seq(v, "plan"))]
+        if not steps:
+            raise self.err("a fixed plan needs at least one action (omit the key for none)",
+                           "plan", v)
+        return steps
 
     def settings(self, v: Any) -> Settings:
         if v is None:

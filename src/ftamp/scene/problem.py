@@ -57,6 +57,8 @@ ROBOT_KINDS = ("panda", "mobile_panda", "urdf")
 OBJECT_KINDS = ("block", "ball", "stick")
 ACTION_NAMES = ("pick", "place", "handover", "push", "move")
 DEFAULT_ACTIONS = ("pick", "place")
+#: the PNTC operators a fixed ``plan`` may name (``ftamp.pntc.domain``)
+PLAN_OPERATORS = ("pick", "place", "handover", "push_start", "push_end", "start_move", "end_move")
 GRASP_MODELS = ("top", "two_finger", "touch")
 #: grasp models of an object that ``settings.grasps`` does not list, by object kind
 DEFAULT_GRASPS = {"block": ("top", "two_finger"), "stick": ("two_finger",), "ball": ("touch",)}
@@ -747,6 +749,9 @@ class Problem:
     actions: tuple[ActionSpec, ...] = tuple(ActionSpec(a) for a in DEFAULT_ACTIONS)
     settings: Settings = field(default_factory=Settings)
     description: str = ""
+    #: a fixed task plan (PNTC operator names) for the tools that sample one plan (``ftamp
+    #: sample``); the planners ignore it. Empty: none
+    plan: tuple[str, ...] = ()
     source: str | None = field(default=None, compare=False)
     _init_world: dict = field(default=None, init=False, compare=False, repr=False)  # type: ignore[assignment]
 
@@ -767,6 +772,7 @@ class Problem:
         self._check_init_parents()
         self._check_goal()
         self._check_actions()
+        self._check_plan()
         for i, (obj, _) in enumerate(self.settings.grasps):
             if obj not in self._by_name or self.kind_of(obj) != "object":
                 raise spec_error(f"unknown object{suggest(obj, self.object_names)}",
@@ -846,6 +852,29 @@ class Problem:
         for r, _ in g.robots:
             if self.kind_of(r) != "robot":
                 raise spec_error(f"unknown robot{suggest(r, self.robot_names)}", f"goal.robots.{r}", r)
+
+    def _check_plan(self) -> None:
+        """The fixed plan's form: PNTC operators whose arguments name entities (or ``X_init``).
+        Whether it applies from the initial state and reaches the goal is checked where it is
+        used (:func:`ftamp.solvers.given_plan.check_plan`)."""
+        if isinstance(self.plan, str) or not isinstance(self.plan, (list, tuple)):
+            raise spec_error("must be a list of actions", "plan", self.plan)
+        steps = []
+        known = set(self._by_name) | {f"{o}_init" for o in self.object_names}
+        for i, a in enumerate(self.plan):
+            if not isinstance(a, str) or not a.split():
+                raise spec_error("an action must be a non-empty string such as 'pick B Q B_init'",
+                                 f"plan[{i}]", a)
+            op, *args = a.split()
+            if op not in PLAN_OPERATORS:
+                raise spec_error(f"unknown operator '{op}'{suggest(op, PLAN_OPERATORS)}; one of "
+                                 f"{list(PLAN_OPERATORS)}", f"plan[{i}]", a)
+            for x in args:
+                if x not in known:
+                    raise spec_error(f"'{x}' names no entity of this problem"
+                                     f"{suggest(x, sorted(known))}", f"plan[{i}]", a)
+            steps.append(" ".join([op, *args]))
+        object.__setattr__(self, "plan", tuple(steps))
 
     def _check_actions(self) -> None:
         seen = set()
@@ -1163,6 +1192,8 @@ def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, 
         goal["robots"] = dict(problem.goal.robots)
     d["goal"] = goal
     d["actions"] = {a.name: _action_to_data(a) for a in problem.actions}
+    if problem.plan:
+        d["plan"] = list(problem.plan)
     st = problem.settings
     d["settings"] = {"collision_margin": st.collision_margin,
                      "waypoints_per_phase": st.waypoints_per_phase,
