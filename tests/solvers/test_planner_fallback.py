@@ -1,5 +1,10 @@
-"""plan_once: when the primary search finds no plan within ``planner_primary_limit``, the
-fallback search answers with the time left (counted in ``Stats.planner_fallbacks``)."""
+"""plan_once: when the primary search finds no plan within ``planner_primary_limit`` (CPU
+seconds), the fallback search answers with the time left (counted in
+``Stats.planner_fallbacks``). A stage that runs out of its CPU budget is simulated by a spy that
+runs the real search and answers TIMEOUT for the searches named; the CPU limit itself is tested
+on real processes (tests/symbolic/test_process_limits.py)."""
+
+import dataclasses
 
 import pytest
 
@@ -13,6 +18,22 @@ from ftamp.symbolic import PlannerStatus, validate_plan
 from ftamp.symbolic.examples import stacking_task
 
 
+def _out_of_cpu(monkeypatch, searches, calls=None):
+    """Make the stages in ``searches`` run out of their CPU budget (a stage without one, the
+    last, answers); record (search, cfg) of every call in ``calls``."""
+    real = planning.run_fast_downward
+
+    def spy(task, cfg):
+        if calls is not None:
+            calls.append((cfg.search, cfg))
+        res = real(task, cfg)
+        if cfg.search in searches and cfg.cpu_limit_s is not None:  # only a budget runs out
+            return dataclasses.replace(res, status=PlannerStatus.TIMEOUT, plan=None)
+        return res
+
+    monkeypatch.setattr(planning, "run_fast_downward", spy)
+
+
 def _ctx(stats: Stats | None = None, **options) -> RunContext:
     ctx = RunContext(SolverConfig(time_limit=60.0), PlanningOptions(**options), solver="test")
     if stats is not None:
@@ -20,21 +41,28 @@ def _ctx(stats: Stats | None = None, **options) -> RunContext:
     return ctx
 
 
-def test_fallback_answers_when_the_primary_search_runs_out_of_time():
+def test_fallback_answers_when_the_primary_search_runs_out_of_time(monkeypatch):
     task = stacking_task(3)
-    # a primary budget no Fast Downward process can meet (process start alone takes longer)
-    ctx = _ctx(planner_primary_limit=1e-4)
+    calls = []
+    _out_of_cpu(monkeypatch, {"astar-ff"}, calls)
+    ctx = _ctx(planner_primary_limit=1.5)
     res = plan_once(task, ctx)
+    # the budget is CPU time; the wall-clock limit is the run's
+    assert calls[0][1].cpu_limit_s == 1.5 and calls[0][1].time_limit_s > 50
     assert res.status is PlannerStatus.SOLVED and validate_plan(task, res.plan).valid
     assert ctx.stats.planner_fallbacks == 1 and ctx.stats.planner_calls == 1
 
 
-def test_no_fallback_without_timeout_or_when_disabled():
+def test_no_fallback_without_timeout_or_when_disabled(monkeypatch):
     task = stacking_task(3)
     ctx = _ctx()
     res = plan_once(task, ctx)
     assert res.status is PlannerStatus.SOLVED and ctx.stats.planner_fallbacks == 0
-    ctx = _ctx(planner_primary_limit=1e-4, planner_fallback=None)
+    calls = []
+    _out_of_cpu(monkeypatch, {"astar-ff"}, calls)
+    ctx = _ctx(planner_fallback=None)   # the only stage is the last: no CPU budget
+    res = plan_once(task, ctx)
+    assert calls[0][1].cpu_limit_s is None
     res = plan_once(task, ctx)
     assert res.status is PlannerStatus.SOLVED and ctx.stats.planner_fallbacks == 0
 
@@ -46,20 +74,15 @@ def test_bad_primary_limit_is_an_input_error():
 
 def test_a_fallback_chain_runs_its_stages_in_order(monkeypatch):
     calls = []
-    real = planning.run_fast_downward
-
-    def spy(task, cfg):
-        calls.append((cfg.search, cfg.time_limit_s))
-        return real(task, cfg)
-
-    monkeypatch.setattr(planning, "run_fast_downward", spy)
+    _out_of_cpu(monkeypatch, {"astar-ff", "lazy-astar-ff"}, calls)
     task = stacking_task(3)
     stats = Stats()
-    opts = dict(planner_primary_limit=1e-4, planner_stage_limit=1e-4,
+    opts = dict(planner_primary_limit=2, planner_stage_limit=3,
                 planner_fallback="lazy-astar-ff>lazy-wastar-ff")
     res = plan_once(task, _ctx(stats, **opts))
     assert [s for s, _ in calls] == ["astar-ff", "lazy-astar-ff", "lazy-wastar-ff"]
-    assert calls[1][1] == 1e-4 and calls[2][1] > 1.0      # the last stage gets the time left
+    assert [c.cpu_limit_s for _, c in calls] == [2, 3, None]  # the last stage: the time left
+    assert calls[2][1].time_limit_s > 50
     assert res.status is PlannerStatus.SOLVED and validate_plan(task, res.plan).valid
     assert stats.planner_fallbacks == 1 and stats.planner_calls == 1
     # with planner_skip_after=1, both stages that timed out are skipped in the next call
@@ -85,23 +108,19 @@ def test_planner_options_are_typed_and_refuse_unknown_searches():
 
 def test_after_repeated_primary_timeouts_later_calls_start_with_the_fallback(monkeypatch):
     calls = []
-    real = planning.run_fast_downward
-
-    def spy(task, cfg):
-        calls.append(cfg.search)
-        return real(task, cfg)
-
-    monkeypatch.setattr(planning, "run_fast_downward", spy)
+    _out_of_cpu(monkeypatch, {"astar-ff"}, calls)
     task = stacking_task(3)
-    ctx = _ctx(planner_primary_limit=1e-4, planner_skip_after=2,
-               planner_fallback="lazy-wastar-ff")
+    ctx = _ctx(planner_skip_after=2, planner_fallback="lazy-wastar-ff")
     for _ in range(3):
         res = plan_once(task, ctx)
         assert res.status is PlannerStatus.SOLVED and validate_plan(task, res.plan).valid
-    assert calls == ["astar-ff", "lazy-wastar-ff", "astar-ff", "lazy-wastar-ff", "lazy-wastar-ff"]
+    assert [s for s, _ in calls] == ["astar-ff", "lazy-wastar-ff", "astar-ff", "lazy-wastar-ff",
+                                     "lazy-wastar-ff"]
     assert ctx.stats.planner_fallbacks == 3 and ctx.stats.planner_calls == 3
     # a primary that answers resets the count
-    calls[:] = []
+    monkeypatch.undo()
+    spied = []
+    _out_of_cpu(monkeypatch, set(), spied)
     ctx = _ctx(planner_skip_after=1)
     plan_once(task, ctx)
-    assert calls == ["astar-ff"] and ctx.stats.planner_stage_timeouts == {"astar-ff": 0}
+    assert [s for s, _ in spied] == ["astar-ff"] and ctx.stats.planner_stage_timeouts == {"astar-ff": 0}

@@ -195,9 +195,11 @@ class PlanningOptions(TrajectoryOptions):
     #: (default ``lazy-wastar2-ff>lazy-wastar-ff``: lazy weighted A* on FF, w = 2 then w = 3);
     #: None: no fallback
     planner_fallback: str | None = "lazy-wastar2-ff>lazy-wastar-ff"
-    #: seconds the first search may take before the fallback starts (default 2)
+    #: CPU seconds (whole, rounded up) the first search may take before the fallback starts
+    #: (default 2); CPU time, not wall time, so that the stage that answers, and with it the
+    #: plan, does not depend on what else runs on the machine
     planner_primary_limit: float = 2.0
-    #: seconds of each fallback stage but the last (default 4)
+    #: CPU seconds of each fallback stage but the last (default 4)
     planner_stage_limit: float = 4.0
     #: a stage (but the last) that timed out in this many planner calls in a row is skipped from
     #: then on (the reformulated tasks only grow); 0: never (default 2)

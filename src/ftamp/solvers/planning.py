@@ -15,9 +15,9 @@ log = logging.getLogger(__name__)
 def plan_once(task, ctx):
     """One task-planner call of the run ``ctx`` (its options: :class:`~ftamp.solvers.options.
     PlanningOptions`): Fast Downward with ``planner_search`` for at most
-    ``planner_primary_limit`` seconds, then, while a stage times out and time is left, the same
-    task with each search of ``planner_fallback`` in turn (``"a>b"``: a chain), every stage but
-    the last for at most ``planner_stage_limit`` seconds, the last for all the time left (its
+    ``planner_primary_limit`` CPU seconds, then, while a stage times out and time is left, the
+    same task with each search of ``planner_fallback`` in turn (``"a>b"``: a chain), every stage
+    but the last for at most ``planner_stage_limit`` CPU seconds, the last for all the time left (its
     timeout ends the run, so no time is kept back from it). A stage other than the last that timed out in the run's last ``planner_skip_after``
     calls in a row (0: never) is skipped: the reformulated tasks only grow. A plan from a
     fallback stage is shortened by greedy action elimination."""
@@ -32,17 +32,20 @@ def plan_once(task, ctx):
     res, search = None, stages[0]
     for i, search in enumerate(live):
         last = i == len(live) - 1
-        budget = max(1.0, deadline.remaining) if i else limit
+        wall = max(1.0, deadline.remaining) if i else limit
+        cpu = None   # a stage's budget is CPU time: which stage answers must not depend on load
         if not last:
-            budget = min(budget, opts.planner_primary_limit if search == stages[0]
-                         else opts.planner_stage_limit)
-        res = run_fast_downward(task, FastDownwardConfig(search=search, time_limit_s=budget))
+            cpu = opts.planner_primary_limit if search == stages[0] else opts.planner_stage_limit
+            if cpu >= wall:
+                cpu = None
+        res = run_fast_downward(task, FastDownwardConfig(search=search, time_limit_s=wall,
+                                                         cpu_limit_s=cpu))
         if not last:
             timeouts[search] = timeouts.get(search, 0) + 1 if res.status is PlannerStatus.TIMEOUT else 0
         if (last or res.status is not PlannerStatus.TIMEOUT or deadline.remaining <= 1.0
-                or (i == 0 and budget >= limit)):
+                or cpu is None):
             break
-        log.info("planner: %s found no plan in %.0f s; %s", search, budget, live[i + 1])
+        log.info("planner: %s found no plan in %.0f CPU s; %s", search, cpu, live[i + 1])
     if search != stages[0]:
         stats.planner_fallbacks += 1
         if res.status is PlannerStatus.SOLVED:  # greedier plans make detours: shorten them

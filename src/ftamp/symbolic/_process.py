@@ -15,6 +15,7 @@ removes those of dead processes (:func:`sweep_scratch_dirs`).
 
 from __future__ import annotations
 
+import math
 import os
 import resource
 import signal
@@ -40,13 +41,17 @@ class ProcessOutcome:
     time_s: float
 
 
-def _limit_memory(memory_limit_mb: int | None):
+def _limit_memory(memory_limit_mb: int | None, cpu_limit_s: float | None = None):
     limit = None if memory_limit_mb is None else int(memory_limit_mb) * 1024 * 1024
+    # RLIMIT_CPU counts whole seconds: SIGXCPU at the soft limit, SIGKILL one second later
+    cpu = None if cpu_limit_s is None else max(1, math.ceil(cpu_limit_s))
     parent = os.getpid()
 
     def _pre() -> None:  # runs in the child between fork and exec
         if limit is not None:
             resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        if cpu is not None:
+            resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
         set_parent_death_signal(signal.SIGKILL)
         if os.getppid() != parent:   # the caller died before the line above took effect
             os._exit(1)
@@ -81,14 +86,17 @@ def _kill_group(proc: subprocess.Popen) -> None:
 
 def run_process(cmd: list[str], *, stdin_text: str | None, cwd: str | Path,
                 timeout_s: float, memory_limit_mb: int | None,
-                env: dict[str, str] | None = None) -> ProcessOutcome:
+                env: dict[str, str] | None = None,
+                cpu_limit_s: float | None = None) -> ProcessOutcome:
     """Run ``cmd`` (no shell) in ``cwd``; returns a :class:`ProcessOutcome`, raises ``OSError``
-    only when the program cannot be started."""
+    only when the program cannot be started. ``timeout_s`` bounds the wall-clock time (the
+    process group is killed); ``cpu_limit_s`` the process' own CPU time (``RLIMIT_CPU``, whole
+    seconds rounded up), which does not depend on what else runs on the machine."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=str(cwd), stdin=subprocess.PIPE if stdin_text is not None
                             else subprocess.DEVNULL, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=_limit_memory(memory_limit_mb), env=env)
+                            preexec_fn=_limit_memory(memory_limit_mb, cpu_limit_s), env=env)
     timed_out = False
     try:
         try:

@@ -131,12 +131,16 @@ class PlanResult:
 @dataclass(frozen=True)
 class FastDownwardConfig:
     """How to call Fast Downward. ``search``: a key of :data:`SEARCH_CONFIGS` or a raw
-    ``--search`` string; ``binary``: override the search binary path."""
+    ``--search`` string; ``time_limit_s``: wall-clock limit; ``cpu_limit_s``: CPU-time limit of
+    the search (None: none), the one to use for a budget whose expiry changes the answer (a
+    fallback stage), so that the answer does not depend on the machine's load; ``binary``:
+    override the search binary path."""
 
     search: str = "lama-first"
     time_limit_s: float = 60.0
     memory_limit_mb: int | None = 4096
     binary: str | None = None
+    cpu_limit_s: float | None = None
 
     @property
     def search_string(self) -> str:
@@ -196,7 +200,7 @@ def run_fast_downward(task: SASTask, config: FastDownwardConfig | None = None, *
         cmd = [str(binary), "--search", cfg.search_string, "--internal-plan-file", str(plan_file)]
         try:
             out = run_process(cmd, stdin_text=text, cwd=tmp, timeout_s=cfg.time_limit_s,
-                              memory_limit_mb=cfg.memory_limit_mb)
+                              memory_limit_mb=cfg.memory_limit_mb, cpu_limit_s=cfg.cpu_limit_s)
         except OSError as exc:
             raise PlannerError(f"cannot run Fast Downward binary {binary}: {exc}") from exc
         status = status_from_exit_code(out.returncode, out.timed_out)
