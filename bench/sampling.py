@@ -1,20 +1,31 @@
 """Sampling many diverse keyframe solutions of one plan (thesis ch. 6): Tree (MCTS), Tree-warm,
-Expert 1 (joint), Expert 2 (one by one), Rand on the same graph and budget.
+Expert 1 (joint), Expert 2 (one by one), Expert 3 (sequential keyframes), Rand — the same
+graph and budget per problem instance.
 
-    OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/sampling.py --problem pick_place \\
-        --plan "pick B Q B_init;place B Q red_table" --budget 20 --seeds 2
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/sampling.py --problems sample_handover \\
+        --budget 15 --seeds 1
 
-Per method, averaged over the seeds: valid full samples, samples/s *including* the policy's
-overhead (wall time of the whole run), rollouts, the operations' success rate, the share of
-wall time outside the operations (overhead), and the projected coverage (per variable, the
-occupied cells of a grid — 0.25 rad joints, 2 cm / 0.25 rad poses — divided by Tree's on the
-same seed, then averaged over the variables). Then, for Tree, the most frequent operations with
-their mean time and success rate (the chapter's "Computational Operations").
+``--problems`` takes built-in problems or files, comma-separated; a family name
+(``sample_handover``) stands for its instances ``sample_handover_0`` … ``_7``. The plan is each
+problem's fixed ``plan`` (``--plan`` overrides it for every problem). Every instance of one
+run must have the same assignment structure (a family: one warm start fits all).
 
-Tree-warm starts from the average of the *other seeds'* Tree runs on the same problem (with one
-seed: of one extra Tree run, seed 1000) — the chapter warm-starts from other instances of a
-problem family, which this repository has no second instance of yet. ``--warm-start FILE``
-uses a saved file instead; ``--save-warm-start FILE`` writes the average of this run's trees.
+Per method and instance: valid full samples (each checked on every factor of the keyframe
+NLP), samples/s *including* the policy's overhead (wall time of the whole run) and over the
+second half of the budget (after the policies learned), rollouts, the operations' success
+rate, the projected coverage (per variable, the occupied cells of a grid — 0.25 rad joints,
+2 cm / 0.25 rad poses — divided by Tree's on the same instance and seed, then averaged over
+the variables) and one diversity figure: the mean nearest-neighbour distance among the first
+K samples (K the smallest sample count ≥ 2 of the methods on that instance and seed, at most
+20), each coordinate in units of its coverage cell.
+
+Tree-warm on an instance starts from the average of Tree's trees on the *other* instances of
+the run (the chapter's "average reward from previous problems" of the family), same seed; with
+a single instance, from Tree's other seeds (one seed: one extra Tree run, seed 1000).
+``--warm-budget S``: those trees come from separate Tree runs of S seconds (seed 100 + seed)
+instead of the measured ones — a family's experience is not limited to one budget.
+``--warm-start FILE`` uses a saved file instead; ``--save-warm-start FILE`` writes the average
+of this run's trees.
 """
 
 from __future__ import annotations
@@ -24,18 +35,39 @@ import datetime
 import math
 import platform
 import sys
+from collections import Counter
 
 import numpy as np
 
 from ftamp import api
+from ftamp.benchmarks import builtin_problems
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.sampling import (GenerateConfig, RandomPolicy, SamplerConfig, SamplingProblem, UCTPolicy,
-                            WarmStart, cell_sizes, expert_joint, expert_one_by_one,
-                            generate_solutions, normalised_coverage, projected_coverage)
+                            WarmStart, cell_sizes, expert_joint, expert_keyframes,
+                            expert_one_by_one, generate_solutions, mean_nearest_neighbour,
+                            normalised_coverage, projected_coverage)
 
-METHODS = ("tree", "tree_warm", "expert1", "expert2", "rand")
+METHODS = ("tree", "tree_warm", "expert1", "expert2", "expert3", "rand")
 LABELS = {"tree": "Tree (MCTS)", "tree_warm": "Tree-warm", "expert1": "Expert 1 (joint)",
-          "expert2": "Expert 2 (one by one)", "rand": "Rand"}
+          "expert2": "Expert 2 (one by one)", "expert3": "Expert 3 (keyframes)", "rand": "Rand"}
+EXPERTS = ("expert1", "expert2", "expert3")
+#: at most this many samples enter the nearest-neighbour figure
+NN_MAX = 20
+
+
+def expand_problems(spec: str) -> list[str]:
+    """``a,b`` → [a, b]; a family name (``sample_handover``) → its built-in instances."""
+    out = []
+    names = builtin_problems()
+    for p in (x.strip() for x in spec.split(",")):
+        if not p:
+            continue
+        fam = sorted((n for n in names if n.startswith(p + "_") and n[len(p) + 1:].isdigit()),
+                     key=lambda n: int(n[len(p) + 1:]))
+        out.extend(fam if fam and p not in names else [p])
+    if not out:
+        raise SystemExit("--problems names no problem")
+    return out
 
 
 def _kind_label(problem: SamplingProblem, source: int, target: int) -> str:
@@ -53,99 +85,188 @@ def _kind_label(problem: SamplingProblem, source: int, target: int) -> str:
     return " + ".join(parts) + (" (given some)" if source else " (from nothing)")
 
 
+def _sequence(seq) -> str:
+    return ", ".join(g[0] if len(g) == 1 else "(" + ",".join(g) + ")" for g in seq)
+
+
+def _rate_second_half(res, budget: float) -> float:
+    late = [x for x in res.samples if x.time_s >= budget / 2]
+    span = res.wall_s - budget / 2
+    return len(late) / span if span > 0 else 0.0
+
+
 def run(args) -> str:
-    problem = SamplingProblem.from_plan(domain_from_problem(api.load(args.problem)), args.plan,
-                                        name=args.problem)
-    s = problem.structure
-    graph = s.transition_graph()
+    names = expand_problems(args.problems)
+    problems: dict[str, SamplingProblem] = {}
+    plans: dict[str, str] = {}
+    for n in names:
+        prob = api.load(n)
+        plan = args.plan or (";".join(prob.plan) if prob.plan else None)
+        if not plan:
+            raise SystemExit(f"{n}: the problem has no fixed plan; pass --plan")
+        plans[n] = plan
+        problems[n] = SamplingProblem.from_plan(domain_from_problem(prob), plan, name=n)
+    first = problems[names[0]]
+    s = first.structure
+    for n in names[1:]:
+        if problems[n].structure.signature() != s.signature():
+            raise SystemExit(f"{n} has another assignment structure than {names[0]} "
+                             f"({problems[n].structure.signature()} vs {s.signature()}): "
+                             f"one run is one family")
+    graphs = {n: p.structure.transition_graph() for n, p in problems.items()}
     cfg = GenerateConfig(budget_s=args.budget, cost=args.cost,
                          sampler=SamplerConfig(init=args.init))
-    cells = cell_sizes(problem.nlp)
+    cells = cell_sizes(first.nlp)
     methods = [m for m in args.methods.split(",") if m]
     for m in methods:
         if m not in METHODS:
             raise SystemExit(f"unknown method {m!r} (known: {', '.join(METHODS)})")
     seeds = list(range(args.seeds))
-    results: dict[str, list] = {m: [] for m in methods}
-    trees: dict[int, WarmStart] = {}
+    order = [m for m in METHODS if m in methods]
+    if "tree_warm" in order and "tree" not in order and not (args.warm_start or args.warm_budget):
+        order = ["tree"] + order  # the warm start needs the trees
+    results: dict[tuple[str, str], list] = {}
+    trees: dict[tuple[str, int], WarmStart] = {}
+    if args.warm_budget and "tree_warm" in order and not args.warm_start:
+        # the trees Tree-warm starts from: their own Tree runs, longer than the measured ones
+        wcfg = GenerateConfig(budget_s=args.warm_budget, cost=args.cost,
+                              sampler=SamplerConfig(init=args.init))
+        for n in names:
+            for seed in seeds:
+                p = UCTPolicy(c=args.c)
+                r = generate_solutions(problems[n], p, wcfg, seed=100 + seed, graph=graphs[n])
+                trees[(n, seed)] = p.export(f"{n}/warm{seed}")
+                print(f"# warm-up tree {n} seed {100 + seed}: {len(r.samples)} samples, "
+                      f"{r.rollouts} rollouts", file=sys.stderr)
 
-    def policy(m: str, seed: int):
+    def policy(m: str, name: str, seed: int):
         if m == "tree":
             return UCTPolicy(c=args.c)
         if m == "tree_warm":
             if args.warm_start:
                 ws = WarmStart.load(args.warm_start, s)
             else:
-                others = [w for k, w in trees.items() if k != seed]
+                others = [w for (n, k), w in trees.items() if n != name and k == seed]
+                if not others:  # one instance: the other seeds on it
+                    others = [w for (n, k), w in trees.items() if n == name and k != seed]
                 if not others:
                     p = UCTPolicy(c=args.c)
-                    generate_solutions(problem, p, cfg, seed=1000, graph=graph)
-                    trees[1000] = p.export(f"{args.problem}/seed1000")
-                    others = [trees[1000]]
+                    generate_solutions(problems[name], p, cfg, seed=1000, graph=graphs[name])
+                    trees[(name, 1000)] = p.export(f"{name}/seed1000")
+                    others = [trees[(name, 1000)]]
                 ws = WarmStart.average(others)
             return UCTPolicy(c=args.c, warm_start=ws, m_equiv=args.m_equiv)
         if m == "expert1":
             return expert_joint(s)
         if m == "expert2":
-            return expert_one_by_one(graph)
+            return expert_one_by_one(graphs[name])
+        if m == "expert3":
+            return expert_keyframes(problems[name])
         return RandomPolicy()
 
-    order = ["tree"] + [m for m in methods if m != "tree"] if "tree" in methods else methods
-    if "tree_warm" in methods and "tree" not in methods and not args.warm_start:
-        order = ["tree"] + order  # the warm start needs the trees
-        results["tree"] = []
     for m in order:
-        for seed in seeds:
-            pol = policy(m, seed)
-            res = generate_solutions(problem, pol, cfg, seed=seed, graph=graph)
-            results.setdefault(m, []).append(res)
-            if m == "tree":
-                trees[seed] = pol.export(f"{args.problem}/seed{seed}")
-            print(f"# {m} seed {seed}: {len(res.samples)} samples, {res.rollouts} rollouts, "
-                  f"{res.wall_s:.1f} s", file=sys.stderr)
+        for n in names:
+            for seed in seeds:
+                pol = policy(m, n, seed)
+                res = generate_solutions(problems[n], pol, cfg, seed=seed, graph=graphs[n])
+                results.setdefault((m, n), []).append(res)
+                if m == "tree" and not args.warm_budget:
+                    trees[(n, seed)] = pol.export(f"{n}/seed{seed}")
+                print(f"# {m} {n} seed {seed}: {len(res.samples)} samples, {res.rollouts} "
+                      f"rollouts, {res.wall_s:.1f} s", file=sys.stderr)
     if args.save_warm_start and trees:
-        WarmStart.average([w for k, w in sorted(trees.items()) if k in seeds]).save(args.save_warm_start)
+        WarmStart.average([w for (n, k), w in sorted(trees.items()) if k in seeds]
+                          ).save(args.save_warm_start)
 
-    cover = {m: [projected_coverage([x.values for x in r.samples], cells) for r in rs]
-             for m, rs in results.items()}
+    # per (method, instance): figures averaged over the seeds
+    fig: dict[tuple[str, str], dict] = {}
+    for n in names:
+        for i, seed in enumerate(seeds):
+            runs = {m: results[(m, n)][i] for m in order}
+            counts = [len(r.samples) for r in runs.values() if len(r.samples) >= 2]
+            k = min(min(counts), NN_MAX) if counts else 0
+            ref = (projected_coverage([x.values for x in runs["tree"].samples], cells)
+                   if "tree" in runs else None)
+            for m, r in runs.items():
+                d = fig.setdefault((m, n), {"n": [], "rate": [], "late": [], "roll": [],
+                                            "succ": [], "cov": [], "nn": []})
+                d["n"].append(len(r.samples))
+                d["rate"].append(r.samples_per_s)
+                d["late"].append(_rate_second_half(r, args.budget))
+                d["roll"].append(r.rollouts)
+                d["succ"].extend(o.success for o in r.operations)
+                if ref is not None:
+                    c = normalised_coverage(projected_coverage([x.values for x in r.samples], cells), ref)
+                    vals = [v for v in c.values() if not math.isnan(v)]
+                    if vals:
+                        d["cov"].append(float(np.mean(vals)))
+                if k >= 2 and len(r.samples) >= k:
+                    d["nn"].append(mean_nearest_neighbour([x.values for x in r.samples[:k]], cells))
+
+    def mean(xs):
+        return float(np.mean(xs)) if len(xs) else float("nan")
+
+    def f2(x):
+        return "–" if math.isnan(x) else f"{x:.2f}"
+
     lines = [
-        f"**{args.problem}** — plan `{args.plan}`: {s.n} variables "
-        f"({', '.join(f'{v.key} {v.dof}' for v in s.variables)}), transitions "
-        f"{s.complete_transitions} complete → {graph.n_transitions} after pruning; budget "
-        f"{args.budget:g} s per run, seeds {args.seeds}, cost `{args.cost}`, init `{args.init}`.",
-        "",
-        "| method | samples | samples/s | rollouts | op. success | overhead | coverage vs Tree |",
-        "|---|---:|---:|---:|---:|---:|---:|",
-    ]
+        f"**{', '.join(names) if len(names) <= 2 else names[0] + ' … ' + names[-1]}** — plan "
+        f"`{plans[names[0]]}`" + ("" if len(set(plans.values())) == 1 else " (and others)")
+        + f": {s.n} variables ({', '.join(f'{v.key} {v.dof}' for v in s.variables)}), "
+        f"transitions {s.complete_transitions} complete → {graphs[names[0]].n_transitions} after "
+        f"pruning; budget {args.budget:g} s per run, seeds {args.seeds}, cost `{args.cost}`, "
+        f"init `{args.init}`.", "",
+        "Averaged over the instances (samples/s: min–max over the instances in brackets):", "",
+        "| method | samples | samples/s | samples/s, 2nd half | rollouts | op. success | "
+        "coverage vs Tree | NN distance |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for m in order:
         if m not in methods:
             continue
-        rs = results[m]
-        n = np.mean([len(r.samples) for r in rs])
-        rate = np.mean([r.samples_per_s for r in rs])
-        roll = np.mean([r.rollouts for r in rs])
-        ops = [o for r in rs for o in r.operations]
-        succ = 100 * np.mean([o.success for o in ops]) if ops else float("nan")
-        over = 100 * np.mean([1 - r.compute_s / r.wall_s for r in rs])
-        covs = []
-        if "tree" in cover:
-            for c, ref in zip(cover[m], cover["tree"]):
-                vals = [v for v in normalised_coverage(c, ref).values() if not math.isnan(v)]
-                if vals:
-                    covs.append(float(np.mean(vals)))
-        cov = f"{np.mean(covs):.2f}" if covs else "–"
-        lines.append(f"| {LABELS[m]} | {n:.1f} | {rate:.2f} | {roll:.0f} | {succ:.0f} % | "
-                     f"{over:.1f} % | {cov} |")
-    if "tree" in results:
-        lines += ["", "Tree's most frequent operations (all seeds):", "",
+        per = [fig[(m, n)] for n in names]
+        rates = [mean(d["rate"]) for d in per]
+        succ = [x for d in per for x in d["succ"]]
+        lines.append(
+            f"| {LABELS[m]} | {mean([x for d in per for x in d['n']]):.1f} | {mean(rates):.2f} "
+            f"[{min(rates):.2f}–{max(rates):.2f}] | {mean([mean(d['late']) for d in per]):.2f} | "
+            f"{mean([x for d in per for x in d['roll']]):.0f} | "
+            f"{100 * mean(succ) if succ else float('nan'):.0f} % | "
+            f"{f2(mean([x for d in per for x in d['cov']]))} | "
+            f"{f2(mean([x for d in per for x in d['nn']]))} |")
+    if len(names) > 1:
+        shown = [m for m in order if m in methods]
+        lines += ["", "Samples/s per instance (whole run, overhead included):", "",
+                  "| instance | " + " | ".join(LABELS[m] for m in shown)
+                  + (" | Tree-warm / best Expert |" if "tree_warm" in shown else " |"),
+                  "|---|" + "---:|" * (len(shown) + ("tree_warm" in shown))]
+        for n in names:
+            row = [mean(fig[(m, n)]["rate"]) for m in shown]
+            extra = ""
+            if "tree_warm" in shown:
+                best = max((mean(fig[(m, n)]["rate"]) for m in EXPERTS if m in shown), default=0.0)
+                tw = mean(fig[("tree_warm", n)]["rate"])
+                extra = f" {tw / best:.2f} |" if best > 0 else " – |"
+            lines.append(f"| {n} | " + " | ".join(f"{x:.2f}" for x in row) + " |" + extra)
+    if "tree" in order:
+        lines += ["", "Tree's most frequent successful sequence per instance (all seeds):", "",
+                  "| instance | sequence | samples |", "|---|---|---:|"]
+        for n in names:
+            cnt = Counter(tuple(x.sequence) for r in results[("tree", n)] for x in r.samples)
+            if cnt:
+                seq, c = cnt.most_common(1)[0]
+                lines.append(f"| {n} | `{_sequence(seq)}` | {c} |")
+            else:
+                lines.append(f"| {n} | (no sample) | 0 |")
+        lines += ["", f"Tree's most frequent operations on {names[0]} (all seeds):", "",
                   "| transition | kind | count | mean ms | success |", "|---|---|---:|---:|---:|"]
         acc: dict[tuple[int, int], list] = {}
-        for r in results["tree"]:
+        for r in results[("tree", names[0])]:
             for o in r.operations:
                 acc.setdefault((o.source, o.target), []).append(o)
         for (w, t), ops in sorted(acc.items(), key=lambda kv: -len(kv[1]))[:args.top]:
-            lines.append(f"| `{s.describe(w)} → {s.describe(t & ~w)}` | {_kind_label(problem, w, t)} | "
-                         f"{len(ops)} | {1e3 * np.mean([o.time_s for o in ops]):.1f} | "
+            lines.append(f"| `{s.describe(w)} → {s.describe(t & ~w)}` | "
+                         f"{_kind_label(first, w, t)} | {len(ops)} | "
+                         f"{1e3 * np.mean([o.time_s for o in ops]):.1f} | "
                          f"{100 * np.mean([o.success for o in ops]):.0f} % |")
     lines += ["", f"{datetime.date.today().isoformat()}, {platform.machine()}, "
               f"Python {platform.python_version()}"]
@@ -154,11 +275,13 @@ def run(args) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--problem", default="pick_place", help="a built-in problem or a problem file")
-    ap.add_argument("--plan", default="pick B Q B_init;place B Q red_table",
-                    help="the plan, actions separated by ';'")
-    ap.add_argument("--budget", type=float, default=20.0, help="seconds per run (default 20)")
-    ap.add_argument("--seeds", type=int, default=2, help="seeds per method (default 2)")
+    ap.add_argument("--problems", "--problem", default="sample_handover",
+                    help="built-in problems or files, comma-separated; a family name stands for "
+                         "its instances (default sample_handover)")
+    ap.add_argument("--plan", default=None,
+                    help="the plan, actions separated by ';' (default: each problem's fixed plan)")
+    ap.add_argument("--budget", type=float, default=15.0, help="seconds per run (default 15)")
+    ap.add_argument("--seeds", type=int, default=1, help="seeds per method and instance (default 1)")
     ap.add_argument("--methods", default=",".join(METHODS), help="comma-separated: " + ", ".join(METHODS))
     ap.add_argument("--cost", choices=("work", "time"), default="work",
                     help="operation cost the rewards use (default work: deterministic)")
@@ -166,12 +289,15 @@ def main(argv=None) -> int:
                     help="initial guess of the new variables (default ambient)")
     ap.add_argument("--c", type=float, default=1.0, help="UCT exploration constant (default 1)")
     ap.add_argument("--m-equiv", type=float, default=5.0, help="warm start's visit count (default 5)")
-    ap.add_argument("--warm-start", help="Tree-warm from this file instead of the other seeds")
+    ap.add_argument("--warm-budget", type=float, default=None,
+                    help="Tree-warm from trees of their own Tree runs of this many seconds (seed "
+                         "100 + seed) on the other instances, instead of the measured Tree runs")
+    ap.add_argument("--warm-start", help="Tree-warm from this file instead of the other instances")
     ap.add_argument("--save-warm-start", help="write the average of this run's trees here")
     ap.add_argument("--top", type=int, default=8, help="operations listed (default 8)")
     args = ap.parse_args(argv)
-    if args.seeds < 1 or args.budget <= 0:
-        raise SystemExit("--seeds must be ≥ 1 and --budget positive")
+    if args.seeds < 1 or args.budget <= 0 or (args.warm_budget is not None and args.warm_budget <= 0):
+        raise SystemExit("--seeds must be ≥ 1, --budget and --warm-budget positive")
     print(run(args))
     return 0
 

@@ -231,7 +231,8 @@ def _parser() -> argparse.ArgumentParser:
     sa = sub.add_parser("sample", help="many diverse keyframe solutions of one plan (MCTS, ch. 6)")
     sa.add_argument("problem", help="built-in problem name or problem file (YAML/JSON)")
     sa.add_argument("--plan", default=None, metavar='"a;b;c"',
-                    help="the task plan (default: the first plan fnpp_trng solves)")
+                    help="the task plan (default: the problem file's fixed plan, else the "
+                         "first plan fnpp_trng solves)")
     sa.add_argument("--n", type=int, default=100, help="samples wanted (default 100)")
     sa.add_argument("--time-limit", type=float, default=60.0, metavar="SECONDS",
                     help="budget in seconds (default 60)")

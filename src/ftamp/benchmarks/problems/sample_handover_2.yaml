@@ -9,8 +9,8 @@
 # two_robot_stack.yaml (bases at (-0.4, -0.3) and (0.4, -0.3), top at z = 0.6, facing +y), the
 # lab block 6 x 15 x 9 cm (two-finger grasps close across its 6 cm side), a 20 x 20 cm goal pad
 # 1.1 m or more from Q's base (out of Q's reach: the handover is needed), and in this instance
-# a roof 7 cm over the goal pad (W must hold the box from the side to place it, which fixes its
-# handover grasp) and a 25 cm wall.
+# a roof 7 cm over the goal pad (W cannot place the box with a vertical top grasp, which
+# constrains its handover grasp) and a 25 cm wall.
 # Our keyframe NLP has 9 variables, not the thesis' 7: the idle arm of the first and last
 # keyframes (W_1, Q_3) is free, and the box's final pose B_3 on the pad has 3 free DOF where the
 # thesis' p is the handover pose (here implied by the handover's Kin factor); see docs/sampling.md.
