@@ -8,8 +8,11 @@
 # Tables (top at z = 0.4): the bench; the cart (0.6 x 0.4) at (0, 1.2), between bench and cart
 # M can stand at y ~ 0.78 and reach both the cart and a handover point above the bench's front
 # edge that F also reaches; west table at (-2.5, 1.8) and east table at (2.5, 1.8), 0.6 x 0.6.
-# Pads (0.08 x 0.08, one block each): dock (-0.4, -0.3) on the bench (0.40 m from F; from any
-# allowed M base >= 1.1 m: only F places there), west_pad (-2.5, 1.65), east_pad (2.5, 1.65).
+# Pads (0.08 x 0.08, one block each): dock (-0.4, -0.45) at the bench's back edge (0.41 m from F;
+# >= 1.2 m from any allowed M base, and a tower on it, leaning 0.075 m per level over its centre-
+# over-support placement, keeps its top >= 1.05 m away: only F places there), west_pad
+# (-2.5, 1.65), east_pad (2.5, 1.65). Rebuilt to the thesis' N: the earlier dock at (-0.4, -0.3),
+# field_5_reach, lies 1.05 m from M's nearest base pose, and M stacks on the tower there itself.
 # Reach (see lab_1.yaml): ~0.8 m top-down at the height of the arm base, less higher up.
 # From M's start only the east table is reachable (east_pad 0.45 m); the cart, bench and west
 # table are >= 2.5 m away. F reaches the bench only (cart >= 1.55 m, side tables >= 2.9 m).
@@ -61,7 +64,7 @@ surfaces:
     color: [0.7, 0.7, 0.6]
   - name: dock
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [-0.4, -0.3, 0.41]}
+    pose: {xyz: [-0.4, -0.45, 0.41]}
     color: [0.1, 0.9, 0.1]
   - name: west_pad
     size: [0.08, 0.08, 0.02]

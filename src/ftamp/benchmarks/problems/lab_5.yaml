@@ -11,7 +11,7 @@
 # table height, ~0.65 m at 0.5 m above the base; position-only about 0.93 m. "Reachable" below
 # means <= 0.75 m from the base, "out of reach" >= 1.05 m.
 #   goal_mid   (0, 0.05):     0.53 m from Q and from W
-#   goal_left  (-0.9, -0.15): 0.52 m from Q, 1.31 m from W
+#   goal_left  (-1.1, -0.3):  0.70 m from Q, 1.50 m from W (at the table's left end)
 #   goal_right (0.9, -0.15):  1.31 m from Q, 0.52 m from W
 #
 # Blocks: block4 (-0.8, 0.1) left (Q only); block1 (0.8, 0.1), block2 (0.8, 0.3),
@@ -19,9 +19,13 @@
 # 1.26, 1.07, 1.17 m).
 #
 # Goal: the tower block4 / block1 / block2 / block3 / block5 / block6 (bottom to top) on goal_left.
-# N0 = 12 (six pick/place pairs; discretely W may place on the left pad). Only Q reaches goal_left
-# (top block centre 0.515 m above Q's base, 0.52 m away horizontally: reachable), so each of the
-# five right blocks must pass from W to Q, at best with a handover (+1 each). N = 12 + 5 = 17:
+# N0 = 12 (six pick/place pairs; discretely W may place on the left pad). Only Q reaches goal_left,
+# so each of the five right blocks must pass from W to Q, at best with a handover (+1 each).
+# The placement model (centre over support, below) lets the tower lean 0.075 m per level, in any
+# direction: its top may stand 0.375 m nearer W than the pad, and W reached a block 0.98 m away
+# at that height (0.515 m above its base). Rebuilt to the thesis' N: with the pad at
+# (-0.9, -0.15) (lab_5_reach, 1.31 m from W) W stacks block5 and block6 itself (15 actions), at
+# (-1.0, -0.3) block6 (16); at (-1.1, -0.3) the top stays >= 1.12 m from W. N = 12 + 5 = 17:
 # <pick block4 Q, place block4 Q goal_left> then for b in block1, block2, block3, block5, block6:
 # <pick b W, handover b W Q, place b Q (previous block)>.
 # Schema: see pick_place.yaml and the docstring of ftamp.scene.loader.
@@ -50,7 +54,7 @@ surfaces:
     color: [0.1, 0.9, 0.1]
   - name: goal_left
     size: [0.08, 0.08, 0.02]
-    pose: {xyz: [-0.9, -0.15, 0.61]}
+    pose: {xyz: [-1.1, -0.3, 0.61]}
     color: [0.1, 0.1, 0.9]
   - name: goal_right
     size: [0.08, 0.08, 0.02]

@@ -7,10 +7,16 @@
 # E (1.1, 0.7), R (-1.1, 0.7). The centre region is >= 1.0 m from every base (Panda reach ~0.8 m
 # at table height): blocks there are reached only by pushing them with the stick (push objects:
 # the blocks). Pads pad_q / pad_w / pad_e / pad_r (0.12 x 0.2, flush with the table top), 0.55 m
-# in front of each robot; the stick lies in front of Q.
+# in front of each robot. The stick lies at (-0.6, -0.9) along x, beside Q: its nearest point is
+# 0.3 m from Q and >= 1.46 m from W and R, so only Q picks it up.
 # Goal: block1 -> pad_q
 # N0 = 2 (optimal discrete plan, Fast Downward astar(hmax); the discrete model does not know
 # reach, so N0 picks the far blocks directly, as the thesis' N0): <pick block1 Q block1_init, place block1 Q pad_q>
+# Thesis plan length N = 4 (rebuilt to it; the earlier layout, where R reached the stick itself,
+# is work_1_reach): only R can push block1 onto pad_q (the push goes towards Q, and a push never
+# pulls: Q would have to reach around block1), and only Q reaches the stick:
+# <pick stick Q stick_init, handover stick Q R, push_start block1 R stick block1_init,
+# push_end block1 R stick pad_q> (4).
 format: ftamp-problem/1
 name: work_1
 description: >-
@@ -31,7 +37,7 @@ surfaces:
 
 objects:
   - {name: block1, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.0]}, color: [0.6, 0.6, 0.8]}
-  - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.75, -0.05], yaw_deg: 90}, color: [0.6, 0.4, 0.2]}
+  - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.6, -0.9]}, color: [0.6, 0.4, 0.2]}
 
 goal:
   parents: {block1: pad_q}

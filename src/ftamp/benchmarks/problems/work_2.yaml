@@ -7,15 +7,21 @@
 # E (1.1, 0.7), R (-1.1, 0.7). The centre region is >= 1.0 m from every base (Panda reach ~0.8 m
 # at table height): blocks there are reached only by pushing them with the stick (push objects:
 # the blocks). Pads pad_q / pad_w / pad_e / pad_r (0.12 x 0.2, flush with the table top), 0.55 m
-# in front of each robot; the stick lies in front of Q.
+# in front of each robot. The stick lies at (-0.6, -0.9) along x, beside Q: its nearest point is
+# 0.3 m from Q and >= 1.46 m from W and R, so only Q picks it up.
 # One block, block1, lies in the unreachable centre (-0.1, 0): the thesis' N = N0 + 2 (N0 + 3
-# for Work_5) means one push per problem (pick the stick, push); the other blocks lie at the
+# for Work_5) means one push per problem with a handover of the stick; the other blocks lie at the
 # table's edge, 0.65 m from one robot: block2 next to E, block3 next to R, block4 next to W.
 # (An earlier layout put every block in the centre: 2-4 pushes and stick handovers per problem,
 # far harder than the thesis' Work problems.) Our push takes two actions (push_start, push_end).
 # Goal: block1 -> pad_q, block2 -> pad_e
 # N0 = 4 (optimal discrete plan, Fast Downward astar(hmax); the discrete model does not know
 # reach, so N0 picks the far blocks directly, as the thesis' N0): <pick block1 Q block1_init, pick block2 W block2_init, place block1 Q pad_q, place block2 W pad_e>
+# Thesis plan length N = 6 (rebuilt to it; the earlier layout, where R reached the stick itself,
+# is work_2_reach): only R can push block1 onto pad_q (the push goes towards Q, and a push never
+# pulls: Q would have to reach around block1), and only Q reaches the stick:
+# <pick stick Q stick_init, handover stick Q R, push_start block1 R stick block1_init,
+# push_end block1 R stick pad_q> (4). block2: E picks and places it (2).
 format: ftamp-problem/1
 name: work_2
 description: >-
@@ -39,7 +45,7 @@ objects:
   - {name: block2, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.45, 0.75]}, color: [0.8, 0.6, 0.8]}
   - {name: block3, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.45, 0.75]}, color: [0.8, 0.6, 0.6]}
   - {name: block4, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [0.45, -0.75]}, color: [0.6, 0.8, 0.6]}
-  - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.75, -0.05], yaw_deg: 90}, color: [0.6, 0.4, 0.2]}
+  - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.6, -0.9]}, color: [0.6, 0.4, 0.2]}
 
 goal:
   parents: {block1: pad_q, block2: pad_e}

@@ -1,0 +1,53 @@
+# Work_1, reach variant: the layout before work_1.yaml was rebuilt to the thesis' plan length.
+# Easier than the thesis' Work_1: the shortest feasible plan has 3 actions (thesis N = 4), because
+# the stick lies 0.61 m from R, so R picks it itself instead of taking it from Q. Kept as a problem
+# of its own; its figures are not comparable with the thesis' Work_1.
+#
+# Work_1 (thesis ch. 5, Factored-NLP Planner, 'Workshop': "four robots and a stick that can be
+# grasped and used as a tool to reach blocks"; thesis N0/N = 2/4). One block (block1, in the centre) to Q's pad.
+#
+# Scene (shared by the Work problems; ftamp's own layout after rai's workshopTable.g: lab blocks
+# 0.06 x 0.15 x 0.09, a capsule stick 0.5 x 0.02): a 3.0 x 2.0 m workshop table (top z = 0.6)
+# with four Pandas at its corners facing the centre: Q (-1.1, -0.7), W (1.1, -0.7),
+# E (1.1, 0.7), R (-1.1, 0.7). The centre region is >= 1.0 m from every base (Panda reach ~0.8 m
+# at table height): blocks there are reached only by pushing them with the stick (push objects:
+# the blocks). Pads pad_q / pad_w / pad_e / pad_r (0.12 x 0.2, flush with the table top), 0.55 m
+# in front of each robot; the stick lies in front of Q.
+# Goal: block1 -> pad_q
+# N0 = 2 (optimal discrete plan, Fast Downward astar(hmax); the discrete model does not know
+# reach, so N0 picks the far blocks directly, as the thesis' N0): <pick block1 Q block1_init, place block1 Q pad_q>
+format: ftamp-problem/1
+name: work_1_reach
+description: >-
+  Four Pandas, a stick, block1 in the unreachable centre; goal: block1 on pad_q.
+
+robots:
+  - {name: Q, kind: panda, base: {xyz: [-1.1, -0.7, 0.6], yaw_deg: 32}}
+  - {name: W, kind: panda, base: {xyz: [1.1, -0.7, 0.6], yaw_deg: 148}}
+  - {name: E, kind: panda, base: {xyz: [1.1, 0.7, 0.6], yaw_deg: -148}}
+  - {name: R, kind: panda, base: {xyz: [-1.1, 0.7, 0.6], yaw_deg: -32}}
+
+surfaces:
+  - {name: table, size: [3.0, 2.0, 0.1], pose: {xyz: [0.0, 0.0, 0.55]}, color: [0.8, 0.8, 0.8]}
+  - {name: pad_q, size: [0.12, 0.2, 0.01], pose: {xyz: [-0.63, -0.41, 0.595]}, color: [0.1, 0.1, 0.9]}
+  - {name: pad_w, size: [0.12, 0.2, 0.01], pose: {xyz: [0.63, -0.41, 0.595]}, color: [0.9, 0.1, 0.1]}
+  - {name: pad_e, size: [0.12, 0.2, 0.01], pose: {xyz: [0.63, 0.41, 0.595]}, color: [0.9, 0.9, 0.1]}
+  - {name: pad_r, size: [0.12, 0.2, 0.01], pose: {xyz: [-0.63, 0.41, 0.595]}, color: [0.1, 0.9, 0.1]}
+
+objects:
+  - {name: block1, kind: block, size: [0.06, 0.15, 0.09], init_parent: table, init_pose: {at: [-0.1, 0.0]}, color: [0.6, 0.6, 0.8]}
+  - {name: stick, kind: stick, size: [0.5, 0.02], init_parent: table, init_pose: {at: [-0.75, -0.05], yaw_deg: 90}, color: [0.6, 0.4, 0.2]}
+
+goal:
+  parents: {block1: pad_q}
+
+actions:
+  pick: {}
+  place: {}
+  handover: {}
+  push: {objects: [block1]}
+
+# The thesis' placement model (each object's centre over its direct support), declared so
+# that the figures stay comparable; a new problem file defaults to placement: stable.
+settings:
+  placement: centre

@@ -1,0 +1,141 @@
+"""The eight chapter-5 problems rebuilt to the thesis' plan lengths (lab_5, work_1..5, field_4,
+field_5): the shorter plan that the earlier layout admitted (kept as ``<name>_reach``) is
+infeasible now, for the reason the file's header gives, and the thesis-length plan of the header
+is feasible. The planner's own plan length on each is checked by the slow test below and by the
+chapter-5 benchmark (docs/benchmarks.md §3)."""
+
+from __future__ import annotations
+
+import pytest
+
+from ftamp import api
+from ftamp.benchmarks import PROBLEM_DIR
+from ftamp.benchmarks.thesis import FNPP_TRNG
+from ftamp.pntc.from_problem import domain_from_problem
+from ftamp.scene import load_problem
+from ftamp.symbolic import validate_plan
+
+
+def _tower(robot_of, blocks, base):
+    """pick / (handover) / place steps that stack ``blocks`` on ``base``: robot_of[b] = (picker,
+    placer)."""
+    out, below = [], base
+    for b in blocks:
+        picker, placer = robot_of[b]
+        out.append(f"pick {b} {picker} {b}_init")
+        if picker != placer:
+            out.append(f"handover {b} {picker} {placer}")
+        out.append(f"place {b} {placer} {below}")
+        below = b
+    return out
+
+
+_STICK_TO_R = ["pick stick Q stick_init", "handover stick Q R",
+               "push_start block1 R stick block1_init", "push_end block1 R stick pad_q"]
+_R_PUSHES = ["pick stick R stick_init", "push_start block1 R stick block1_init",
+             "push_end block1 R stick pad_q"]
+_R_STACKS = {b: ("R", "R") for b in ("block2", "block3", "block4")}
+_LAB5_W = {b: ("W", "Q") for b in ("block1", "block2", "block3", "block5", "block6")}
+
+#: name: (a plan one action shorter than the thesis' N that the earlier layout (``<name>_reach``)
+#: admits; an entity its refutation must involve; the thesis-length plan of the header)
+CASES = {
+    "work_1": (_R_PUSHES, "R", _STICK_TO_R),
+    "work_2": (_R_PUSHES + ["pick block2 E block2_init", "place block2 E pad_e"], "R",
+               _STICK_TO_R + ["pick block2 E block2_init", "place block2 E pad_e"]),
+    "work_3": (_R_PUSHES + ["pick block2 Q block2_init", "place block2 Q block1"], "R",
+               _STICK_TO_R + ["pick block2 Q block2_init", "place block2 Q block1"]),
+    "work_4": (_R_PUSHES + ["pick block2 W block2_init", "place block2 W pad_w",
+                            "pick block3 E block3_init", "place block3 E pad_e",
+                            "push_start block4 R stick block4_init", "push_end block4 R stick pad_r"],
+               "R",
+               _STICK_TO_R + ["pick block2 W block2_init", "place block2 W pad_w",
+                              "pick block3 E block3_init", "place block3 E pad_e",
+                              "push_start block4 R stick block4_init",
+                              "push_end block4 R stick pad_r"]),
+    # work_5: the stick beside R, the tower on pad_r, its blocks beside R, every hand free at
+    # the end; the shorter plan has R push block1 itself (towards R) and put the stick down
+    "work_5": (["pick stick R stick_init", "push_start block1 R stick block1_init",
+                "push_end block1 R stick pad_r", "place stick R table"]
+               + _tower(_R_STACKS, ["block2", "block3", "block4"], "block1"),
+               "R",
+               ["pick stick R stick_init", "handover stick R Q",
+                "push_start block1 Q stick block1_init", "push_end block1 Q stick pad_r"]
+               + _tower(_R_STACKS, ["block2", "block3", "block4"], "block1")
+               + ["place stick Q table"]),
+    "lab_5": (["pick block4 Q block4_init", "place block4 Q goal_left"]   # W stacks the top block
+              + _tower({**_LAB5_W, "block6": ("W", "W")},
+                       ["block1", "block2", "block3", "block5", "block6"], "block4"),
+              "W",
+              ["pick block4 Q block4_init", "place block4 Q goal_left"]
+              + _tower(_LAB5_W, ["block1", "block2", "block3", "block5", "block6"], "block4")),
+    "field_4": (["start_move M", "end_move M", "pick B1 F B1_init", "place B1 F dock"]
+                + _tower({"B2": ("M", "F"), "B3": ("M", "M")}, ["B2", "B3"], "B1"),   # M stacks B3
+                "M",
+                ["start_move M", "end_move M", "pick B1 F B1_init", "place B1 F dock"]
+                + _tower({"B2": ("M", "F"), "B3": ("M", "F")}, ["B2", "B3"], "B1")),
+    "field_5": (["start_move M", "end_move M"]
+                + _tower({"B1": ("M", "F"), "B2": ("M", "F"), "B3": ("M", "M")},   # M stacks B3
+                         ["B1", "B2", "B3"], "dock"),
+                "M",
+                ["start_move M", "end_move M"]
+                + _tower({b: ("M", "F") for b in ("B1", "B2", "B3")}, ["B1", "B2", "B3"], "dock")),
+}
+
+
+def _valid(name, plan):
+    dom = domain_from_problem(load_problem(PROBLEM_DIR / f"{name}.yaml"))
+    v = validate_plan(dom.task, plan)
+    assert v.valid, f"{name}: {v.reason}"
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_plan_lengths_of_the_cases_are_the_thesis(name):
+    short, _, full = CASES[name]
+    n = FNPP_TRNG[name][3]
+    assert len(full) == n
+    assert len(short) == n - 1
+    _valid(name, short)
+    _valid(name, full)
+    if name != "work_5":   # work_5_reach has another goal (its tower on pad_r)
+        _valid(f"{name}_reach", short)
+    assert load_problem(PROBLEM_DIR / f"{name}_reach.yaml").name == f"{name}_reach"
+
+
+#: refutations that take 15-40 s (the long plans' extraction): opt-in with the slow tests
+_SLOW = {"lab_5", "field_4", "field_5"}
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in _SLOW else n
+                                  for n in sorted(CASES)])
+def test_the_shorter_plan_is_infeasible(name):
+    short, culprit, _ = CASES[name]
+    why = api.explain(PROBLEM_DIR / f"{name}.yaml", short, seed=0, time_limit=60)
+    assert why is not None, f"{name}: the shorter plan {short} is feasible"
+    assert culprit in why.entities, (name, why.text())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_shorter_plan_is_feasible_on_the_reach_variant(name):
+    short, _, _ = CASES[name]
+    sol = api.solve(PROBLEM_DIR / f"{name}_reach.yaml", plan=short, trajectory=False, time_limit=60)
+    assert sol.solved, sol.message
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_thesis_length_plan_is_feasible(name):
+    _, _, full = CASES[name]
+    sol = api.solve(PROBLEM_DIR / f"{name}.yaml", plan=full, trajectory=False, time_limit=100)
+    assert sol.solved, sol.message
+    assert sol.validated
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_the_planner_finds_the_thesis_length(name):
+    sol = api.solve(PROBLEM_DIR / f"{name}.yaml", solver="fnpp_trng", seed=0, trajectory=False,
+                    time_limit=300)
+    assert sol.solved, sol.message
+    assert len(sol.plan) == FNPP_TRNG[name][3]
