@@ -121,7 +121,7 @@ def run(args) -> str:
     for m in methods:
         if m not in METHODS:
             raise SystemExit(f"unknown method {m!r} (known: {', '.join(METHODS)})")
-    seeds = list(range(args.seeds))
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     order = [m for m in METHODS if m in methods]
     if "tree_warm" in order and "tree" not in order and not (args.warm_start or args.warm_budget):
         order = ["tree"] + order  # the warm start needs the trees
@@ -214,7 +214,7 @@ def run(args) -> str:
         f"`{plans[names[0]]}`" + ("" if len(set(plans.values())) == 1 else " (and others)")
         + f": {s.n} variables ({', '.join(f'{v.key} {v.dof}' for v in s.variables)}), "
         f"transitions {s.complete_transitions} complete → {graphs[names[0]].n_transitions} after "
-        f"pruning; budget {args.budget:g} s per run, seeds {args.seeds}, cost `{args.cost}`, "
+        f"pruning; budget {args.budget:g} s per run, seeds {seeds[0]}–{seeds[-1]}, cost `{args.cost}`, "
         f"init `{args.init}`.", "",
         "Averaged over the instances (samples/s: min–max over the instances in brackets):", "",
         "| method | samples | samples/s | samples/s, 2nd half | rollouts | op. success | "
@@ -282,6 +282,7 @@ def main(argv=None) -> int:
                     help="the plan, actions separated by ';' (default: each problem's fixed plan)")
     ap.add_argument("--budget", type=float, default=15.0, help="seconds per run (default 15)")
     ap.add_argument("--seeds", type=int, default=1, help="seeds per method and instance (default 1)")
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds start here (default 0)")
     ap.add_argument("--methods", default=",".join(METHODS), help="comma-separated: " + ", ".join(METHODS))
     ap.add_argument("--cost", choices=("work", "time"), default="work",
                     help="operation cost the rewards use (default work: deterministic)")
@@ -296,8 +297,8 @@ def main(argv=None) -> int:
     ap.add_argument("--save-warm-start", help="write the average of this run's trees here")
     ap.add_argument("--top", type=int, default=8, help="operations listed (default 8)")
     args = ap.parse_args(argv)
-    if args.seeds < 1 or args.budget <= 0 or (args.warm_budget is not None and args.warm_budget <= 0):
-        raise SystemExit("--seeds must be ≥ 1, --budget and --warm-budget positive")
+    if args.seeds < 1 or args.first_seed < 0 or args.budget <= 0 or (args.warm_budget is not None and args.warm_budget <= 0):
+        raise SystemExit("--seeds must be ≥ 1, --first-seed ≥ 0, --budget and --warm-budget positive")
     print(run(args))
     return 0
 
