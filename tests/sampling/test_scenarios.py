@@ -77,6 +77,11 @@ def test_expert3_assigns_one_keyframe_at_a_time(handover, pick_place):
     _, sp = handover["sample_handover_1"]
     assert keyframe_order(sp) == [["B_1", "Q_1", "W_1"], ["B_2", "Q_2", "W_2"], ["B_3", "Q_3", "W_3"]]
     assert keyframe_order(pick_place) == [["B_1", "Q_1"], ["B_2", "Q_2"]]
+    # Expert 3's order is one of the pruned graph's sequences (Tree could learn it)
+    g, state = sp.structure.transition_graph(), 0
+    for group in keyframe_order(sp):
+        assert (state, state | sp.structure.mask(group)) in g
+        state |= sp.structure.mask(group)
     s = pick_place.structure
     res = generate_solutions(pick_place, expert_keyframes(pick_place),
                              GenerateConfig(budget_s=120.0, max_rollouts=4), seed=0)
