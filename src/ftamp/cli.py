@@ -9,6 +9,8 @@ Subcommands::
     ftamp show SOLUTION [--problem P] [--out FILE]      write the browser viewer (HTML)
     ftamp validate SOLUTION [--problem P]        run the independent validator
     ftamp graph PROBLEM --plan "a;b;c" [--out FILE] [--trajectories] [--hide TYPE ...]
+    ftamp tree PROBLEM --out DIR [--solver meta|meta_opt|meta_sampling] [--seed N]
+                       [--time-limit T] [--trajectory]   draw one run's computation tree
     ftamp demo [--out DIR]                       solve pick_place, write everything
 
 PROBLEM is a built-in problem name (``ftamp list``) or a YAML/JSON problem file.
@@ -253,6 +255,26 @@ def _parser() -> argparse.ArgumentParser:
                    help="waypoints per phase with --trajectories (default 5)")
     g.add_argument("--hide", action="append", default=[], metavar="TYPE",
                    help="factor type to leave out (e.g. Collision); repeatable")
+
+    t = sub.add_parser("tree", help="draw the TAMP Computation Tree of one meta-solver run "
+                       "(SVG, and PNG with matplotlib)", epilog=_EPILOG,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    t.add_argument("problem", help="built-in problem name or problem file (YAML/JSON)")
+    t.add_argument("--solver", default="meta",
+                   help="a meta-solver: meta (default), meta_opt or meta_sampling")
+    t.add_argument("--seed", type=int, default=0)
+    t.add_argument("--time-limit", type=_seconds, default=60.0, metavar="SECONDS",
+                   help="seconds for the search (default 60); no plan within it still draws "
+                   "the tree (exit 1)")
+    t.add_argument("--trajectory", action="store_true",
+                   help="also optimise the trajectory of a goal node (default: keyframes only, "
+                   "as in the thesis' benchmark)")
+    t.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                   help="solver option (e.g. max_level=5); repeatable; numbers are parsed")
+    t.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="write tree.svg, tree.png (with matplotlib) and solution.json here")
+    t.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    t.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
     b = sub.add_parser("bench", help="run problems × solvers × seeds (resumable) and print the "
                        "table beside the thesis' numbers")
@@ -565,6 +587,48 @@ def _cmd_graph(args) -> int:
     return 0
 
 
+def _cmd_tree(args) -> int:
+    from ftamp import api
+    from ftamp.solvers import get_solver
+    from ftamp.solvers.meta import MetaSolver
+    from ftamp.viz.tree import draw_tree
+
+    try:
+        slv = get_solver(args.solver)     # an unknown name: exit 2 naming it
+    except InputError as exc:
+        raise InputError(exc.message, field="--solver", value=args.solver) from None
+    if not isinstance(slv, MetaSolver):
+        raise InputError("only the meta-solvers record a computation tree (meta, meta_opt, "
+                         "meta_sampling)", field="--solver", value=args.solver)
+    api._check_out(args.out, field="--out")
+    options = _parse_options(args.option)
+    prob = api.load(args.problem)
+    with _Progress(sys.stderr, quiet=args.quiet or args.json, verbose=False,
+                   limit=args.time_limit) as prog:
+        sol = api.solve(prob, solver=args.solver, seed=args.seed, time_limit=args.time_limit,
+                        trajectory=args.trajectory, progress=prog, workers=1,
+                        **({"options": options} if options else {}))
+    args.out.mkdir(parents=True, exist_ok=True)
+    sol.save(args.out / "solution.json")
+    res = draw_tree(sol, args.out)
+    code = EXIT_SOLVED if sol.solved else (EXIT_FAILED if sol.status == "error" else EXIT_NO_PLAN)
+    if args.json:
+        sys.stdout.write(json.dumps({
+            "status": sol.status, "plan": list(sol.plan), "solver": sol.solver,
+            "problem": prob.name, "seed": args.seed, "time_s": round(float(sol.time_s), 4),
+            "message": sol.message, "nodes": res.nodes, "discrete": res.discrete,
+            "numeric": res.numeric, "failed": res.failed, "svg": str(res.svg),
+            "png": None if res.png is None else str(res.png), "exit_code": code}) + "\n")
+    elif not args.quiet:
+        sys.stdout.write(f"{sol.status}" + (f" ({sol.message})" if sol.message else "")
+                         + (f": {' ; '.join(sol.plan)}" if sol.plan else "") + "\n")
+        sys.stdout.write(f"tree: {res.nodes} nodes, {res.discrete} discrete and {res.numeric} "
+                         f"numeric expansions ({res.failed} failed)\n")
+        sys.stdout.write(f"wrote {res.svg}" + (f", {res.png}" if res.png else "")
+                         + f", {args.out / 'solution.json'}\n")
+    return code
+
+
 # ---------------------------------------------------------------------------------------------
 
 def _cmd_sample(args) -> int:
@@ -780,6 +844,8 @@ def _main(argv: list[str] | None = None) -> int:
             return _cmd_graph(args)
         if args.cmd == "sample":
             return _cmd_sample(args)
+        if args.cmd == "tree":
+            return _cmd_tree(args)
         if args.cmd == "bench":
             return _cmd_bench(args)
         raise AssertionError(args.cmd)

@@ -62,6 +62,28 @@ on. Counters (``stats``): ``numeric_expansions`` (``numeric_inner`` of them at n
 discrete goal, ``numeric_goal`` at the goal), ``numeric_failures``, ``numeric_time`` (seconds
 in numeric expansions: the thesis' compute metric), ``discrete_expansions``, ``nodes``
 (created), ``max_level`` (highest level reached), ``task_heuristic_calls``.
+
+The computation tree of the run is recorded beside the counters, as ``stats["tree"]`` (plain
+JSON data; :mod:`ftamp.viz.tree` draws it, ``ftamp tree`` writes the drawing)::
+
+    {"format": "ftamp-meta-tree/1", "policy": "meta", "nodes": [node, ...]}
+
+one ``node`` per computational state created and per failed numeric expansion, in the order of
+creation (``id`` = its index; the root is node 0). Each node holds ``parent`` (None for the
+root), ``edge`` (``root``, ``discrete`` or ``numeric``: the expansion that created it),
+``action`` (the operator a discrete expansion applied; None otherwise), ``depth`` (the prefix
+length K), ``fixed`` (g_c: the fixed steps), ``free`` (|X̃|), ``level`` (l at creation; for a
+numeric child: the level of its parent when it was expanded), ``goal`` (the prefix reaches the
+discrete goal), ``kind`` (``fixed``: no free states; ``goal``: no free states at the discrete
+goal; ``free``: free states; ``failed``: a numeric expansion that FAILED), ``chosen`` (how often
+the search popped it), ``first_chosen`` (its rank in the pop order, or None), ``pruned`` (c_TASK
+found no plan from its discrete state: never pushed), ``solution`` (the node that ended the run);
+a numeric node also holds ``steps`` (the first and last step it assigned) and ``expansion`` (its
+rank among the run's numeric expansions, from 1). Counts: nodes of edge ``numeric`` =
+``numeric_expansions``, of kind ``failed`` = ``numeric_failures`` (plus one flagged
+``interrupted`` if the time limit cut an expansion short), all other nodes = ``nodes`` (a run
+that ends at the first c_TASK call has the root alone, and ``nodes`` = 0). The recording only
+appends to a list: it changes neither the search nor its result.
 """
 
 from __future__ import annotations
@@ -138,6 +160,8 @@ class _Node:
     fixed: int
     level: int = 0
     expanded: bool = False
+    tid: int = -1       #: its node in the recorded computation tree
+
 
     @property
     def n_free(self) -> int:
@@ -159,6 +183,51 @@ class _Counters:
 
     def to_dict(self) -> dict:
         return dict(vars(self))
+
+
+TREE_FORMAT = "ftamp-meta-tree/1"
+
+
+class _Tree:
+    """The computation tree as it is created: one JSON-ready dict per node (see the module
+    docstring). Appends only; the search never reads it."""
+
+    def __init__(self, policy: str):
+        self.policy = policy
+        self.nodes: list[dict] = []
+        self.pops = 0
+
+    def _add(self, parent: int | None, edge: str, node: _Node, kind: str, goal: bool,
+             level: int, **extra) -> dict:
+        rec = {"id": len(self.nodes), "parent": parent, "edge": edge,
+               "action": node.plan[-1] if edge == "discrete" else None,
+               "depth": len(node.plan), "fixed": node.fixed, "free": node.n_free,
+               "level": level, "goal": goal, "kind": kind, "chosen": 0, "first_chosen": None,
+               "pruned": False, "solution": False, **extra}
+        self.nodes.append(rec)
+        node.tid = rec["id"]
+        return rec
+
+    def state(self, parent: _Node | None, node: _Node, goal: bool, edge: str, **extra) -> None:
+        """A computational state: the root, a discrete child or a numeric child."""
+        kind = "free" if node.n_free else ("goal" if goal and node.plan else "fixed")
+        self._add(None if parent is None else parent.tid, edge, node, kind, goal, node.level,
+                  **extra)
+
+    def failed(self, parent: _Node, goal: bool, **extra) -> None:
+        """A numeric expansion of ``parent`` that FAILED (a dead child)."""
+        dead = _Node(parent.state, parent.plan, parent.values, parent.fixed, parent.level)
+        self._add(parent.tid, "numeric", dead, "failed", goal, parent.level, **extra)
+
+    def chosen(self, node: _Node) -> None:
+        rec = self.nodes[node.tid]
+        if rec["first_chosen"] is None:
+            rec["first_chosen"] = self.pops
+        rec["chosen"] += 1
+        self.pops += 1
+
+    def to_dict(self) -> dict:
+        return {"format": TREE_FORMAT, "policy": self.policy, "nodes": self.nodes}
 
 
 class _Stop(Exception):
@@ -187,6 +256,10 @@ class MetaSolver(Solver):
         task = domain.task
         counters = _Counters()
         ctx.add_stats(counters.to_dict)
+        tree = _Tree(opts.policy)
+        ctx.add_stats(lambda: {"tree": tree.to_dict()})
+        root = _Node(task.init, (), Values(), 0)
+        tree.state(None, root, task.is_goal(task.init), "root")
         # c_TASK(s_0): an unreachable goal ends the run at this one planner call
         res = plan_once(task, ctx)
         if res.status is not PlannerStatus.SOLVED:
@@ -217,6 +290,7 @@ class MetaSolver(Solver):
         def push(node: _Node) -> None:
             h = c_task(node.state)
             if h is None:
+                tree.nodes[node.tid]["pruned"] = True
                 return
             counters.max_level = max(counters.max_level, node.level)
             heapq.heappush(open_list, (h + len(node.plan) + node.level, -node.fixed,
@@ -241,20 +315,29 @@ class MetaSolver(Solver):
             t0 = time.perf_counter()
             seed = ctx.seed + _SEED_STRIDE * (counters.numeric_expansions + 1)
             counters.numeric_expansions += 1
-            if task.is_goal(node.state):
+            goal = task.is_goal(node.state)
+            if goal:
                 counters.numeric_goal += 1
             else:
                 counters.numeric_inner += 1
+            edge = {"steps": [node.fixed + 1, len(node.plan)],
+                    "expansion": counters.numeric_expansions}
             try:
                 values = self._assign(kf_graph(node.plan), node, ctx, seed)
+            except BaseException:
+                tree.failed(node, goal, interrupted=True, **edge)
+                raise
             finally:
                 counters.numeric_time += time.perf_counter() - t0
             ctx.report("nlp", plan=list(node.plan), feasible=values is not None)
             if values is None:
                 counters.numeric_failures += 1
+                tree.failed(node, goal, **edge)
                 return None
             counters.nodes += 1
-            return _Node(node.state, node.plan, values, len(node.plan), node.level)
+            child = _Node(node.state, node.plan, values, len(node.plan), node.level)
+            tree.state(node, child, goal, "numeric", **edge)
+            return child
 
         def discrete(node: _Node) -> None:
             if node.expanded or len(node.plan) >= opts.max_depth:
@@ -263,22 +346,26 @@ class MetaSolver(Solver):
             counters.discrete_expansions += 1
             for op in task.applicable_operators(node.state):
                 counters.nodes += 1
-                push(_Node(task.successor(node.state, op), node.plan + (op.name,), node.values,
-                           node.fixed, node.level))
+                child = _Node(task.successor(node.state, op), node.plan + (op.name,),
+                              node.values, node.fixed, node.level)
+                tree.state(node, child, task.is_goal(child.state), "discrete")
+                push(child)
 
         try:
             counters.nodes += 1
-            push(_Node(task.init, (), Values(), 0))
+            push(root)
             while open_list:
                 if ctx.deadline.expired:
                     return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
                 node = heapq.heappop(open_list)[-1]
+                tree.chosen(node)
                 goal = task.is_goal(node.state)
                 if goal and node.n_free == 0 and node.plan:
                     plan = list(node.plan)
                     ctx.stats.plans_tried += 1
                     motion = finish_with_trajectory(domain, plan, node.values, ctx)
                     if motion is not None:
+                        tree.nodes[node.tid]["solution"] = True
                         ctx.report("solved", plan=plan)
                         return ctx.finish(SolveStatus.SOLVED, plan=plan, motion=motion)
                     continue
