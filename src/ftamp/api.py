@@ -247,8 +247,9 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
     """Many diverse keyframe solutions of one plan's factored NLP (thesis ch. 6: MCTS over
     assignment orders, :mod:`ftamp.sampling`), up to ``n`` within ``time_limit`` seconds.
     ``plan``: the task plan (default: the problem file's fixed ``plan``, else the first plan
-    the Factored-NLP Planner solves, keyframes only). Every sample is checked by the validator. A plan that does not apply, ``n`` ≤ 0 or a
-    time limit ≤ 0 is bad input; no valid sample within the budget is a result (no samples)."""
+    the Factored-NLP Planner solves, keyframes only). Every sample is checked by the validator.
+    A plan that does not apply, ``n`` ≤ 0 or a time limit ≤ 0 is bad input; no valid sample
+    within the budget is a result (no samples)."""
     from ftamp.pntc.builder import build_graph
     from ftamp.sampling import GenerateConfig, SamplingProblem, UCTPolicy, generate_solutions
     from ftamp.sampling.coverage import cell_sizes, projected_coverage

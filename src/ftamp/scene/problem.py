@@ -58,7 +58,8 @@ OBJECT_KINDS = ("block", "ball", "stick")
 ACTION_NAMES = ("pick", "place", "handover", "push", "move")
 DEFAULT_ACTIONS = ("pick", "place")
 #: the PNTC operators a fixed ``plan`` may name (``ftamp.pntc.domain``)
-PLAN_OPERATORS = ("pick", "place", "handover", "push_start", "push_end", "start_move", "end_move")
+PLAN_OPERATORS = ("pick", "place", "handover", "pick_stack", "place_stack", "push_start", "push_end",
+                  "start_move", "end_move")
 GRASP_MODELS = ("top", "two_finger", "touch")
 #: grasp models of an object that ``settings.grasps`` does not list, by object kind
 DEFAULT_GRASPS = {"block": ("top", "two_finger"), "stick": ("two_finger",), "ball": ("touch",)}
