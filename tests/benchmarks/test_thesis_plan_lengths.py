@@ -74,13 +74,22 @@ CASES = {
                 "M",
                 ["start_move M", "end_move M", "pick B1 F B1_init", "place B1 F dock"]
                 + _tower({"B2": ("M", "F"), "B3": ("M", "F")}, ["B2", "B3"], "B1")),
-    "field_5": (["start_move M", "end_move M"]
-                + _tower({"B1": ("M", "F"), "B2": ("M", "F"), "B3": ("M", "M")},   # M stacks B3
-                         ["B1", "B2", "B3"], "dock"),
+    # the earlier layout's own 10-action plan: M puts B1 on the bench for F, then stacks
+    "field_5": (["start_move M", "end_move M", "pick B1 M B1_init", "place B1 M bench",
+                 "pick B2 M B2_init", "pick B1 F bench", "place B1 F dock", "place B2 M B1",
+                 "pick B3 M B3_init", "place B3 M B2"],
                 "M",
                 ["start_move M", "end_move M"]
                 + _tower({b: ("M", "F") for b in ("B1", "B2", "B3")}, ["B1", "B2", "B3"], "dock")),
 }
+
+
+#: work_5_reach has another goal (its tower on pad_r with a hand holding the stick): the 10-action
+#: plan the planner found there
+_WORK5_REACH = ["pick stick Q stick_init", "push_start block1 Q stick block1_init",
+                "push_end block1 Q stick pad_r", "pick block2 R block2_init",
+                "place block2 R block1", "pick block3 R block3_init", "place block3 R block2",
+                "handover stick Q R", "pick block4 Q block4_init", "place block4 Q block3"]
 
 
 def _valid(name, plan):
@@ -97,8 +106,7 @@ def test_the_plan_lengths_of_the_cases_are_the_thesis(name):
     assert len(short) == n - 1
     _valid(name, short)
     _valid(name, full)
-    if name != "work_5":   # work_5_reach has another goal (its tower on pad_r)
-        _valid(f"{name}_reach", short)
+    _valid(f"{name}_reach", _WORK5_REACH if name == "work_5" else short)
     assert load_problem(PROBLEM_DIR / f"{name}_reach.yaml").name == f"{name}_reach"
 
 
@@ -118,7 +126,7 @@ def test_the_shorter_plan_is_infeasible(name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_the_shorter_plan_is_feasible_on_the_reach_variant(name):
-    short, _, _ = CASES[name]
+    short = _WORK5_REACH if name == "work_5" else CASES[name][0]
     sol = api.solve(PROBLEM_DIR / f"{name}_reach.yaml", plan=short, trajectory=False, time_limit=60)
     assert sol.solved, sol.message
 
