@@ -1,6 +1,6 @@
 """The eight chapter-5 problems rebuilt to the thesis' plan lengths (lab_5, work_1..5, field_4,
-field_5): the shorter plan that the earlier layout admitted (kept as ``<name>_reach``) is
-infeasible now, for the reason the file's header gives, and the thesis-length plan of the header
+field_5): a plan one action shorter than the thesis' N, which the earlier layout (kept as
+``<name>_reach``) admits, is infeasible now, for the reason the file's header gives, and the thesis-length plan of the header
 is feasible. The planner's own plan length on each is checked by the slow test below and by the
 chapter-5 benchmark (docs/benchmarks.md §3)."""
 
@@ -37,22 +37,21 @@ _R_PUSHES = ["pick stick R stick_init", "push_start block1 R stick block1_init",
 _R_STACKS = {b: ("R", "R") for b in ("block2", "block3", "block4")}
 _LAB5_W = {b: ("W", "Q") for b in ("block1", "block2", "block3", "block5", "block6")}
 
-#: name: (a plan one action shorter than the thesis' N that the earlier layout (``<name>_reach``)
-#: admits; an entity its refutation must involve; the thesis-length plan of the header)
+#: what Work_1..4 do besides moving block1 (the same in both plans)
+_WORK_REST = {
+    "work_1": [],
+    "work_2": ["pick block2 E block2_init", "place block2 E pad_e"],
+    "work_3": ["pick block2 Q block2_init", "place block2 Q block1"],
+    "work_4": ["pick block2 W block2_init", "place block2 W pad_w", "pick block3 E block3_init",
+               "place block3 E pad_e", "push_start block4 R stick block4_init",
+               "push_end block4 R stick pad_r"],
+}
+
+#: name: (a plan one action shorter than the thesis' N; an entity its refutation must involve;
+#: the thesis-length plan of the header). The shorter plan is one the earlier layout
+#: (``<name>_reach``) admits, except for work_5, whose earlier goal differs (_REACH_PLAN)
 CASES = {
-    "work_1": (_R_PUSHES, "R", _STICK_TO_R),
-    "work_2": (_R_PUSHES + ["pick block2 E block2_init", "place block2 E pad_e"], "R",
-               _STICK_TO_R + ["pick block2 E block2_init", "place block2 E pad_e"]),
-    "work_3": (_R_PUSHES + ["pick block2 Q block2_init", "place block2 Q block1"], "R",
-               _STICK_TO_R + ["pick block2 Q block2_init", "place block2 Q block1"]),
-    "work_4": (_R_PUSHES + ["pick block2 W block2_init", "place block2 W pad_w",
-                            "pick block3 E block3_init", "place block3 E pad_e",
-                            "push_start block4 R stick block4_init", "push_end block4 R stick pad_r"],
-               "R",
-               _STICK_TO_R + ["pick block2 W block2_init", "place block2 W pad_w",
-                              "pick block3 E block3_init", "place block3 E pad_e",
-                              "push_start block4 R stick block4_init",
-                              "push_end block4 R stick pad_r"]),
+    **{name: (_R_PUSHES + rest, "R", _STICK_TO_R + rest) for name, rest in _WORK_REST.items()},
     # work_5: the stick beside R, the tower on pad_r, its blocks beside R, every hand free at
     # the end; the shorter plan has R push block1 itself (towards R) and put the stick down
     "work_5": (["pick stick R stick_init", "push_start block1 R stick block1_init",
@@ -84,12 +83,18 @@ CASES = {
 }
 
 
-#: work_5_reach has another goal (its tower on pad_r with a hand holding the stick): the 10-action
+#: work_5_reach has another goal (its tower on pad_r, a hand may hold the stick): the 10-action
 #: plan the planner found there
-_WORK5_REACH = ["pick stick Q stick_init", "push_start block1 Q stick block1_init",
-                "push_end block1 Q stick pad_r", "pick block2 R block2_init",
-                "place block2 R block1", "pick block3 R block3_init", "place block3 R block2",
-                "handover stick Q R", "pick block4 Q block4_init", "place block4 Q block3"]
+_REACH_PLAN = {"work_5": ["pick stick Q stick_init", "push_start block1 Q stick block1_init",
+                          "push_end block1 Q stick pad_r", "pick block2 R block2_init",
+                          "place block2 R block1", "pick block3 R block3_init",
+                          "place block3 R block2", "handover stick Q R", "pick block4 Q block4_init",
+                          "place block4 Q block3"]}
+
+
+def _reach_plan(name):
+    """The plan one action shorter than N that ``<name>_reach`` admits."""
+    return _REACH_PLAN.get(name, CASES[name][0])
 
 
 def _valid(name, plan):
@@ -106,7 +111,7 @@ def test_the_plan_lengths_of_the_cases_are_the_thesis(name):
     assert len(short) == n - 1
     _valid(name, short)
     _valid(name, full)
-    _valid(f"{name}_reach", _WORK5_REACH if name == "work_5" else short)
+    _valid(f"{name}_reach", _reach_plan(name))
     assert load_problem(PROBLEM_DIR / f"{name}_reach.yaml").name == f"{name}_reach"
 
 
@@ -126,8 +131,7 @@ def test_the_shorter_plan_is_infeasible(name):
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_the_shorter_plan_is_feasible_on_the_reach_variant(name):
-    short = _WORK5_REACH if name == "work_5" else CASES[name][0]
-    sol = api.solve(PROBLEM_DIR / f"{name}_reach.yaml", plan=short, trajectory=False, time_limit=60)
+    sol = api.solve(PROBLEM_DIR / f"{name}_reach.yaml", plan=_reach_plan(name), trajectory=False, time_limit=60)
     assert sol.solved, sol.message
 
 

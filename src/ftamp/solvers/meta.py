@@ -162,7 +162,6 @@ class _Node:
     expanded: bool = False
     tid: int = -1       #: its node in the recorded computation tree
 
-
     @property
     def n_free(self) -> int:
         """|X̃|: the steps of the prefix whose keyframes are not assigned."""

@@ -17,10 +17,11 @@ def plan_once(task, ctx):
     PlanningOptions`): Fast Downward with ``planner_search`` for at most
     ``planner_primary_limit`` CPU seconds, then, while a stage times out and time is left, the
     same task with each search of ``planner_fallback`` in turn (``"a>b"``: a chain), every stage
-    but the last for at most ``planner_stage_limit`` CPU seconds, the last for all the time left (its
-    timeout ends the run, so no time is kept back from it). A stage other than the last that timed out in the run's last ``planner_skip_after``
-    calls in a row (0: never) is skipped: the reformulated tasks only grow. A plan from a
-    fallback stage is shortened by greedy action elimination."""
+    but the last for at most ``planner_stage_limit`` CPU seconds, the last for all the time left
+    (its timeout ends the run, so no time is kept back from it). The run's deadline caps every
+    stage's wall-clock time. A stage other than the last that timed out in the run's last
+    ``planner_skip_after`` calls in a row (0: never) is skipped: the reformulated tasks only
+    grow. A plan from a fallback stage is shortened by greedy action elimination."""
     opts, deadline, stats = ctx.options, ctx.deadline, ctx.stats
     t = time.perf_counter()
     limit = max(1.0, deadline.remaining)

@@ -41,7 +41,7 @@ class ProcessOutcome:
     time_s: float
 
 
-def _limit_memory(memory_limit_mb: int | None, cpu_limit_s: float | None = None):
+def _child_limits(memory_limit_mb: int | None, cpu_limit_s: float | None = None):
     limit = None if memory_limit_mb is None else int(memory_limit_mb) * 1024 * 1024
     # RLIMIT_CPU counts whole seconds: SIGXCPU at the soft limit, SIGKILL one second later
     cpu = None if cpu_limit_s is None else max(1, math.ceil(cpu_limit_s))
@@ -96,7 +96,7 @@ def run_process(cmd: list[str], *, stdin_text: str | None, cwd: str | Path,
     proc = subprocess.Popen(cmd, cwd=str(cwd), stdin=subprocess.PIPE if stdin_text is not None
                             else subprocess.DEVNULL, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True,
-                            preexec_fn=_limit_memory(memory_limit_mb, cpu_limit_s), env=env)
+                            preexec_fn=_child_limits(memory_limit_mb, cpu_limit_s), env=env)
     timed_out = False
     try:
         try:
