@@ -42,6 +42,9 @@ if [ $want_base -eq 1 ]; then
     "$PY" -m venv "$VENV"
   fi
   "$VENV/bin/python" -m pip install -q --upgrade "pip==25.3"
+  # torch first, pinned: the CPU build that pip finds for 2.13.0; an unpinned torch (or a package
+  # that asks for one) would take a CUDA build of several GB
+  "$VENV/bin/python" -m pip install -q "torch==$(sed -n 's/^torch==//p' requirements.lock)"
   "$VENV/bin/python" -m pip install -q -r requirements.lock
   "$VENV/bin/python" -m pip install -q --no-deps -e .
 fi

@@ -35,7 +35,8 @@ LOCK = ROOT / "requirements.lock"
 PYPROJECT = ROOT / "pyproject.toml"
 
 #: imports that only optional parts of ftamp make, and the extra that declares them
-OPTIONAL = {"ray": "ray", "casadi": "peers", "robotic": "peers"}
+OPTIONAL = {"ray": "ray", "casadi": "peers", "robotic": "peers", "torch": "learning",
+            "torch_geometric": "learning"}
 #: declared dependencies that ftamp uses without importing them, and how
 NOT_IMPORTED = {
     "example-robot-data": "the Panda URDF and meshes, found on disk (ftamp.robots.panda)",
@@ -124,7 +125,7 @@ def _declared() -> tuple[dict[str, str], dict[str, set[str]]]:
         if req.marker is None:
             base[_canon(req.name)] = line
             continue
-        for extra in ("ray", "peers", "test"):
+        for extra in ("ray", "peers", "test", "learning"):
             if req.marker.evaluate({"extra": extra}):
                 extras.setdefault(extra, set()).add(_canon(req.name))
     return base, extras
