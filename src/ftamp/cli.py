@@ -12,6 +12,12 @@ Subcommands::
     ftamp tree PROBLEM --out DIR [--solver meta|meta_opt|meta_sampling] [--seed N]
                        [--time-limit T] [--trajectory]   draw one run's computation tree
     ftamp demo [--out DIR]                       solve pick_place, write everything
+    ftamp dataset NAME --n N --out DIR [--seed S] [--workers W] [--ray ADDR] [--param K=V ...]
+                                                 generate a learning dataset (resumable)
+    ftamp dataset --list                         the datasets that can be generated
+    ftamp train MODEL --data DIR --out FILE [--seed S] [--size small|full]
+                                                 train a learned model into a model file
+    ftamp train --list                           the models that can be trained
 
 PROBLEM is a built-in problem name (``ftamp list``) or a YAML/JSON problem file.
 
@@ -299,6 +305,39 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--plots", type=Path, default=None, metavar="DIR",
                    help="also write time.png, nlps.png and success.png here")
     b.add_argument("-q", "--quiet", action="store_true")
+
+    ds = sub.add_parser("dataset", help="generate a learning dataset (resumable: run again to "
+                        "continue or, with a larger --n, to extend)", epilog=_EPILOG,
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
+    ds.add_argument("name", nargs="?", help="dataset name (see --list)")
+    ds.add_argument("--list", action="store_true", help="list the datasets and their parameters")
+    ds.add_argument("--n", type=int, default=None, help="items wanted")
+    ds.add_argument("--out", type=Path, default=None, metavar="DIR",
+                    help="dataset folder (manifest.json, shards/, jobs.jsonl)")
+    ds.add_argument("--seed", type=int, default=0)
+    ds.add_argument("--workers", type=int, default=None,
+                    help="local processes (default: the CPU count, at most 4)")
+    ds.add_argument("--chunk", type=int, default=None,
+                    help="indices per job and shard (default: the folder's, else 16)")
+    ds.add_argument("--ray", default=None, metavar="auto|ADDRESS|local",
+                    help="run on a Ray cluster instead of the local pool (the workers must see "
+                    "DIR at the same path)")
+    ds.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
+                    help="generator parameter (see --list); repeatable; numbers are parsed")
+    ds.add_argument("-q", "--quiet", action="store_true", help="no progress output")
+
+    tr = sub.add_parser("train", help="train a learned model on a dataset folder into a model "
+                        "file", epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    tr.add_argument("model", nargs="?", help="model name (see --list)")
+    tr.add_argument("--list", action="store_true", help="list the models")
+    tr.add_argument("--data", type=Path, default=None, metavar="DIR", help="dataset folder")
+    tr.add_argument("--out", type=Path, default=None, metavar="FILE", help="model file (.npz)")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--size", choices=("small", "full"), default="full",
+                    help="small: the reduced model the tests use (CPU, minutes); full: the "
+                    "thesis' size (default)")
+    tr.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
+    tr.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
     d = sub.add_parser("demo", help="solve the default problem with the default solver and "
                        "write everything", epilog=_EPILOG,
@@ -752,6 +791,123 @@ def _cmd_bench(args) -> int:
     return EXIT_SOLVED if ok == total else EXIT_NO_PLAN
 
 
+def _cmd_dataset(args) -> int:
+    from ftamp.learning.registry import DATASETS, dataset_spec
+
+    if args.list:
+        for name, spec in sorted(DATASETS.items()):
+            params = " ".join(f"{k}={json.dumps(v)}" for k, v in spec.params.items())
+            sys.stdout.write(f"  {name:<20s} {spec.description}\n"
+                             f"  {'':<20s} signature {spec.signature}"
+                             + (f"; --param {params}" if params else "") + "\n")
+        return EXIT_SOLVED
+    if not args.name:
+        raise InputError("a dataset name is needed (see `ftamp dataset --list`)", field="NAME")
+    spec = dataset_spec(args.name)
+    if args.n is None or args.n < 1:
+        raise InputError("must be a positive integer", field="--n", value=args.n,
+                         has_value=True)
+    if args.out is None:
+        raise InputError("the dataset folder is needed", field="--out")
+    if args.workers is not None and args.workers < 1:
+        raise InputError("must be at least 1", field="--workers", value=args.workers)
+    params = {}
+    for item in args.param:
+        key, sep, val = item.partition("=")
+        if not sep or not key:
+            raise InputError("expected KEY=VALUE", field="--param", value=item)
+        if key not in spec.params:
+            raise InputError(f"unknown parameter of dataset {spec.name!r} (known: "
+                             f"{', '.join(sorted(spec.params)) or 'none'})", field="--param",
+                             value=item)
+        try:
+            params[key] = json.loads(val)
+        except ValueError:
+            params[key] = val
+    executor = None
+    if args.ray:
+        from ftamp.runner import RayExecutor, find_ray_cluster
+
+        if args.ray != "local":
+            try:
+                find_ray_cluster(args.ray, hint="start one with `ray start --head` or use "
+                                 "--ray local")
+            except InputError as exc:
+                raise InputError(exc.message, field="--ray", value=args.ray) from None
+        executor = RayExecutor(None if args.ray == "local" else args.ray)
+    from ftamp.learning.datasets import GenerationError, generate
+
+    tty = sys.stderr.isatty()
+
+    def progress(items, n, info):
+        if args.quiet:
+            return
+        line = (f"ftamp dataset {spec.name}: {items}/{n} items, {info['rejected']} rejected, "
+                f"{info['rate']:.2f} items/s, {info['wall_s']:.0f} s")
+        sys.stderr.write(("\r" + line) if tty else line + "\n")
+        sys.stderr.flush()
+
+    try:
+        m = generate(spec, args.n, args.out, seed=args.seed, params=params, executor=executor,
+                     workers=args.workers, chunk=args.chunk, progress=progress)
+    except GenerationError as exc:
+        if tty and not args.quiet:
+            sys.stderr.write("\n")
+        _err(str(exc))
+        return EXIT_NO_PLAN
+    if tty and not args.quiet:
+        sys.stderr.write("\n")
+    if not args.quiet:
+        sys.stdout.write(f"{args.out}: {m.items} items of {m.dataset} ({m.signature}), "
+                         f"{m.rejected} rejected, {len(m.shards)} shards\n")
+    return EXIT_SOLVED
+
+
+def _cmd_train(args) -> int:
+    from ftamp.learning.registry import MODELS, dataset_spec, model_spec
+
+    if args.list:
+        for name, spec in sorted(MODELS.items()):
+            on = ", ".join(spec.datasets) or "any dataset"
+            sys.stdout.write(f"  {name:<20s} {spec.description} (trains on {on})\n")
+        return EXIT_SOLVED
+    if not args.model:
+        raise InputError("a model name is needed (see `ftamp train --list`)", field="MODEL")
+    spec = model_spec(args.model)
+    if args.data is None:
+        raise InputError("the dataset folder is needed", field="--data")
+    if args.out is None:
+        raise InputError("the model file is needed", field="--out")
+    if args.out.is_dir():
+        raise InputError("is a folder; a model file path is needed", source=str(args.out),
+                         field="--out")
+    from ftamp.learning.datasets import open_dataset
+
+    expect = tuple(dataset_spec(d).signature for d in spec.datasets) or None
+    data = open_dataset(args.data, expect=expect)
+    if len(data) == 0:
+        raise InputError("the dataset has no items", source=str(args.data), field="--data")
+    trainer = spec.resolve()
+
+    def progress(info):
+        if not args.quiet:
+            sys.stderr.write(f"ftamp train {spec.name}: "
+                             + " ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                                        for k, v in dict(info).items()) + "\n")
+            sys.stderr.flush()
+
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    metrics = trainer(data, args.out, seed=args.seed, size=args.size, progress=progress)
+    if args.json:
+        sys.stdout.write(json.dumps({"model": spec.name, "out": str(args.out),
+                                     "metrics": metrics}) + "\n")
+    elif not args.quiet:
+        sys.stdout.write(f"{args.out}: {spec.name} trained on {len(data)} items; "
+                         + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                                     for k, v in metrics.items()) + "\n")
+    return EXIT_SOLVED
+
+
 class _Terminated(BaseException):
     """SIGTERM, raised in the main thread by the handler that :func:`main` installs. Like
     KeyboardInterrupt it is no ``Exception``, so nothing on the way swallows it, and unwinding
@@ -848,6 +1004,10 @@ def _main(argv: list[str] | None = None) -> int:
             return _cmd_tree(args)
         if args.cmd == "bench":
             return _cmd_bench(args)
+        if args.cmd == "dataset":
+            return _cmd_dataset(args)
+        if args.cmd == "train":
+            return _cmd_train(args)
         raise AssertionError(args.cmd)
     except InputError as exc:
         _err(str(exc))

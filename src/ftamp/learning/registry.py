@@ -1,0 +1,103 @@
+"""The named datasets and models of the learning layer: two literal tables, resolved lazily.
+
+:data:`DATASETS` maps a dataset name (what ``ftamp dataset NAME`` takes) to a
+:class:`DatasetSpec`; :data:`MODELS` maps a model name (``ftamp train MODEL``) to a
+:class:`ModelSpec`. Both name their function by import path (``"module:function"``) and nothing
+is imported until :meth:`DatasetSpec.resolve` / :meth:`ModelSpec.resolve` is called, so listing
+the tables (``ftamp dataset --list``, ``ftamp train --list``) imports neither torch nor a
+scenario's geometry. Adding a dataset or a model is one entry in a table.
+
+A generator (``DatasetSpec.fn``) is ``fn(index: int, seed: int, **params) -> dict[str,
+numpy.ndarray] | None``, deterministic in ``seed``: one item's named arrays, or ``None`` when this
+seed gives no item (see :mod:`ftamp.learning.datasets`). A trainer (``ModelSpec.fn``) is
+``fn(data: Dataset, out: pathlib.Path, *, seed: int, size: str, progress) -> dict``: it trains on
+``data`` (``size`` ``"small"``: the reduced model the tests use, ``"full"``: the thesis' size),
+writes the model file ``out`` with :func:`ftamp.learning.modelfile.save_model` (its
+checkpoints, if any, in :func:`~ftamp.learning.modelfile.partial_path` ``(out)``) and returns its
+metrics, a JSON object; ``progress(info: dict)`` may be called with e.g. ``{"step": 100,
+"loss": 0.3}`` (``ftamp train`` prints it).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+from ftamp.errors import UnknownNameError
+
+
+@dataclass(frozen=True)
+class DatasetSpec:
+    """A named dataset: its generator ``fn`` (``"module:function"``), a one-line description, the
+    generator's keyword parameters with their defaults, and the schema id ``signature`` (e.g.
+    ``"dgcs_pick_place/v1"``) that its items follow and that models and folders are checked
+    against. Change the signature's version when the items change meaning or layout."""
+
+    name: str
+    fn: str
+    description: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+    signature: str = ""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "params", dict(self.params))
+        if not self.signature:
+            object.__setattr__(self, "signature", f"{self.name}/v1")
+
+    def __hash__(self) -> int:  # params is a dict
+        return hash((self.name, self.fn, self.signature))
+
+    def resolve(self) -> Callable[..., Any]:
+        """Import and return the generator function."""
+        from ftamp.runner import resolve_fn
+
+        return resolve_fn(self.fn)
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """A named model: its trainer ``fn`` (``"module:function"``), a one-line description and the
+    dataset names it trains on (``()``: any dataset)."""
+
+    name: str
+    fn: str
+    description: str
+    datasets: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "datasets", tuple(self.datasets))
+
+    def resolve(self) -> Callable[..., Any]:
+        """Import and return the trainer function."""
+        from ftamp.runner import resolve_fn
+
+        return resolve_fn(self.fn)
+
+
+#: dataset name -> spec (one entry per dataset; the functions are imported only when used)
+DATASETS: dict[str, DatasetSpec] = {
+}
+
+#: model name -> spec (one entry per model; the functions are imported only when used)
+MODELS: dict[str, ModelSpec] = {
+}
+
+
+def dataset_spec(name: str) -> DatasetSpec:
+    """The spec of dataset ``name``; :class:`~ftamp.errors.UnknownNameError` listing the known
+    names otherwise."""
+    try:
+        return DATASETS[name]
+    except (KeyError, TypeError):
+        raise UnknownNameError(f"unknown dataset (known: {', '.join(sorted(DATASETS)) or 'none'})",
+                               field="dataset", value=name, has_value=True) from None
+
+
+def model_spec(name: str) -> ModelSpec:
+    """The spec of model ``name``; :class:`~ftamp.errors.UnknownNameError` listing the known
+    names otherwise."""
+    try:
+        return MODELS[name]
+    except (KeyError, TypeError):
+        raise UnknownNameError(f"unknown model (known: {', '.join(sorted(MODELS)) or 'none'})",
+                               field="model", value=name, has_value=True) from None
