@@ -111,6 +111,16 @@ DATASETS: dict[str, DatasetSpec] = {
 
 #: model name -> spec (one entry per model; the functions are imported only when used)
 MODELS: dict[str, ModelSpec] = {
+    # conflict learning (thesis ch. 9): P(variable in a minimal infeasible subgraph)
+    "gnn": ModelSpec("gnn", "ftamp.learning.conflicts.train:train_gnn",
+                     "conflict GNN: message passing over the factored NLP's typed hyperedges",
+                     ("gnn_train", "gnn_blocks", "gnn_robots", "gnn_actions")),
+    "mlp": ModelSpec("mlp", "ftamp.learning.conflicts.train:train_mlp",
+                     "conflict baseline MLP: a variable's features, the padded plan, the scene",
+                     ("gnn_train", "gnn_blocks", "gnn_robots", "gnn_actions")),
+    "mlp_seq": ModelSpec("mlp_seq", "ftamp.learning.conflicts.train:train_mlp_seq",
+                         "conflict baseline MLP-SEQ: as mlp with the plan encoded by a GRU",
+                         ("gnn_train", "gnn_blocks", "gnn_robots", "gnn_actions")),
 }
 
 

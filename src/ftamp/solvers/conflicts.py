@@ -6,7 +6,10 @@
   connected components that are checked separately (a minimal infeasible subgraph is connected);
 * the convergence-point heuristic: the variables touched by the factors violated where the
   optimizer converged span a candidate, kept if it is still infeasible;
-* :func:`deletion_filter` — the general fallback that guarantees minimality (w.r.t. the oracle).
+* :func:`deletion_filter` — the general fallback that guarantees minimality (w.r.t. the oracle);
+* :func:`proposal_extract` — the learned extraction of thesis ch. 9: a *conflict proposer*
+  scores the variables, growing candidate sets are confirmed by the oracle and reduced
+  (:func:`load_proposer` finds a proposer by name, so this module never imports torch).
 
 Feasibility is decided by an :class:`Oracle`: the NLP solver with restarts, a cache of graphs
 already solved in this run, and optionally the graph database.
@@ -14,7 +17,9 @@ already solved in this run, and optionally the graph database.
 
 from __future__ import annotations
 
+import importlib
 import time
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 from ftamp.nlp import FactoredNLP, NLPResult
@@ -24,7 +29,8 @@ from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.options import ExtractionConfig
 
 __all__ = ["Oracle", "Conflict", "ExtractionConfig", "extract_conflict", "time_search",
-           "deletion_filter"]
+           "deletion_filter", "proposal_extract", "load_proposer", "PROPOSERS", "REDUCERS",
+           "ProposalStats"]
 
 
 @dataclass
@@ -207,3 +213,84 @@ def deletion_filter(nlp: FactoredNLP, oracle: Oracle) -> FactoredNLP:
         else:
             i += 1
     return nlp.subgraph(factors)
+
+
+#: conflict proposers by name: ``module:class`` with a ``from_file(path)`` constructor and
+#: ``scores(graph, nlp) -> {variable key: feasibility score}``; imported only when asked for
+PROPOSERS = {"gnn": "ftamp.learning.conflicts.proposer:GNNProposer"}
+
+
+def load_proposer(model: str, kind: str = "gnn"):
+    """The proposer ``kind`` reading the model file ``model`` (``default``: the packaged one);
+    importing it is what imports torch."""
+    module, _, cls = PROPOSERS[kind].partition(":")
+    return getattr(importlib.import_module(module), cls).from_file(model)
+
+
+def _reduce_expert(graph, oracle, cfg, sub):
+    c = extract_conflict(graph, oracle, cfg, sub)
+    return sub if c is None else sub.subgraph(c.factors)
+
+
+#: Reduce of the learned extraction: the planner's own extraction (GNN+e) or the deletion
+#: filter (GNN+g1); ``(graph, oracle, cfg, infeasible subgraph) -> smaller infeasible subgraph``
+REDUCERS: dict[str, Callable] = {
+    "expert": _reduce_expert,
+    "deletion": lambda graph, oracle, cfg, sub: deletion_filter(sub, oracle),
+}
+
+
+@dataclass
+class ProposalStats:
+    """Counters of the learned extraction in one run (the planner reports them)."""
+
+    #: candidate subgraphs solved
+    proposals: int = 0
+    #: ... that the oracle found feasible (rejected proposals: never compiled into the task)
+    proposals_feasible: int = 0
+
+    def to_dict(self) -> dict:
+        return {"proposals": self.proposals, "proposals_feasible": self.proposals_feasible}
+
+
+def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
+                     keyframes: FactoredNLP, scores: Mapping[str, float], *,
+                     reduce: str = "expert", delta: float = 0.5, growth: float = 1.2,
+                     counts: ProposalStats | None = None) -> Conflict | None:
+    """Thesis ch. 9, Algorithm "Conflict Extraction with a Graph Neural Network": with the
+    feasibility scores ŷ of the variables of ``keyframes`` (a variable without a score counts
+    as 1), X_δ = {x : ŷ(x) < δ}; every connected component of G[X_δ] not tried yet is solved,
+    and the first the oracle finds infeasible is reduced (``REDUCERS[reduce]``) and returned.
+    δ grows ×``growth`` per round until X_δ holds every variable, so a keyframe graph whose
+    components are all feasible returns None, as :func:`extract_conflict` does. A candidate is
+    only a proposal: nothing the oracle does not find infeasible is returned. ``counts``: where
+    to count the candidates solved and rejected."""
+    counts = counts if counts is not None else ProposalStats()
+    t0 = time.perf_counter()
+    try:
+        keys = keyframes.keys
+        tried: set[frozenset] = set()
+        d = delta
+        while True:
+            cand = [k for k in keys if scores.get(k, 1.0) < d]
+            for comp in (keyframes.induced(cand).components() if cand else []):
+                key = frozenset(id(f) for f in comp.factors)
+                if not comp.factors or key in tried:
+                    continue
+                tried.add(key)
+                if oracle.deadline.expired:
+                    return None
+                counts.proposals += 1
+                if oracle.feasible(comp):
+                    counts.proposals_feasible += 1
+                    continue
+                sub = REDUCERS[reduce](graph, oracle, cfg, comp)
+                times = [v.time for v in sub.variables if v.time is not None]
+                window = (min(times), max(times)) if times else (0, graph.K)
+                return Conflict(list(sub.factors), f"proposal + {reduce}", window,
+                                len(sub.variables))
+            if len(cand) == len(keys):
+                return None
+            d *= growth
+    finally:
+        oracle.stats.extraction_time += time.perf_counter() - t0

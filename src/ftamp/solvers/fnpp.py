@@ -15,6 +15,13 @@ feasible (in the oracle and the graph database, whose refutations inside it are 
 the extraction runs again on the same plan, so an unlucky local optimum does not forbid a
 feasible plan forever.
 
+Learned conflicts (option ``gnn_model=PATH``, the variant ``fnpp_trng_gnn`` with the packaged
+model; thesis ch. 9): a GNN scores the keyframe variables and
+:func:`~ftamp.solvers.conflicts.proposal_extract` confirms growing candidate subgraphs with the
+oracle and reduces the first infeasible one with the extraction above (GNN+e). The model is
+loaded by name (:func:`~ftamp.solvers.conflicts.load_proposer`) only when asked for, so the
+other variants never import torch; a candidate the oracle finds feasible is never forbidden.
+
 Stutter-invariant conflicts (option ``repeat_conflicts=false`` switches them off; beyond
 the thesis): a conflict made only of keyframe rules is forbidden also with unrelated actions
 interleaved (:func:`ftamp.pntc.builder.stutter_invariant`, ``forbid_sequence(repeat=True)``).
@@ -26,7 +33,8 @@ from ftamp.pntc import Trace
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
-from ftamp.solvers.conflicts import Oracle, extract_conflict
+from ftamp.solvers.conflicts import Oracle, ProposalStats, extract_conflict, load_proposer, \
+    proposal_extract
 from ftamp.solvers.context import ConflictRecord, RunContext, Solver
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.options import FNPPOptions
@@ -42,6 +50,7 @@ VARIANTS = {
     "fnpp_tr": FNPPOptions(convergence_heuristic=False, graph_database=False),
     "fnpp_trn": FNPPOptions(graph_database=False),
     "fnpp_trng": FNPPOptions(),
+    "fnpp_trng_gnn": FNPPOptions(gnn_model="default"),
 }
 
 DESCRIPTIONS = {
@@ -49,6 +58,7 @@ DESCRIPTIONS = {
     "fnpp_tr": "Factored-NLP Planner: time search + relaxations",
     "fnpp_trn": "Factored-NLP Planner: + convergence-point heuristic",
     "fnpp_trng": "Factored-NLP Planner: + database of feasible/infeasible subgraphs (default)",
+    "fnpp_trng_gnn": "Factored-NLP Planner: fnpp_trng with conflicts proposed by a GNN (ch. 9)",
 }
 
 
@@ -67,6 +77,7 @@ class FactoredNLPPlanner(Solver):
                                    "db_hits_infeasible": db.hits_infeasible,
                                    "db_matches_aborted": db.aborted})
         oracle = Oracle(ctx, db)
+        extract = self._extractor(ctx, oracle)
         task = domain.task
         # the conflicts that operator preconditions can express, compiled that way: the task
         # itself keeps their tracking variables (the plan order A* on FF gives is better
@@ -91,9 +102,9 @@ class FactoredNLPPlanner(Solver):
                 return graph.trace(c.factors, repeat=opts.repeat_conflicts,
                                    merge=opts.merge_stutter)
 
-            conflict = extract_conflict(graph, oracle, extraction, kf)
+            conflict = extract(graph, kf)
             if opts.soft_conflicts:
-                conflict = self._soften(conflict, graph, kf, oracle,
+                conflict = self._soften(conflict, graph, kf, oracle, extract,
                                         lambda c: _seq_key(trace(c).partial_states), seen_soft, ctx)
             if ctx.deadline.expired:
                 break
@@ -128,7 +139,21 @@ class FactoredNLPPlanner(Solver):
                                       "to the goal needs a step the conflicts refute")
         return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
 
-    def _soften(self, conflict, graph, kf, oracle, key_of, seen, ctx):
+    @staticmethod
+    def _extractor(ctx: RunContext, oracle: Oracle):
+        """``extract(graph, kf)``: the run's conflict extraction — the expert one, or with
+        ``gnn_model`` the learned proposals confirmed by ``oracle`` and reduced by it."""
+        cfg = ctx.options.extraction
+        if not ctx.options.gnn_model:
+            return lambda graph, kf: extract_conflict(graph, oracle, cfg, kf)
+        proposer = load_proposer(ctx.options.gnn_model)
+        counts = ProposalStats()
+        ctx.add_stats(lambda: {**counts.to_dict(), "gnn_calls": proposer.calls,
+                               "gnn_unknown_types": proposer.unknown_types})
+        return lambda graph, kf: proposal_extract(graph, oracle, cfg, kf, proposer.scores(graph, kf),
+                                                  counts=counts)
+
+    def _soften(self, conflict, graph, kf, oracle, extract, key_of, seen, ctx):
         """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to
         ``soft_conflicts`` other seeds (over the whole run, per partial-state sequence). A
         solution certifies the subgraph feasible in the oracle and the database (its refutations
@@ -149,7 +174,7 @@ class FactoredNLPPlanner(Solver):
                 return conflict
             oracle.certify(sub, found)
             ctx.report("soft_conflict_released", window=conflict.window)
-            conflict = extract_conflict(graph, oracle, ctx.options.extraction, kf)
+            conflict = extract(graph, kf)
         return conflict
 
 

@@ -262,6 +262,9 @@ class FNPPOptions(PlanningOptions):
     #: re-solves of a conflict's subgraph from other seeds before it is forbidden (0: hard
     #: conflicts, the thesis' model; default 0)
     soft_conflicts: int = 0
+    #: a conflict model file (``default``: the one shipped with ftamp) whose GNN proposes the
+    #: conflicts, each confirmed by the solver (thesis ch. 9; empty: none, the default)
+    gnn_model: str = ""
     #: the relaxations in the order they are tried (code only)
     relaxation_order: tuple = RELAXATION_ORDER
 
