@@ -4,9 +4,12 @@ Every shape is centred at its frame origin. A :class:`Capsule` and a :class:`Cyl
 their axis along local z; ``length`` is the distance between the two sphere centres of a capsule
 (the total extent along z is ``length + 2·radius``) and the full height of a cylinder.
 
-Rounded boxes (rai's ``ssBox`` with a corner radius) are represented as a :class:`Box` of the
-same outer size: the box contains the rounded box, so the distance is conservative (never larger
-than the true one).
+A :class:`Box` may have rounded edges (``rounding`` = r, rai's ``ssBox`` with a corner radius): the
+points within r of a core box ``size − 2r``, so the outer size stays ``size``. Exact distances (coal:
+the core box with a swept-sphere radius) see the rounded shape; everything that treats it as the
+plain box of its outer size (bounds, pictures, support polygons) is conservative, because that box
+contains it. Rounded edges give contact normals that turn continuously around an edge, where a sharp
+box's jump between faces: robot bodies that slide along obstacles (the Panda's fingers) use them.
 """
 
 from __future__ import annotations
@@ -32,15 +35,22 @@ def _positive(value: float, field: str) -> float:
 
 @dataclass(frozen=True)
 class Box:
-    """Axis-aligned box (in its own frame) of full side lengths ``size = (sx, sy, sz)``."""
+    """Axis-aligned box (in its own frame) of full side lengths ``size = (sx, sy, sz)``, its
+    edges rounded with radius ``rounding`` (0: sharp; below half the smallest side)."""
 
     size: tuple[float, float, float]
+    rounding: float = 0.0
 
     def __post_init__(self) -> None:
         s = tuple(np.asarray(self.size, dtype=float).reshape(-1).tolist())
         if len(s) != 3:
             raise InvalidValueError("box size needs 3 entries", field="size", value=self.size)
         object.__setattr__(self, "size", tuple(_positive(v, "size") for v in s))
+        r = float(self.rounding)
+        if not np.isfinite(r) or r < 0.0 or 2.0 * r >= min(self.size):
+            raise InvalidValueError("box rounding must be >= 0 and below half the smallest side",
+                                    field="rounding", value=self.rounding)
+        object.__setattr__(self, "rounding", r)
 
     @property
     def half_extents(self) -> np.ndarray:
@@ -52,7 +62,8 @@ class Box:
         return float(np.linalg.norm(self.half_extents))
 
     def to_coal(self) -> coal.CollisionGeometry:
-        """Cached ``coal.Box`` (shared between equal shapes; do not mutate)."""
+        """Cached ``coal.Box`` (shared between equal shapes; do not mutate); a rounded box is
+        its core with a swept-sphere radius."""
         return _coal_geometry(self)
 
     def local_aabb_half(self, R: np.ndarray) -> np.ndarray:
@@ -133,7 +144,12 @@ Shape = Union[Box, Sphere, Capsule, Cylinder]
 @functools.lru_cache(maxsize=4096)
 def _coal_geometry(shape: Shape) -> coal.CollisionGeometry:
     if isinstance(shape, Box):
-        return coal.Box(*shape.size)
+        r = shape.rounding
+        if r == 0.0:
+            return coal.Box(*shape.size)
+        g = coal.Box(*(np.asarray(shape.size) - 2.0 * r))
+        g.setSweptSphereRadius(r)
+        return g
     if isinstance(shape, Sphere):
         return coal.Sphere(shape.radius)
     if isinstance(shape, Capsule):

@@ -30,7 +30,7 @@ from ftamp.geometry.distance import signed_distance
 from ftamp.geometry.shapes import Box, Capsule, Shape
 
 __all__ = ["CollisionBody", "box_between", "capsule_between", "fit_box", "fit_capsule",
-           "segment_distances", "self_collision_pairs"]
+           "fit_rounded_box", "rounded_box_excess", "segment_distances", "self_collision_pairs"]
 
 
 @dataclass(frozen=True)
@@ -67,14 +67,26 @@ def capsule_between(a, b, radius: float) -> tuple[np.ndarray, Capsule]:
     return T, Capsule(length, radius)
 
 
-def box_between(lo, hi) -> tuple[np.ndarray, Box]:
+def box_between(lo, hi, rounding: float = 0.0) -> tuple[np.ndarray, Box]:
     """Local pose (4×4, axes of the frame, origin at the centre) and box of the axis-aligned box
-    with corners ``lo`` and ``hi`` (in the frame's coordinates)."""
+    with corners ``lo`` and ``hi`` (in the frame's coordinates), its edges rounded by
+    ``rounding``."""
     lo = np.asarray(lo, dtype=float)
     hi = np.asarray(hi, dtype=float)
     T = np.eye(4)
     T[:3, 3] = 0.5 * (lo + hi)
-    return T, Box(tuple((hi - lo).tolist()))
+    return T, Box(tuple((hi - lo).tolist()), rounding=rounding)
+
+
+def rounded_box_excess(points, lo, hi, rounding: float) -> np.ndarray:
+    """Per point, its signed distance to the surface of the box with corners ``lo``, ``hi`` and
+    edges rounded by ``rounding`` (≤ 0: inside), all in the box's frame."""
+    P = np.asarray(points, dtype=float)
+    clo = np.asarray(lo, dtype=float) + rounding
+    chi = np.asarray(hi, dtype=float) - rounding
+    out = np.maximum(np.maximum(clo - P, P - chi), 0.0)
+    inside = np.max(np.maximum(clo - P, P - chi), axis=1)      # ≤ 0 within the core
+    return np.where(np.any(out > 0.0, axis=1), np.linalg.norm(out, axis=1), inside) - rounding
 
 
 def fit_box(points, margin: float = 1e-4, step: float = 1e-4) -> tuple[np.ndarray, np.ndarray]:
@@ -92,6 +104,21 @@ def fit_box(points, margin: float = 1e-4, step: float = 1e-4) -> tuple[np.ndarra
         lo = np.floor(lo / step + 1e-9) * step
         hi = np.ceil(hi / step - 1e-9) * step
     return lo, hi
+
+
+def fit_rounded_box(points, rounding: float, margin: float = 1e-4, step: float = 1e-4
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Corners ``(lo, hi)`` of the smallest box with edges rounded by ``rounding`` that contains
+    every point by at least ``margin``: the points' bounding box (:func:`fit_box`) grown on every
+    side by the least multiple of ``step`` that brings the points near its corners inside the
+    rounding (at most ``rounding·(1 − 1/√3)``, where a point sits in a corner). Used offline
+    for the Panda finger constants in :mod:`ftamp.robots.panda`."""
+    lo, hi = fit_box(points, margin=margin, step=step)
+    P = np.asarray(points, dtype=float)
+    grow = 0.0
+    while np.max(rounded_box_excess(P, lo - grow, hi + grow, rounding)) > -margin + 1e-12:
+        grow += step
+    return lo - grow, hi + grow
 
 
 def segment_distances(points, a, b) -> np.ndarray:

@@ -7,15 +7,20 @@
   offline with :func:`ftamp.robots.collision_model.fit_capsule` to the vertices of the URDF
   collision meshes (convex hulls, ≤152 vertices), endpoints rounded to 0.1 mm and the radius
   recomputed exactly and rounded *up* to 1 mm (≥0.5 mm margin); bloat over the meshes is
-  ≈1.5–2 cm. One box each for the hand and the two fingers (:data:`PANDA_BOXES`), the bounding
-  box in the link frame of the hand's mesh (102 vertices) and of a finger's four URDF collision
-  boxes, grown by 0.1 mm and rounded outwards to 0.1 mm
-  (:func:`ftamp.robots.collision_model.fit_box`). Hand: 63.6 × 204.7 × 92.2 mm, its bottom
-  (the finger side) 3.7 cm above the tool point ``panda_hand_tcp``; fingers: 22.2 × 26.3 ×
-  54.4 mm, their tips 9.6 mm beyond the tool point. The capsules they replace reached 2.2 cm
-  above and 16.9 mm beyond it: with a 1 cm collision margin a top grasp 2 cm deep put the palm
-  into the held object, and the fingertips stayed off a table only for grasps more than 2.7 cm
-  above it (small boxes at the edge of the workspace could not be picked).
+  ≈1.5–2 cm. One box each for the hand and the two fingers (:data:`PANDA_BOXES`). The hand's is
+  the bounding box in the link frame of its mesh (102 vertices), grown by 0.1 mm and rounded
+  outwards to 0.1 mm (:func:`ftamp.robots.collision_model.fit_box`): 63.6 × 204.7 × 92.2 mm,
+  its bottom (the finger side) 3.7 cm above the tool point ``panda_hand_tcp``. A finger's is the
+  smallest box with edges rounded by :data:`FINGER_ROUNDING` (8 mm) that contains its four URDF
+  collision boxes by 0.1 mm (:func:`ftamp.robots.collision_model.fit_rounded_box`): 28.6 ×
+  32.7 × 60.8 mm, its tip 12.8 mm beyond the tool point. The rounding is for the optimiser: a
+  finger sliding past a neighbouring block along a sharp edge gets a contact normal that jumps
+  between faces, and single starts of lab_3's handover plan ended stuck against such an edge
+  (3 of 10 feasible with sharp finger boxes, 10 of 10 rounded). The capsules the boxes replace
+  reached 2.2 cm above and 16.9 mm beyond the tool point: with a 1 cm collision margin a top
+  grasp 2 cm deep put the palm into the held object, and the fingertips stayed off a table only
+  for grasps more than 2.7 cm above it (small boxes at the edge of the workspace could not be
+  picked).
   Tests sample the mesh vertices and triangle points at random configurations and check they
   lie inside (tests/robots/test_collision_model.py, tests/robots/test_finger_model.py).
 """
@@ -33,7 +38,7 @@ from ftamp.geometry.se3 import as_se3
 from ftamp.robots.collision_model import CollisionBody, box_between, capsule_between
 from ftamp.robots.model import RobotModel, load_urdf
 
-__all__ = ["PANDA_BOXES", "PANDA_CAPSULES", "PANDA_HOME", "mobile_panda", "panda", "panda_collision_bodies",
+__all__ = ["FINGER_ROUNDING", "PANDA_BOXES", "PANDA_CAPSULES", "PANDA_HOME", "mobile_panda", "panda", "panda_collision_bodies",
            "panda_package_dir", "panda_urdf_path"]
 
 #: (link, segment start, segment end, radius) in the link frame; see the module docstring.
@@ -48,13 +53,16 @@ PANDA_CAPSULES: tuple[tuple[str, tuple[float, float, float], tuple[float, float,
     ("panda_link7", (-0.005, -0.0052, 0.073), (0.0325, 0.034, 0.0818), 0.05),
 )
 
-#: (link, lower corner, upper corner) of the hand's and each finger's box in the link frame
-#: (z: towards the tool point, which is at z = 0.1034 in the hand frame and z = 0.045 in the
-#: finger frames); see the module docstring
-PANDA_BOXES: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float]], ...] = (
-    ("panda_hand", (-0.0318, -0.1041, -0.0261), (0.0318, 0.1006, 0.0661)),
-    ("panda_leftfinger", (-0.0111, -0.0002, 0.0002), (0.0111, 0.0261, 0.0546)),
-    ("panda_rightfinger", (-0.0111, -0.0261, 0.0002), (0.0111, 0.0002, 0.0546)),
+#: [m] edge radius of the finger boxes (see the module docstring)
+FINGER_ROUNDING = 0.008
+
+#: (link, lower corner, upper corner, edge rounding) of the hand's and each finger's box in the
+#: link frame (z: towards the tool point, which is at z = 0.1034 in the hand frame and z = 0.045
+#: in the finger frames); see the module docstring
+PANDA_BOXES: tuple[tuple[str, tuple[float, float, float], tuple[float, float, float], float], ...] = (
+    ("panda_hand", (-0.0318, -0.1041, -0.0261), (0.0318, 0.1006, 0.0661), 0.0),
+    ("panda_leftfinger", (-0.0143, -0.0034, -0.003), (0.0143, 0.0293, 0.0578), FINGER_ROUNDING),
+    ("panda_rightfinger", (-0.0143, -0.0293, -0.003), (0.0143, 0.0034, 0.0578), FINGER_ROUNDING),
 )
 
 #: Franka's "ready" configuration of the 7 arm joints.
@@ -87,8 +95,8 @@ def panda_collision_bodies(prefix: str = "") -> list[CollisionBody]:
         T, cap = capsule_between(a, b, r)
         out.append(CollisionBody(name=prefix + link, frame=prefix + link, local_pose=T, shape=cap,
                                  link=prefix + link))
-    for link, lo, hi in PANDA_BOXES:
-        T, box = box_between(lo, hi)
+    for link, lo, hi, rounding in PANDA_BOXES:
+        T, box = box_between(lo, hi, rounding)
         out.append(CollisionBody(name=prefix + link, frame=prefix + link, local_pose=T, shape=box,
                                  link=prefix + link))
     return out
