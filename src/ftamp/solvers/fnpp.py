@@ -29,12 +29,15 @@ interleaved (:func:`ftamp.pntc.builder.stutter_invariant`, ``forbid_sequence(rep
 
 from __future__ import annotations
 
+import os
+
 from ftamp.pntc import Trace
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
 from ftamp.solvers.conflicts import Oracle, ProposalStats, extract_conflict, load_proposer, \
     proposal_extract
+from ftamp.solvers.base import SolverConfig
 from ftamp.solvers.context import ConflictRecord, RunContext, Solver
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.options import FNPPOptions
@@ -62,11 +65,38 @@ DESCRIPTIONS = {
 }
 
 
+#: conflict proposers loaded in this process, by (model option, file mtime and size): a
+#: benchmark process that solves many problems loads torch and the model once
+_PROPOSERS: dict[tuple, object] = {}
+
+
+def _proposer(model: str):
+    """The proposer of the option value ``model``, loaded once per process and file version."""
+    try:
+        st = os.stat(model)
+        key = (model, st.st_mtime_ns, st.st_size)
+    except OSError:          # ``default``, or a name the loader resolves (or refuses)
+        key = (model,)
+    if key not in _PROPOSERS:
+        _PROPOSERS[key] = load_proposer(model)
+    return _PROPOSERS[key]
+
+
 class FactoredNLPPlanner(Solver):
     def __init__(self, variant: str = "fnpp_trng", options: FNPPOptions | None = None):
         self.name = variant
         self.default_options = options or VARIANTS[variant]
         self.description = DESCRIPTIONS.get(variant, "Factored-NLP Planner")
+
+    def solve(self, domain, config: SolverConfig | None = None, progress=None, *,
+              problem_name: str = "") -> Solution:
+        """As :meth:`Solver.solve`; a ``gnn_model`` is loaded first, before the run's clock
+        starts (like the problem, it is setup), and a model file that does not fit is an
+        :class:`~ftamp.errors.InputError` before anything runs."""
+        opts = self.options(config or SolverConfig())
+        if opts.gnn_model:
+            _proposer(opts.gnn_model)
+        return super().solve(domain, config, progress, problem_name=problem_name)
 
     def _solve(self, domain, ctx: RunContext) -> Solution:
         opts: FNPPOptions = ctx.options
@@ -104,8 +134,9 @@ class FactoredNLPPlanner(Solver):
 
             conflict = extract(graph, kf)
             if opts.soft_conflicts:
-                conflict = self._soften(conflict, graph, kf, oracle, extract,
-                                        lambda c: _seq_key(trace(c).partial_states), seen_soft, ctx)
+                conflict = self._soften(conflict, graph, kf, oracle,
+                                        lambda c: _seq_key(trace(c).partial_states), seen_soft, ctx,
+                                        extract=extract)
             if ctx.deadline.expired:
                 break
             if conflict is None:
@@ -146,20 +177,24 @@ class FactoredNLPPlanner(Solver):
         cfg = ctx.options.extraction
         if not ctx.options.gnn_model:
             return lambda graph, kf: extract_conflict(graph, oracle, cfg, kf)
-        proposer = load_proposer(ctx.options.gnn_model)
+        proposer = _proposer(ctx.options.gnn_model)
         counts = ProposalStats()
-        ctx.add_stats(lambda: {**counts.to_dict(), "gnn_calls": proposer.calls,
-                               "gnn_unknown_types": proposer.unknown_types})
+        calls0, unknown0 = proposer.calls, proposer.unknown_types   # the proposer's are per process
+        ctx.add_stats(lambda: {**counts.to_dict(), "gnn_calls": proposer.calls - calls0,
+                               "gnn_unknown_types": proposer.unknown_types - unknown0})
         return lambda graph, kf: proposal_extract(graph, oracle, cfg, kf, proposer.scores(graph, kf),
                                                   counts=counts)
 
-    def _soften(self, conflict, graph, kf, oracle, extract, key_of, seen, ctx):
+    def _soften(self, conflict, graph, kf, oracle, key_of, seen, ctx, extract=None):
         """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to
         ``soft_conflicts`` other seeds (over the whole run, per partial-state sequence). A
         solution certifies the subgraph feasible in the oracle and the database (its refutations
         are dropped there) and the extraction runs again on the same plan; the conflict it
         returns then, or None, is the answer. ``key_of(conflict)``: what the retries are counted
-        by (its partial-state sequence)."""
+        by (its partial-state sequence); ``extract(graph, kf)``: the run's extraction (default:
+        the expert one)."""
+        if extract is None:
+            extract = self._extractor(ctx, oracle)
         soft = ctx.options.soft_conflicts
         while conflict is not None and not ctx.deadline.expired:
             key = key_of(conflict)

@@ -25,7 +25,7 @@ __all__ = ["GNNProposer", "DEFAULT_MODEL"]
 logger = logging.getLogger(__name__)
 
 #: the model file shipped with the package (``gnn_model=default``)
-DEFAULT_MODEL = Path(__file__).resolve().parent / "models" / "gnn_train_v1.npz"
+DEFAULT_MODEL = Path(__file__).resolve().parent / "model_files" / "gnn_train_v1.npz"
 
 
 class GNNProposer:
