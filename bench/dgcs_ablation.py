@@ -1,0 +1,91 @@
+"""DGCS ablation on Pick and Place (thesis ch. 8, table "ablation"): seeds' coverage, precision
+and error, solutions' coverage, precision and success, for Rand, Rand Data and trained models,
+on held-back instances; plus the network's sampling time against one NLP attempt.
+
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/dgcs_ablation.py --train DIR --test DIR \\
+        --models DIR [--n 10] [--seed 0] [--table FILE]
+
+DIR (train, test): dataset folders of ``ftamp dataset dgcs_pick_place`` (different seeds);
+``--models``: a folder with ``big.npz``, ``big_analytic.npz``, ``structured.npz``,
+``structured_analytic.npz`` (``ftamp train``); the ones present are scored.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--train", type=Path, required=True)
+    ap.add_argument("--test", type=Path, required=True)
+    ap.add_argument("--models", type=Path, required=True)
+    ap.add_argument("--n", type=int, default=10, help="seeds per instance and method")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--table", type=Path, default=None, help="also write the table here")
+    args = ap.parse_args(argv)
+
+    import numpy as np
+    import torch
+
+    torch.set_num_threads(1)
+    from ftamp.learning.datasets import open_dataset
+    from ftamp.learning.dgcs.evaluate import (TABLE_HEADER, evaluate, model_method,
+                                              rand_data_method, rand_method)
+    from ftamp.learning.dgcs.generators import (pick_place_sampling_problem, scene_from_vector,
+                                                solve_from)
+    from ftamp.learning.dgcs.train import MODEL_NAMES, load_net
+
+    sig = "dgcs_pick_place/v1"
+    train, test = open_dataset(args.train, expect=sig), open_dataset(args.test, expect=sig)
+    train_x = np.concatenate([np.atleast_2d(it["solutions"]) for _, it in train])
+    methods = {"Rand": rand_method, "Rand Data": rand_data_method(train_x)}
+    for name in MODEL_NAMES:
+        path = args.models / f"{name}.npz"
+        if path.is_file():
+            methods[name] = model_method(path)
+    t0 = time.perf_counter()
+    rows = evaluate(methods, test, n=args.n, seed=args.seed,
+                    progress=lambda p: sys.stderr.write(
+                        f"\r{p['method']}: {p['instance']}/{p['of']}   "))
+    sys.stderr.write("\n")
+    lines = [TABLE_HEADER] + [r.row() for r in rows]
+
+    # sampling time of the network (10 samples, one instance) against one NLP attempt
+    timing = []
+    _, item = next(iter(test))
+    tau = torch.tensor(item["tau"][None])
+    sp = pick_place_sampling_problem(scene_from_vector(item["scene"]))
+    t = time.perf_counter()
+    for s in range(20):
+        solve_from(sp, None, s)
+    nlp_ms = (time.perf_counter() - t) / 20 * 1e3
+    for name in MODEL_NAMES:
+        path = args.models / f"{name}.npz"
+        if path.is_file():
+            net, _ = load_net(path)
+            net.sample(tau, 10)
+            t = time.perf_counter()
+            for _ in range(20):
+                net.sample(tau, 10)
+            timing.append(f"{name}: 10 samples in {(time.perf_counter() - t) / 20 * 1e3:.1f} ms")
+    lines.append("")
+    lines.append(f"one NLP attempt (AL from a random start): {nlp_ms:.1f} ms; " + "; ".join(timing))
+    lines.append(f"{len(test)} test instances x {args.n} seeds per method; evaluated in "
+                 f"{time.perf_counter() - t0:.0f} s")
+    text = "\n".join(lines)
+    print(text)
+    if args.table is not None:
+        args.table.parent.mkdir(parents=True, exist_ok=True)
+        args.table.write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,142 @@
+"""The thesis' metrics for DGCS samplers on held-back instances (ch. 8, "Ablation Study").
+
+For every test instance (an item of a dataset generated with another seed than the training
+set), each method draws ``n`` seeds; each seed is projected with the existing AL solver
+(:func:`~ftamp.learning.dgcs.generators.solve_from`, warm-started at the seed, checked on every
+factor of the uncompacted keyframe NLP). Per method:
+
+* **error** -- the seeds' constraint violation ‖φ(x; τ)‖² over every factor of the compacted
+  keyframe NLP (collisions included, numpy) and the variable bounds (lower is better);
+* **precision** / **coverage** -- the mean distance from each seed (solution) to its nearest
+  reference solution of the instance, and from each reference solution to its nearest seed
+  (solution); Euclidean in the flat variable vector (metres and radians); lower is better;
+* **success** -- the fraction of seeds whose projection is feasible;
+* **evaluations** -- the mean residual evaluations of a projection (the solver's effort).
+
+Methods: *Rand* (the solver's own random start, ``Variable.sample``), *Rand Data* (a solution of
+a random training instance) and trained model files (:func:`model_method`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ftamp.learning.dgcs.generators import (flatten, pick_place_sampling_problem,
+                                            scene_from_vector, solve_from, unflatten)
+from ftamp.nlp.factor import EvalContext, Kind
+
+
+def constraint_error(sp, x: np.ndarray) -> float:
+    """‖[h, max(0, g)]‖² of every factor of the compacted keyframe NLP, plus the squared
+    violation of the variables' bounds, at the flat solution ``x``."""
+    vals = unflatten(x)
+    total = 0.0
+    for f in sp.nlp.factors:
+        if f.kind is Kind.COST:
+            continue
+        r, _ = f.evaluate([vals[k] for k in f.keys], False, EvalContext(False))
+        r = np.asarray(r, dtype=float)
+        ne = f.dim if f.kind is Kind.EQ else (0 if f.kind is Kind.INEQ else f.n_eq)
+        total += float(np.sum(r[:ne] ** 2) + np.sum(np.maximum(r[ne:], 0.0) ** 2))
+    for v in sp.nlp.variables:
+        z = vals[v.key]
+        total += float(np.sum(np.maximum(v.lower - z, 0) ** 2) + np.sum(np.maximum(z - v.upper, 0) ** 2))
+    return total
+
+
+def _nn_mean(a: np.ndarray, b: np.ndarray) -> float:
+    """Mean over the rows of ``a`` of the distance to the nearest row of ``b``."""
+    if len(a) == 0 or len(b) == 0:
+        return float("nan")
+    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=-1)
+    return float(d.min(axis=1).mean())
+
+
+def rand_method(sp, item, n: int, rng: np.random.Generator) -> np.ndarray:
+    """*Rand*: the solver's random starts (``Variable.sample``)."""
+    return np.stack([flatten({v.key: v.sample(rng) for v in sp.nlp.variables}) for _ in range(n)])
+
+
+def rand_data_method(train_x: np.ndarray):
+    """*Rand Data*: solutions of random training instances."""
+    def draw(sp, item, n, rng):
+        return train_x[rng.integers(0, len(train_x), n)]
+    return draw
+
+
+def model_method(path):
+    """Seeds from a trained model file (torch is imported here)."""
+    import torch
+
+    from ftamp.learning.dgcs.train import load_net
+
+    net, _ = load_net(path)
+
+    def draw(sp, item, n, rng):
+        g = torch.Generator().manual_seed(int(rng.integers(0, 2**31 - 1)))
+        tau = torch.tensor(item["tau"][None], dtype=torch.float32)
+        return net.sample(tau, n, generator=g)[0].double().numpy()
+    return draw
+
+
+@dataclass(frozen=True)
+class MethodScores:
+    """One row of the ablation table (means over instances; ± their standard deviation)."""
+
+    method: str
+    error: float
+    error_sd: float
+    seed_precision: float
+    seed_coverage: float
+    sol_precision: float
+    sol_coverage: float
+    success: float
+    evaluations: float
+
+    def row(self) -> str:
+        return (f"| {self.method} | {self.seed_coverage:.3f} | {self.seed_precision:.3f} | "
+                f"{self.error:.3g} ± {self.error_sd:.2g} | {self.sol_coverage:.3f} | "
+                f"{self.sol_precision:.3f} | {self.success:.2f} | {self.evaluations:.1f} |")
+
+
+TABLE_HEADER = ("| method | seeds: coverage | precision | error | solutions: coverage | "
+                "precision | success | evaluations |\n|---|---|---|---|---|---|---|---|")
+
+
+def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=None,
+             progress=None) -> list[MethodScores]:
+    """Score every method (name -> ``draw(sp, item, n, rng)``) on every instance of
+    ``test_data`` (module docstring). ``config``: the projection's ALConfig."""
+    items = [item for _, item in test_data]
+    sps = [pick_place_sampling_problem(scene_from_vector(it["scene"])) for it in items]
+    out = []
+    for name, draw in methods.items():
+        rng = np.random.default_rng(seed)
+        errs, sp_, sc_, solp, solc, succ, evals = [], [], [], [], [], [], []
+        for i, (sp, item) in enumerate(zip(sps, items)):
+            ref = np.atleast_2d(item["solutions"])
+            seeds = np.asarray(draw(sp, item, n, rng), dtype=float)
+            errs.append(np.mean([constraint_error(sp, x) for x in seeds]))
+            sp_.append(_nn_mean(seeds, ref))
+            sc_.append(_nn_mean(ref, seeds))
+            sols, n_ok, n_ev = [], 0, 0
+            for j, x in enumerate(seeds):
+                ok, res = solve_from(sp, unflatten(x), int(rng.integers(0, 2**31 - 1)), config)
+                n_ev += res.evaluations
+                if ok:
+                    n_ok += 1
+                    sols.append(flatten(res.values))
+            sols = np.array(sols).reshape(-1, ref.shape[1])
+            solp.append(_nn_mean(sols, ref))
+            solc.append(_nn_mean(ref, sols))
+            succ.append(n_ok / len(seeds))
+            evals.append(n_ev / len(seeds))
+            if progress is not None:
+                progress({"method": name, "instance": i + 1, "of": len(items)})
+        out.append(MethodScores(name, float(np.mean(errs)), float(np.std(errs)),
+                                float(np.mean(sp_)), float(np.mean(sc_)),
+                                float(np.nanmean(solp)), float(np.nanmean(solc)),
+                                float(np.mean(succ)), float(np.mean(evals))))
+    return out

@@ -1,0 +1,120 @@
+"""Dataset generators of the DGCS scenarios (torch-free; registered in
+:data:`ftamp.learning.registry.DATASETS`).
+
+``pick_place_item(index, seed, **params)``: the scene of ``seed``
+(:func:`~ftamp.learning.dgcs.scenes.sample_pick_place_scene`), refused (``None``) when its
+initial state fails :func:`ftamp.api.check`; then the compacted keyframe NLP of the fixed plan is
+solved from ``attempts`` random starts with the existing Augmented-Lagrangian solver (the
+*sampling sequence* of the data: ``Variable.sample`` starts, solver seeds derived from the item
+seed), each solution checked on every factor of the uncompacted keyframe NLP and every bound
+(:meth:`~ftamp.sampling.problem.SamplingProblem.check`, tolerance ``tol``), and up to
+``n_solutions`` mutually distinct ones kept (``None`` when none is feasible).
+
+Arrays of an item:
+
+``tau`` (4, 64, 128) float32
+    the problem-instance image (:func:`~ftamp.learning.dgcs.scenes.render_tau`);
+``x`` (26,)
+    the first solution: ``B_1`` (6), ``Q_1`` (7), ``B_2`` (6), ``Q_2`` (7) concatenated
+    (:data:`PICK_PLACE_KEYS`);
+``solutions`` (k, 26)
+    every kept solution (k ≤ ``n_solutions``; the reference set of the coverage metrics);
+``scene`` (49,)
+    the scene as numbers (:meth:`PickPlaceScene.to_vector`), from which
+    :func:`pick_place_sampling_problem` rebuilds the NLP (training's analytic term, evaluation);
+``rand`` (2,)
+    feasible solutions among the random starts, and the starts made: *Rand*'s single-start
+    success on this instance, for free.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ftamp.learning.dgcs.scenes import (Box2, PickPlaceScene, pick_place_problem_dict,
+                                        sample_pick_place_scene)
+
+#: the variables of the Pick and Place keyframe NLP (compacted), in the order of ``x``
+PICK_PLACE_KEYS = ("B_1", "Q_1", "B_2", "Q_2")
+PICK_PLACE_DIMS = (6, 7, 6, 7)
+#: the item layout's schema id (registry signature)
+PICK_PLACE_SIGNATURE = "dgcs_pick_place/v1"
+
+
+def scene_from_vector(v: np.ndarray) -> PickPlaceScene:
+    """Inverse of :meth:`PickPlaceScene.to_vector`."""
+    rows = np.asarray(v, dtype=float).reshape(7, 7)
+    boxes = [Box2(*map(float, r[:6])) for r in rows if r[6] > 0.5]
+    return PickPlaceScene(boxes[0], boxes[1], tuple(boxes[2:]))
+
+
+def pick_place_sampling_problem(scene: PickPlaceScene):
+    """The :class:`~ftamp.sampling.problem.SamplingProblem` of a scene's fixed plan, or ``None``
+    when its initial state fails :func:`ftamp.api.check`."""
+    from ftamp import api
+    from ftamp.sampling.problem import SamplingProblem
+    from ftamp.scene import problem_from_dict
+
+    prob = problem_from_dict(pick_place_problem_dict(scene), source="<dgcs_pick_place>")
+    if not api.check(prob).ok:
+        return None
+    sp = SamplingProblem.from_plan(api._domain(prob), prob.plan, name="dgcs_pick_place")
+    if tuple(sp.nlp.keys) != PICK_PLACE_KEYS:   # the layout every model of the scenario uses
+        raise AssertionError(f"unexpected keyframe variables {sp.nlp.keys}")
+    return sp
+
+
+def flatten(values, keys=PICK_PLACE_KEYS) -> np.ndarray:
+    """A solution's values as one vector in ``keys`` order."""
+    return np.concatenate([np.asarray(values[k], dtype=float) for k in keys])
+
+
+def unflatten(x: np.ndarray, keys=PICK_PLACE_KEYS, dims=PICK_PLACE_DIMS) -> dict[str, np.ndarray]:
+    """Inverse of :func:`flatten`."""
+    out, i = {}, 0
+    for k, d in zip(keys, dims):
+        out[k] = np.asarray(x[i:i + d], dtype=float)
+        i += d
+    return out
+
+
+def solve_from(sp, init, seed: int, config=None):
+    """One AL solve of the keyframe NLP from ``init`` (``None``: a random start of ``seed``);
+    ``(feasible and checked, result)``."""
+    from ftamp.nlp.solver import ALConfig, AugmentedLagrangian
+
+    cfg = config or ALConfig()
+    res = AugmentedLagrangian(cfg).solve(sp.nlp, init=init, seed=seed)
+    ok = bool(res.feasible and sp.check({k: res.values[k] for k in sp.nlp.keys},
+                                        10 * cfg.tol).ok)
+    return ok, res
+
+
+def pick_place_item(index: int, seed: int, *, attempts: int = 8, n_solutions: int = 4,
+                    obstacles_min: int = 3, obstacles_max: int = 5, tol: float = 1e-3,
+                    distinct: float = 0.05) -> dict[str, np.ndarray] | None:
+    """One (instance, diverse solutions) item of ``dgcs_pick_place`` (module docstring)."""
+    rng = np.random.default_rng(seed)
+    scene = sample_pick_place_scene(rng, (int(obstacles_min), int(obstacles_max)))
+    if scene is None:
+        return None
+    sp = pick_place_sampling_problem(scene)
+    if sp is None:
+        return None
+    from ftamp.nlp.solver import ALConfig
+
+    cfg = ALConfig(tol=tol / 10)
+    sols: list[np.ndarray] = []
+    found = 0
+    for a in range(int(attempts)):
+        ok, res = solve_from(sp, None, int(rng.integers(0, 2**31 - 1)), cfg)
+        if not ok:
+            continue
+        found += 1
+        x = flatten(res.values)
+        if len(sols) < n_solutions and all(np.linalg.norm(x - s) > distinct for s in sols):
+            sols.append(x)
+    if not sols:
+        return None
+    return {"tau": scene.tau(), "x": sols[0], "solutions": np.stack(sols),
+            "scene": scene.to_vector(), "rand": np.array([found, int(attempts)], dtype=np.int64)}

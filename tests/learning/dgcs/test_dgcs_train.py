@@ -1,0 +1,123 @@
+"""DGCS training: the model file, checkpoints and resumption, signature checks, sampling; and
+(-m slow) a small model trained on a small generated set beats Rand on held-back instances."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from ftamp.cli import main  # noqa: E402
+from ftamp.errors import InputError  # noqa: E402
+from ftamp.learning.datasets import generate, open_dataset  # noqa: E402
+from ftamp.learning.dgcs import train as train_mod  # noqa: E402
+from ftamp.learning.dgcs.train import TrainConfig, load_net, train  # noqa: E402
+from ftamp.learning.modelfile import load_model, partial_path, save_model  # noqa: E402
+
+TINY = TrainConfig("small", steps=4, batch=8, lr=1e-3, n_critic=1, checkpoint_every=2)
+
+
+@pytest.fixture(scope="module")
+def pp_data(tmp_path_factory):
+    out = tmp_path_factory.mktemp("dgcs") / "pp"
+    generate("dgcs_pick_place", 3, out, seed=0, chunk=3, workers=1,
+             params={"attempts": 2, "n_solutions": 2})
+    return open_dataset(out)
+
+
+def test_training_writes_a_model_file_that_samples(pp_data, tmp_path):
+    out = tmp_path / "m.npz"
+    metrics = train("structured_analytic", pp_data, out, seed=0, config=TINY)
+    assert metrics["step"] == 4 and metrics["instances"] == 3 and "analytic" in metrics
+    man, _ = load_model(out, expect_model="structured_analytic",
+                            expect_signature="dgcs_pick_place/v1")
+    assert man["dataset"] == pp_data.ref() and man["seed"] == 0
+    assert man["config"]["keys"] == ["B_1", "Q_1", "B_2", "Q_2"]
+    assert not partial_path(out).exists()
+    net, _ = load_net(out)
+    _, item = next(iter(pp_data))
+    x = net.sample(torch.tensor(item["tau"][None]), 5, generator=torch.Generator().manual_seed(0))
+    assert x.shape == (1, 5, 26) and torch.isfinite(x).all()
+
+
+@pytest.mark.slow
+def test_the_same_seed_trains_the_same_model(pp_data, tmp_path):
+    for name in ("a", "b"):
+        train("big_analytic", pp_data, tmp_path / f"{name}.npz", seed=3, config=TINY)
+    _, a = load_model(tmp_path / "a.npz")
+    _, b = load_model(tmp_path / "b.npz")
+    assert set(a) == set(b) and all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def test_an_interrupted_training_keeps_its_checkpoint_and_resumes(pp_data, tmp_path,
+                                                                 monkeypatch):
+    out = tmp_path / "big.npz"
+    real = train_mod.save_model
+
+    def fail_on_final(path, **kw):
+        if os.fspath(path) == os.fspath(out):
+            raise KeyboardInterrupt
+        return real(path, **kw)
+
+    monkeypatch.setattr(train_mod, "save_model", fail_on_final)
+    with pytest.raises(KeyboardInterrupt):
+        train("big", pp_data, out, seed=1, config=TINY)
+    assert not out.exists()
+    man, _ = load_model(partial_path(out), expect_model="big")
+    assert man["metrics"]["step"] == 2
+    monkeypatch.setattr(train_mod, "save_model", real)
+    steps = []
+    train("big", pp_data, out, seed=1, config=TINY, progress=steps.append)
+    assert out.exists() and not partial_path(out).exists()
+    # a checkpoint of another seed is not resumed
+    save_model(partial_path(out), state={"x": np.ones(1)},
+               manifest={"model": "big", "signature": "dgcs_pick_place/v1", "seed": 9,
+                         "dataset": pp_data.ref(), "config": {}, "metrics": {"step": 2}})
+    assert train("big", pp_data, out, seed=1, config=TINY)["step"] == 4
+
+
+def test_signatures_are_checked(pp_data, tmp_path, capsys):
+    # a model file for another graph signature
+    save_model(tmp_path / "other.npz", state={"w": np.ones(2)},
+               manifest={"model": "structured", "signature": "dgcs_handover/v1"})
+    with pytest.raises(InputError) as exc:
+        load_net(tmp_path / "other.npz")
+    assert "'dgcs_handover/v1'" in str(exc.value) and "'dgcs_pick_place/v1'" in str(exc.value)
+    # a dataset folder of another scenario: exit 2 naming both signatures, no model file
+    other = tmp_path / "other_set"
+    shutil.copytree(pp_data.root, other)
+    man = json.loads((other / "manifest.json").read_text())
+    man["dataset"], man["signature"] = "dgcs_handover", "dgcs_handover/v1"
+    (other / "manifest.json").write_text(json.dumps(man))
+    assert main(["train", "structured", "--data", str(other), "--out",
+                 str(tmp_path / "s.npz")]) == 2
+    err = capsys.readouterr().err
+    assert "'dgcs_handover/v1'" in err and "'dgcs_pick_place/v1'" in err
+    assert not (tmp_path / "s.npz").exists()
+
+
+@pytest.mark.slow
+def test_a_small_model_beats_rand_on_held_back_instances(tmp_path):
+    """40 training instances, 300 steps of the small Structured NN + analytic term; on 8
+    held-back instances its seeds' constraint error is below Rand's and their projections need
+    fewer solver evaluations (the metrics of ftamp.learning.dgcs.evaluate)."""
+    from ftamp.learning.dgcs.evaluate import evaluate, model_method, rand_method
+
+    tr, te = tmp_path / "train", tmp_path / "test"
+    generate("dgcs_pick_place", 40, tr, seed=0, workers=2)
+    generate("dgcs_pick_place", 8, te, seed=1, workers=2)
+    assert main(["train", "structured_analytic", "--data", str(tr), "--out",
+                 str(tmp_path / "sa.npz"), "--size", "small", "--json", "-q"]) == 0
+    rows = {r.method: r for r in evaluate(
+        {"rand": rand_method, "structured_analytic": model_method(tmp_path / "sa.npz")},
+        open_dataset(te), n=5, seed=0)}
+    m, r = rows["structured_analytic"], rows["rand"]
+    assert m.error < 0.5 * r.error
+    assert m.evaluations < r.evaluations
+    assert m.success >= 0.8
+    json.dumps([vars(x) for x in rows.values()])
