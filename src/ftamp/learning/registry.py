@@ -82,6 +82,11 @@ DATASETS: dict[str, DatasetSpec] = {
         "DGCS Pick and Place: Q moves a block into a goal region among 3-5 obstacles",
         {"attempts": 8, "n_solutions": 4, "obstacles_min": 3, "obstacles_max": 5, "tol": 1e-3,
          "distinct": 0.05}, "dgcs_pick_place/v1"),
+    "dgcs_handover": DatasetSpec(
+        "dgcs_handover", "ftamp.learning.dgcs.generators:handover_item",
+        "DGCS Handover: Q picks a block, hands it to W, W places it; 3-5 obstacles",
+        {"attempts": 4, "n_solutions": 4, "obstacles_min": 3, "obstacles_max": 5, "tol": 1e-3,
+         "distinct": 0.05}, "dgcs_handover/v1"),
     # conflict learning (thesis ch. 9): one generator, the four sets as its parameters
     "gnn_train": DatasetSpec(
         "gnn_train", "ftamp.learning.conflicts.data:conflict_item",

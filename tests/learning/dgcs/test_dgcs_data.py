@@ -5,12 +5,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from ftamp.learning.dgcs.generators import (PICK_PLACE_KEYS, flatten, pick_place_item,
                                             pick_place_sampling_problem, scene_from_vector,
                                             unflatten)
 from ftamp.learning.dgcs.scenes import (CAMERA_HEIGHT, TAU_RES, TAU_SHAPE, TAU_X0, TAU_Y0, Box2,
-                                        PickPlaceScene, render_tau, sample_pick_place_scene)
+                                        TableScene, render_tau, sample_pick_place_scene)
 
 
 def _pixel(x: float, y: float) -> tuple[int, int]:
@@ -73,3 +74,27 @@ def test_an_item_holds_checked_diverse_solutions():
     # deterministic in the seed
     again = pick_place_item(0, 11, attempts=3, n_solutions=3)
     assert all(np.array_equal(item[k], again[k]) for k in item)
+
+
+def test_handover_scenes_put_the_block_and_the_goal_on_opposite_sides():
+    from ftamp.learning.dgcs.generators import HANDOVER_KEYS, handover_sampling_problem
+    from ftamp.learning.dgcs.scenes import HANDOVER_BASES, sample_handover_scene
+
+    for s in range(3):
+        sc = sample_handover_scene(np.random.default_rng(s))
+        assert 3 <= len(sc.obstacles) <= 5
+        assert sc.obj.x < HANDOVER_BASES[0][0] and sc.goal.x > HANDOVER_BASES[1][0]
+    sp = handover_sampling_problem(sc)
+    assert tuple(sp.nlp.keys) == HANDOVER_KEYS
+
+
+@pytest.mark.slow
+def test_a_handover_item_holds_checked_solutions():
+    from ftamp.learning.dgcs.generators import (HANDOVER_DIMS, HANDOVER_KEYS, handover_item,
+                                                handover_sampling_problem)
+
+    item = handover_item(0, 3, attempts=2, n_solutions=2)
+    assert item["x"].shape == (60,) and item["tau"].shape == (4, 64, 128)
+    sp = handover_sampling_problem(scene_from_vector(item["scene"]))
+    for x in item["solutions"]:
+        assert sp.check(unflatten(x, HANDOVER_KEYS, HANDOVER_DIMS), 1e-3).ok

@@ -1,5 +1,6 @@
 """Dataset generators of the DGCS scenarios (torch-free; registered in
-:data:`ftamp.learning.registry.DATASETS`).
+:data:`ftamp.learning.registry.DATASETS`): ``dgcs_pick_place`` (:func:`pick_place_item`) and
+``dgcs_handover`` (:func:`handover_item`, the same with the Handover scene and its 9 variables).
 
 ``pick_place_item(index, seed, **params)``: the scene of ``seed``
 (:func:`~ftamp.learning.dgcs.scenes.sample_pick_place_scene`), refused (``None``) when its
@@ -20,7 +21,7 @@ Arrays of an item:
 ``solutions`` (k, 26)
     every kept solution (k ≤ ``n_solutions``; the reference set of the coverage metrics);
 ``scene`` (49,)
-    the scene as numbers (:meth:`PickPlaceScene.to_vector`), from which
+    the scene as numbers (:meth:`TableScene.to_vector`), from which
     :func:`pick_place_sampling_problem` rebuilds the NLP (training's analytic term, evaluation);
 ``rand`` (2,)
     feasible solutions among the random starts, and the starts made: *Rand*'s single-start
@@ -31,7 +32,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ftamp.learning.dgcs.scenes import (Box2, PickPlaceScene, pick_place_problem_dict,
+from ftamp.learning.dgcs.scenes import (Box2, TableScene, handover_problem_dict,
+                                        pick_place_problem_dict, sample_handover_scene,
                                         sample_pick_place_scene)
 
 #: the variables of the Pick and Place keyframe NLP (compacted), in the order of ``x``
@@ -39,29 +41,42 @@ PICK_PLACE_KEYS = ("B_1", "Q_1", "B_2", "Q_2")
 PICK_PLACE_DIMS = (6, 7, 6, 7)
 #: the item layout's schema id (registry signature)
 PICK_PLACE_SIGNATURE = "dgcs_pick_place/v1"
+#: the variables of the Handover keyframe NLP (compacted), in the order of ``x`` (60 values)
+HANDOVER_KEYS = ("B_1", "Q_1", "W_1", "B_2", "Q_2", "W_2", "B_3", "Q_3", "W_3")
+HANDOVER_DIMS = (6, 7, 7, 6, 7, 7, 6, 7, 7)
+HANDOVER_SIGNATURE = "dgcs_handover/v1"
 
 
-def scene_from_vector(v: np.ndarray) -> PickPlaceScene:
-    """Inverse of :meth:`PickPlaceScene.to_vector`."""
+def scene_from_vector(v: np.ndarray) -> TableScene:
+    """Inverse of :meth:`TableScene.to_vector`."""
     rows = np.asarray(v, dtype=float).reshape(7, 7)
     boxes = [Box2(*map(float, r[:6])) for r in rows if r[6] > 0.5]
-    return PickPlaceScene(boxes[0], boxes[1], tuple(boxes[2:]))
+    return TableScene(boxes[0], boxes[1], tuple(boxes[2:]))
 
 
-def pick_place_sampling_problem(scene: PickPlaceScene):
-    """The :class:`~ftamp.sampling.problem.SamplingProblem` of a scene's fixed plan, or ``None``
-    when its initial state fails :func:`ftamp.api.check`."""
+def _sampling_problem(problem: dict, name: str, keys: tuple[str, ...]):
     from ftamp import api
     from ftamp.sampling.problem import SamplingProblem
     from ftamp.scene import problem_from_dict
 
-    prob = problem_from_dict(pick_place_problem_dict(scene), source="<dgcs_pick_place>")
+    prob = problem_from_dict(problem, source=f"<{name}>")
     if not api.check(prob).ok:
         return None
-    sp = SamplingProblem.from_plan(api._domain(prob), prob.plan, name="dgcs_pick_place")
-    if tuple(sp.nlp.keys) != PICK_PLACE_KEYS:   # the layout every model of the scenario uses
+    sp = SamplingProblem.from_plan(api._domain(prob), prob.plan, name=name)
+    if tuple(sp.nlp.keys) != keys:   # the layout every model of the scenario uses
         raise AssertionError(f"unexpected keyframe variables {sp.nlp.keys}")
     return sp
+
+
+def pick_place_sampling_problem(scene: TableScene):
+    """The :class:`~ftamp.sampling.problem.SamplingProblem` of a Pick and Place scene's fixed
+    plan, or ``None`` when its initial state fails :func:`ftamp.api.check`."""
+    return _sampling_problem(pick_place_problem_dict(scene), "dgcs_pick_place", PICK_PLACE_KEYS)
+
+
+def handover_sampling_problem(scene: TableScene):
+    """As :func:`pick_place_sampling_problem` for a Handover scene."""
+    return _sampling_problem(handover_problem_dict(scene), "dgcs_handover", HANDOVER_KEYS)
 
 
 def flatten(values, keys=PICK_PLACE_KEYS) -> np.ndarray:
@@ -90,31 +105,47 @@ def solve_from(sp, init, seed: int, config=None):
     return ok, res
 
 
-def pick_place_item(index: int, seed: int, *, attempts: int = 8, n_solutions: int = 4,
-                    obstacles_min: int = 3, obstacles_max: int = 5, tol: float = 1e-3,
-                    distinct: float = 0.05) -> dict[str, np.ndarray] | None:
-    """One (instance, diverse solutions) item of ``dgcs_pick_place`` (module docstring)."""
-    rng = np.random.default_rng(seed)
-    scene = sample_pick_place_scene(rng, (int(obstacles_min), int(obstacles_max)))
-    if scene is None:
-        return None
-    sp = pick_place_sampling_problem(scene)
-    if sp is None:
-        return None
+def _item(scene, sp, keys, rng, attempts, n_solutions, tol, distinct):
+    """The AL solves from random starts of one scene, as an item (module docstring)."""
     from ftamp.nlp.solver import ALConfig
 
     cfg = ALConfig(tol=tol / 10)
     sols: list[np.ndarray] = []
     found = 0
-    for a in range(int(attempts)):
+    for _ in range(int(attempts)):
         ok, res = solve_from(sp, None, int(rng.integers(0, 2**31 - 1)), cfg)
         if not ok:
             continue
         found += 1
-        x = flatten(res.values)
+        x = flatten(res.values, keys)
         if len(sols) < n_solutions and all(np.linalg.norm(x - s) > distinct for s in sols):
             sols.append(x)
     if not sols:
         return None
     return {"tau": scene.tau(), "x": sols[0], "solutions": np.stack(sols),
             "scene": scene.to_vector(), "rand": np.array([found, int(attempts)], dtype=np.int64)}
+
+
+def pick_place_item(index: int, seed: int, *, attempts: int = 8, n_solutions: int = 4,
+                    obstacles_min: int = 3, obstacles_max: int = 5, tol: float = 1e-3,
+                    distinct: float = 0.05) -> dict[str, np.ndarray] | None:
+    """One (instance, diverse solutions) item of ``dgcs_pick_place`` (module docstring)."""
+    rng = np.random.default_rng(seed)
+    scene = sample_pick_place_scene(rng, (int(obstacles_min), int(obstacles_max)))
+    sp = None if scene is None else pick_place_sampling_problem(scene)
+    if sp is None:
+        return None
+    return _item(scene, sp, PICK_PLACE_KEYS, rng, attempts, n_solutions, tol, distinct)
+
+
+def handover_item(index: int, seed: int, *, attempts: int = 4, n_solutions: int = 4,
+                  obstacles_min: int = 3, obstacles_max: int = 5, tol: float = 1e-3,
+                  distinct: float = 0.05) -> dict[str, np.ndarray] | None:
+    """One item of ``dgcs_handover``: as :func:`pick_place_item`, ``x`` of 60 values in
+    :data:`HANDOVER_KEYS` order."""
+    rng = np.random.default_rng(seed)
+    scene = sample_handover_scene(rng, (int(obstacles_min), int(obstacles_max)))
+    sp = None if scene is None else handover_sampling_problem(scene)
+    if sp is None:
+        return None
+    return _item(scene, sp, HANDOVER_KEYS, rng, attempts, n_solutions, tol, distinct)

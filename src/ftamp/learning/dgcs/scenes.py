@@ -13,6 +13,12 @@ Plan ``pick B Q B_init ; place B Q goal``; keyframe variables (compacted) ``B_1`
 relative to Q's gripper, 6), ``Q_1`` (pick configuration, 7), ``B_2`` (B relative to the goal
 pad, 6), ``Q_2`` (place configuration, 7).
 
+*Handover* (:func:`handover_problem_dict`): two fixed-base Pandas ``Q`` and ``W`` (bases at
+(-0.4, -0.3) and (0.4, -0.3), as in ``sample_handover_*.yaml``; the thesis' robots are mobile);
+the block lies on Q's outer side, the goal pad on W's, 3-5 obstacles anywhere on the table in
+the picture; plan ``pick B Q B_init ;
+handover B Q W ; place B W goal``; nine keyframe variables (``B_k``, ``Q_k``, ``W_k``, k = 1..3).
+
 The image τ (:func:`render_tau`) is an orthographic top-down raster of the table in front of the
 robot, 64 x 128 pixels of 1.25 cm: columns along world x from -0.8 to 0.8 m, rows along world y
 from -0.25 to 0.55 m (row 0 at y = -0.25, nearest the robot base), the camera looking down -z
@@ -110,8 +116,8 @@ def _apart(b: Box2, others: list[Box2], gap: float) -> bool:
 
 
 @dataclass(frozen=True)
-class PickPlaceScene:
-    """One Pick and Place instance: the block, the goal pad and the obstacles."""
+class TableScene:
+    """One instance of a table-top scenario: the block, the goal pad and the obstacles."""
 
     obj: Box2
     goal: Box2
@@ -130,50 +136,86 @@ class PickPlaceScene:
         return out.reshape(-1)
 
 
-def sample_pick_place_scene(rng: np.random.Generator, n_obstacles: tuple[int, int] = (3, 5),
-                            tries: int = 200) -> PickPlaceScene | None:
-    """Draw a scene: the block and the goal in reach and apart, then the obstacles one by one
-    (rejection sampling on their footprints' circles: apart from the block, the goal, the robot
-    base and each other). ``None`` if ``tries`` draws did not place them all."""
+def _sample_scene(rng: np.random.Generator, obj_at, goal_at, obstacle_at,
+                  bases: list[tuple[float, float]], n_obstacles: tuple[int, int],
+                  tries: int) -> TableScene | None:
+    """Draw the block at ``obj_at(rng)`` and the goal pad at ``goal_at(rng)`` (apart), then the
+    obstacles one by one at ``obstacle_at(rng)`` (rejection sampling on their footprints'
+    circles: apart from the block, the goal, the robot bases and each other). ``None`` if
+    ``tries`` draws did not place them all."""
     for _ in range(tries):
-        ox, oy = _in_reach(rng)
+        ox, oy = obj_at(rng)
         obj = Box2(ox, oy, rng.uniform(-math.pi / 2, math.pi / 2), rng.uniform(0.04, 0.07),
                    rng.uniform(0.08, 0.15), rng.uniform(0.06, 0.11))
-        gx, gy = _in_reach(rng)
+        gx, gy = goal_at(rng)
         side = rng.uniform(0.15, 0.25)
         goal = Box2(gx, gy, rng.uniform(-math.pi / 4, math.pi / 4), side, side, 0.02)
         if not (_inside_tau(obj) and _inside_tau(goal)) or not _apart(obj, [goal], 0.12):
             continue
-        base = Box2(_BASE[0], _BASE[1], 0.0, 0.2, 0.2, 0.0)
+        base_boxes = [Box2(bx, by, 0.0, 0.2, 0.2, 0.0) for bx, by in bases]
         want = int(rng.integers(n_obstacles[0], n_obstacles[1] + 1))
         obstacles: list[Box2] = []
         for _ in range(tries):
             if len(obstacles) == want:
                 break
-            x, y = _in_reach(rng, 0.25, 0.8, (math.radians(5), math.radians(175)))
+            x, y = obstacle_at(rng)
             b = Box2(x, y, rng.uniform(-math.pi, math.pi), rng.uniform(0.04, 0.1),
                      rng.uniform(0.04, 0.1), rng.uniform(0.1, 0.3))
-            if _inside_tau(b) and _apart(b, [obj, goal], 0.05) and _apart(b, [base], 0.05) \
+            if _inside_tau(b) and _apart(b, [obj, goal], 0.05) and _apart(b, base_boxes, 0.05) \
                     and _apart(b, obstacles, 0.02):
                 obstacles.append(b)
         if len(obstacles) == want:
-            return PickPlaceScene(obj, goal, tuple(obstacles))
+            return TableScene(obj, goal, tuple(obstacles))
     return None
+
+
+def sample_pick_place_scene(rng: np.random.Generator, n_obstacles: tuple[int, int] = (3, 5),
+                            tries: int = 200) -> TableScene | None:
+    """A Pick and Place scene: the block and the goal both in Q's reach, the obstacles 0.25-0.8 m
+    from Q's base (module docstring)."""
+    return _sample_scene(rng, _in_reach, _in_reach,
+                         lambda r: _in_reach(r, 0.25, 0.8, (math.radians(5), math.radians(175))),
+                         [_BASE], n_obstacles, tries)
+
+
+#: the two Pandas of Handover, as in ``sample_handover_*.yaml``
+HANDOVER_BASES = ((-0.4, -0.3), (0.4, -0.3))
+
+
+def _near(base: tuple[float, float], angle: tuple[float, float]):
+    def draw(rng: np.random.Generator) -> tuple[float, float]:
+        r = rng.uniform(*_REACH)
+        a = rng.uniform(*angle)
+        return base[0] + r * math.cos(a), base[1] + r * math.sin(a)
+    return draw
+
+
+def sample_handover_scene(rng: np.random.Generator, n_obstacles: tuple[int, int] = (3, 5),
+                          tries: int = 200) -> TableScene | None:
+    """A Handover scene: the block on Q's outer side (out of W's reach), the goal pad on W's
+    outer side (out of Q's reach), obstacles anywhere in the picture in the robots' reach."""
+    far = (math.radians(100), math.radians(160))      # left of Q's base
+    x1 = TAU_X0 + TAU_SHAPE[1] * TAU_RES
+
+    def obstacle_at(r: np.random.Generator) -> tuple[float, float]:
+        return r.uniform(TAU_X0 + 0.05, x1 - 0.05), r.uniform(-0.05, 0.5)
+    return _sample_scene(rng, _near(HANDOVER_BASES[0], far),
+                         _near(HANDOVER_BASES[1], (math.pi - far[1], math.pi - far[0])),
+                         obstacle_at, list(HANDOVER_BASES), n_obstacles, tries)
 
 
 def _pose(b: Box2, z: float) -> dict[str, Any]:
     return {"xyz": [round(b.x, 6), round(b.y, 6), round(z, 6)], "yaw": round(b.yaw, 6)}
 
 
-def pick_place_problem_dict(scene: PickPlaceScene) -> dict[str, Any]:
-    """The problem (file schema) of a Pick and Place scene."""
+def _table_problem(scene: TableScene, name: str, robots: list[dict], actions: dict,
+                   plan: list[str], description: str) -> dict[str, Any]:
     o, g = scene.obj, scene.goal
     return {
         "format": "ftamp-problem/1",
-        "name": "dgcs_pick_place",
-        "description": "DGCS Pick and Place: Q moves B into the goal region among obstacles.",
-        "robots": [{"name": "Q", "kind": "panda",
-                    "base": {"xyz": [_BASE[0], _BASE[1], TABLE_TOP], "yaw_deg": 90}}],
+        "name": name,
+        "description": description,
+        "robots": robots,
         "surfaces": [
             {"name": "table", "size": [2.3, 1.24, 0.1], "pose": {"xyz": [0.0, 0.0, TABLE_TOP - 0.05]},
              "color": [0.8, 0.8, 0.8]},
@@ -189,7 +231,29 @@ def pick_place_problem_dict(scene: PickPlaceScene) -> dict[str, Any]:
                      "init_pose": {"at": [round(o.x, 6), round(o.y, 6)], "yaw": round(o.yaw, 6)},
                      "color": [0.1, 0.7, 0.2]}],
         "goal": {"parents": {"B": "goal"}},
-        "actions": {"pick": {"robots": ["Q"]}, "place": {"targets": ["goal"]}},
-        "plan": ["pick B Q B_init", "place B Q goal"],
+        "actions": actions,
+        "plan": plan,
         "settings": {"placement": "centre", "grasps": {"B": ["two_finger"]}},
     }
+
+
+def _panda(name: str, base: tuple[float, float]) -> dict[str, Any]:
+    return {"name": name, "kind": "panda", "base": {"xyz": [base[0], base[1], TABLE_TOP],
+                                                     "yaw_deg": 90}}
+
+
+def pick_place_problem_dict(scene: TableScene) -> dict[str, Any]:
+    """The problem (file schema) of a Pick and Place scene."""
+    return _table_problem(scene, "dgcs_pick_place", [_panda("Q", _BASE)],
+                          {"pick": {"robots": ["Q"]}, "place": {"targets": ["goal"]}},
+                          ["pick B Q B_init", "place B Q goal"],
+                          "DGCS Pick and Place: Q moves B into the goal region among obstacles.")
+
+
+def handover_problem_dict(scene: TableScene) -> dict[str, Any]:
+    """The problem (file schema) of a Handover scene: Q picks B, hands it to W, W places it."""
+    return _table_problem(
+        scene, "dgcs_handover", [_panda("Q", HANDOVER_BASES[0]), _panda("W", HANDOVER_BASES[1])],
+        {"pick": {"robots": ["Q"]}, "handover": {}, "place": {"robots": ["W"], "targets": ["goal"]}},
+        ["pick B Q B_init", "handover B Q W", "place B W goal"],
+        "DGCS Handover: Q picks B, hands it over to W, W places it into the goal region.")
