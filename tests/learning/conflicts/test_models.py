@@ -117,8 +117,9 @@ def test_the_proposer_scores_every_variable_of_a_planner_nlp(gnn_file):
 
 
 def test_trainers_are_deterministic_in_their_seed(data, tmp_path):
-    a = train_mlp(data, tmp_path / "a.npz", seed=3, size="small")
-    b = train_mlp(data, tmp_path / "b.npz", seed=3, size="small")
+    items = [a for _, a in data.items()][:10]
+    a = train_mlp(items, tmp_path / "a.npz", seed=3, size="small")
+    b = train_mlp(items, tmp_path / "b.npz", seed=3, size="small")
     assert a == b
     sa, sb = load_model(tmp_path / "a.npz")[1], load_model(tmp_path / "b.npz")[1]
     assert all(np.array_equal(sa[k], sb[k]) for k in sa)

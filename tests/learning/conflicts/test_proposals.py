@@ -112,7 +112,7 @@ def test_the_planner_never_forbids_an_unconfirmed_proposal(monkeypatch):
 def test_expert_variants_and_listing_never_import_torch():
     code = ("import sys; from ftamp import api; from ftamp.solvers.registry import solver_names; "
             "assert 'fnpp_trng' in solver_names(); "
-            "s = api.solve('lab_1', solver='fnpp_trng', time_limit=60, trajectory=False); "
+            "s = api.solve('pick_place', solver='fnpp_trng', time_limit=60, trajectory=False); "
             "assert s.solved; print(json.dumps('torch' in sys.modules))")
     out = subprocess.run([sys.executable, "-c", "import json; " + code], capture_output=True,
                          text=True, timeout=120)

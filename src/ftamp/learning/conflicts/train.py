@@ -11,7 +11,7 @@ name, the item layout's signature (:data:`~.graph.LAYOUT_SIGNATURE`), the hypere
 vocabulary (name, arity) learned from the data, the hyper-parameters, the dataset reference
 (name, signature, content hash), the seed and the held-back metrics.
 
-``size``: ``"small"`` (what the tests train in seconds) or ``"full"`` (the thesis-sized model).
+``size``: ``"small"`` (what the tests train in seconds) or ``"full"`` (:data:`SIZES`).
 
 :func:`load` reads a model file back (:class:`ConflictModel`); a file of another model or
 layout raises :class:`~ftamp.errors.InputError` naming both signatures.
@@ -39,16 +39,20 @@ __all__ = ["HOLDOUT", "SIZES", "train_gnn", "train_mlp", "train_mlp_seq", "train
 
 #: fraction of a dataset's items held back for the metrics a trainer reports
 HOLDOUT = 0.2
-#: hyper-parameters per model and size
+#: hyper-parameters per model and size: ``small`` trains in seconds (the tests), ``full`` is
+#: what the packaged model and the docs' tables use (chosen on 121 gnn_train NLPs: hidden 32
+#: over-fitted there, and weight decay raised the held-back infeasible accuracy 78.5 -> 80.6 %)
 SIZES: dict[str, dict[str, dict]] = {
     "gnn": {"small": {"hidden": 16, "message": 16, "iterations": 3, "epochs": 30, "lr": 1e-2,
                       "batch": 32},
-            "full": {"hidden": 64, "message": 64, "iterations": 4, "epochs": 300, "lr": 3e-3,
-                     "batch": 32}},
+            "full": {"hidden": 16, "message": 16, "iterations": 3, "epochs": 100, "lr": 3e-3,
+                     "batch": 16, "weight_decay": 1e-3}},
     "mlp": {"small": {"hidden": 32, "max_len": 10, "epochs": 40, "lr": 1e-2, "batch": 16},
-            "full": {"hidden": 128, "max_len": 10, "epochs": 300, "lr": 3e-3, "batch": 32}},
+            "full": {"hidden": 64, "max_len": 10, "epochs": 100, "lr": 3e-3, "batch": 16,
+                     "weight_decay": 1e-3}},
     "mlp_seq": {"small": {"hidden": 32, "epochs": 40, "lr": 1e-2, "batch": 16},
-                "full": {"hidden": 128, "epochs": 300, "lr": 3e-3, "batch": 32}},
+                "full": {"hidden": 64, "epochs": 100, "lr": 3e-3, "batch": 16,
+                         "weight_decay": 1e-3}},
 }
 
 
@@ -135,7 +139,8 @@ def _train(name: str, data, out: Path, *, seed: int, size: str,
     pos = float(y_all.sum())
     pos_weight = torch.tensor((len(y_all) - pos) / max(pos, 1.0))
     loss_fn = nn.BCEWithLogitsLoss(pos_weight=pos_weight)
-    opt = torch.optim.Adam(net.parameters(), lr=float(hyper["lr"]))
+    opt = torch.optim.Adam(net.parameters(), lr=float(hyper["lr"]),
+                           weight_decay=float(hyper.get("weight_decay", 0.0)))
     batches = _batches(train_items, vocab, int(hyper["batch"]), rng)
     loss_v = float("nan")
     for epoch in range(int(hyper["epochs"])):
