@@ -105,10 +105,16 @@ def solve_from(sp, init, seed: int, config=None):
     return ok, res
 
 
-def _item(scene, sp, keys, rng, attempts, n_solutions, tol, distinct):
-    """The AL solves from random starts of one scene, as an item (module docstring)."""
+def _item(seed, sample_scene, sampling_problem, keys, attempts, n_solutions, obstacles_min,
+          obstacles_max, tol, distinct):
+    """The scene of ``seed`` solved by AL from random starts, as an item (module docstring)."""
     from ftamp.nlp.solver import ALConfig
 
+    rng = np.random.default_rng(seed)
+    scene = sample_scene(rng, (int(obstacles_min), int(obstacles_max)))
+    sp = None if scene is None else sampling_problem(scene)
+    if sp is None:
+        return None
     cfg = ALConfig(tol=tol / 10)
     sols: list[np.ndarray] = []
     found = 0
@@ -130,12 +136,8 @@ def pick_place_item(index: int, seed: int, *, attempts: int = 8, n_solutions: in
                     obstacles_min: int = 3, obstacles_max: int = 5, tol: float = 1e-3,
                     distinct: float = 0.05) -> dict[str, np.ndarray] | None:
     """One (instance, diverse solutions) item of ``dgcs_pick_place`` (module docstring)."""
-    rng = np.random.default_rng(seed)
-    scene = sample_pick_place_scene(rng, (int(obstacles_min), int(obstacles_max)))
-    sp = None if scene is None else pick_place_sampling_problem(scene)
-    if sp is None:
-        return None
-    return _item(scene, sp, PICK_PLACE_KEYS, rng, attempts, n_solutions, tol, distinct)
+    return _item(seed, sample_pick_place_scene, pick_place_sampling_problem, PICK_PLACE_KEYS,
+                 attempts, n_solutions, obstacles_min, obstacles_max, tol, distinct)
 
 
 def handover_item(index: int, seed: int, *, attempts: int = 4, n_solutions: int = 4,
@@ -143,9 +145,5 @@ def handover_item(index: int, seed: int, *, attempts: int = 4, n_solutions: int 
                   distinct: float = 0.05) -> dict[str, np.ndarray] | None:
     """One item of ``dgcs_handover``: as :func:`pick_place_item`, ``x`` of 60 values in
     :data:`HANDOVER_KEYS` order."""
-    rng = np.random.default_rng(seed)
-    scene = sample_handover_scene(rng, (int(obstacles_min), int(obstacles_max)))
-    sp = None if scene is None else handover_sampling_problem(scene)
-    if sp is None:
-        return None
-    return _item(scene, sp, HANDOVER_KEYS, rng, attempts, n_solutions, tol, distinct)
+    return _item(seed, sample_handover_scene, handover_sampling_problem, HANDOVER_KEYS,
+                 attempts, n_solutions, obstacles_min, obstacles_max, tol, distinct)
