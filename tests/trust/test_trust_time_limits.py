@@ -26,9 +26,11 @@ SOLVERS = ["single_plan", "fnpp_t", "fnpp_trng", "mbts", "mbts_1", "mbts_2", "on
 
 def test_every_registered_solver_is_covered():
     # variants that share code with a covered one: fnpp_tr/trn (fnpp_t, fnpp_trng), mbts_0 (mbts),
-    # diverse_n4_eager/lazy_pose (diverse_n1_eager, diverse_n4_meta)
+    # diverse_n4_eager/lazy_pose (diverse_n1_eager, diverse_n4_meta); fnpp_trng_gnn (fnpp_trng;
+    # its learned extraction under a time limit, with the model loaded first:
+    # tests/learning/conflicts/test_proposals.py)
     assert set(solver_names()) <= set(SOLVERS) | {"fnpp_tr", "fnpp_trn", "mbts_0", "diverse_n4_eager",
-                                                  "diverse_n4_lazy_pose"}
+                                                  "diverse_n4_lazy_pose", "fnpp_trng_gnn"}
 
 
 #: single_plan tries one plan: lab_5's first plan is refuted in ~0.9 s, blocks_split_5's in ~3 s

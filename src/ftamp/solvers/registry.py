@@ -21,6 +21,8 @@ __all__ = ["SOLVERS", "get_solver", "solver_names"]
 #: name -> (description, factory)
 SOLVERS: dict[str, tuple[str, Callable[[], Solver]]] = {
     "fnpp_trng": (fnpp.DESCRIPTIONS["fnpp_trng"], lambda: fnpp.FactoredNLPPlanner("fnpp_trng")),
+    "fnpp_trng_gnn": (fnpp.DESCRIPTIONS["fnpp_trng_gnn"],
+                      lambda: fnpp.FactoredNLPPlanner("fnpp_trng_gnn")),
     "fnpp_trn": (fnpp.DESCRIPTIONS["fnpp_trn"], lambda: fnpp.FactoredNLPPlanner("fnpp_trn")),
     "fnpp_tr": (fnpp.DESCRIPTIONS["fnpp_tr"], lambda: fnpp.FactoredNLPPlanner("fnpp_tr")),
     "fnpp_t": (fnpp.DESCRIPTIONS["fnpp_t"], lambda: fnpp.FactoredNLPPlanner("fnpp_t")),

@@ -111,7 +111,7 @@ def test_the_planner_never_forbids_an_unconfirmed_proposal(monkeypatch):
 
 def test_expert_variants_and_listing_never_import_torch():
     code = ("import sys; from ftamp import api; from ftamp.solvers.registry import solver_names; "
-            "assert 'fnpp_trng' in solver_names(); "
+            "assert 'fnpp_trng_gnn' in solver_names(); "
             "s = api.solve('pick_place', solver='fnpp_trng', time_limit=60, trajectory=False); "
             "assert s.solved; print(json.dumps('torch' in sys.modules))")
     out = subprocess.run([sys.executable, "-c", "import json; " + code], capture_output=True,
@@ -128,3 +128,27 @@ def test_a_model_file_of_another_layout_is_refused_naming_both(tmp_path):
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 2, (out.stdout, out.stderr)
     assert "gnn_conflicts/v0" in out.stderr and "gnn_conflicts/v1" in out.stderr
+
+
+def test_the_learned_extraction_stops_at_the_time_limit(monkeypatch):
+    """As tests/trust/test_trust_time_limits.py for the other solvers, with a proposer that
+    needs no model file (the model is loaded before the clock starts)."""
+    import time
+
+    from ftamp.solution import SolveStatus
+
+    monkeypatch.setattr(fnpp, "load_proposer", lambda model: _Decoy())
+    d = domain_from_problem(load_problem(problem_path("lab_5")))
+    t0 = time.perf_counter()
+    sol = get_solver("fnpp_trng").solve(
+        d, SolverConfig(time_limit=1.0, trajectory=False, options={"gnn_model": "decoy-lab5"}),
+        problem_name="lab_5")
+    wall = time.perf_counter() - t0
+    assert sol.status == SolveStatus.TIMEOUT and wall < 6.0, (sol.status, wall)
+
+
+@pytest.mark.slow
+def test_fnpp_trng_gnn_solves_lab_1_with_the_packaged_model():
+    sol = api.solve("lab_1", solver="fnpp_trng_gnn", time_limit=120, trajectory=False)
+    assert sol.solved and sol.stats["gnn_calls"] >= 1
+    assert "handover block1 W Q" in sol.plan
