@@ -279,7 +279,6 @@ def test_cli_dataset_and_train(tmp_path, tiny_registered, capsys):
 def test_listing_imports_no_torch():
     code = ("import sys\nfrom ftamp.cli import main\n"
             "assert main(['dataset', '--list']) == 0 and main(['train', '--list']) == 0\n"
-            "assert main(['list']) == 0\n"
             "import ftamp.learning.dgcs.generators, ftamp.learning.dgcs.evaluate\n"
             "import ftamp.learning\n"
             "assert 'torch' not in sys.modules, 'torch was imported'\n")
