@@ -71,7 +71,8 @@ def subgraph_scores(items, probs) -> dict[str, float]:
             if inside:
                 comp_found += 1
                 comp_minimal += any(c == g for c in inside)
-    return {"found": 100 * found / max(total, 1), "minimal": 100 * comp_minimal / max(comp_found, 1)}
+    return {"found": 100 * found / max(total, 1),
+            "minimal": 100 * comp_minimal / max(comp_found, 1)}
 
 
 def main() -> None:

@@ -74,6 +74,11 @@ class ModelSpec:
         return resolve_fn(self.fn)
 
 
+#: the parameters of the conflict datasets (gnn_train's; the other three change one or two)
+_GNN_PARAMS = {"max_conflicts": 10, "nlp_budget": 150, "time_limit": 40.0, "restarts": 3,
+               "infeasible_only": True, "p_tower": 0.5, "n_blocks": 3, "n_obstacles": 2,
+               "n_robots": 2, "min_actions": 4, "max_actions": 7}
+
 #: dataset name -> spec (one entry per dataset; the functions are imported only when used)
 DATASETS: dict[str, DatasetSpec] = {
     # deep generative constraint sampling (thesis ch. 8): (tau image, diverse solutions) pairs
@@ -90,28 +95,21 @@ DATASETS: dict[str, DatasetSpec] = {
     # conflict learning (thesis ch. 9): one generator, the four sets as its parameters
     "gnn_train": DatasetSpec(
         "gnn_train", "ftamp.learning.conflicts.data:conflict_item",
-        "keyframe NLPs labelled with minimal conflicts: 3 blocks + 2 obstacles, 2 Pandas, 4-7 actions",
-        {"max_conflicts": 10, "nlp_budget": 150, "time_limit": 40.0, "restarts": 3,
-         "infeasible_only": True, "p_tower": 0.5, "n_blocks": 3, "n_obstacles": 2,
-         "n_robots": 2, "min_actions": 4, "max_actions": 7}, "gnn_conflicts/v1"),
+        "keyframe NLPs labelled with minimal conflicts: 3 blocks + 2 obstacles, 2 Pandas, "
+        "4-7 actions",
+        _GNN_PARAMS, "gnn_conflicts/v1"),
     "gnn_blocks": DatasetSpec(
         "gnn_blocks", "ftamp.learning.conflicts.data:conflict_item",
-        "as gnn_train with 2 more blocks (+Blocks)",
-        {"max_conflicts": 10, "nlp_budget": 150, "time_limit": 40.0, "restarts": 3,
-         "infeasible_only": True, "p_tower": 0.5, "n_blocks": 5, "n_obstacles": 2,
-         "n_robots": 2, "min_actions": 4, "max_actions": 7}, "gnn_conflicts/v1"),
+        "as gnn_train with 2 more blocks (+Blocks)", {**_GNN_PARAMS, "n_blocks": 5},
+        "gnn_conflicts/v1"),
     "gnn_robots": DatasetSpec(
         "gnn_robots", "ftamp.learning.conflicts.data:conflict_item",
-        "as gnn_train with a third Panda (+Robots)",
-        {"max_conflicts": 10, "nlp_budget": 150, "time_limit": 40.0, "restarts": 3,
-         "infeasible_only": True, "p_tower": 0.5, "n_blocks": 3, "n_obstacles": 2,
-         "n_robots": 3, "min_actions": 4, "max_actions": 7}, "gnn_conflicts/v1"),
+        "as gnn_train with a third Panda (+Robots)", {**_GNN_PARAMS, "n_robots": 3},
+        "gnn_conflicts/v1"),
     "gnn_actions": DatasetSpec(
         "gnn_actions", "ftamp.learning.conflicts.data:conflict_item",
         "as gnn_train with plans of 8-10 actions (+Actions)",
-        {"max_conflicts": 10, "nlp_budget": 150, "time_limit": 40.0, "restarts": 3,
-         "infeasible_only": True, "p_tower": 0.5, "n_blocks": 3, "n_obstacles": 2,
-         "n_robots": 2, "min_actions": 8, "max_actions": 10}, "gnn_conflicts/v1"),
+        {**_GNN_PARAMS, "min_actions": 8, "max_actions": 10}, "gnn_conflicts/v1"),
 }
 
 #: model name -> spec (one entry per model; the functions are imported only when used)

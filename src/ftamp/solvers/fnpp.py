@@ -182,8 +182,8 @@ class FactoredNLPPlanner(Solver):
         calls0, unknown0 = proposer.calls, proposer.unknown_types   # the proposer's are per process
         ctx.add_stats(lambda: {**counts.to_dict(), "gnn_calls": proposer.calls - calls0,
                                "gnn_unknown_types": proposer.unknown_types - unknown0})
-        return lambda graph, kf: proposal_extract(graph, oracle, cfg, kf, proposer.scores(graph, kf),
-                                                  counts=counts)
+        return lambda graph, kf: proposal_extract(graph, oracle, cfg, kf,
+                                                  proposer.scores(graph, kf), counts=counts)
 
     def _soften(self, conflict, graph, kf, oracle, key_of, seen, ctx, extract=None):
         """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to

@@ -84,23 +84,23 @@ def test_the_model_file_names_layout_vocabulary_data_and_seed(data, gnn_file):
     assert all(isinstance(v, np.ndarray) for v in state.values())
 
 
+def _resave(path, man, state, **changes):
+    """``man``/``state`` written to ``path`` with ``changes`` in the manifest."""
+    other = {k: v for k, v in man.items() if k not in ("format", "version")}
+    return save_model(path, state=state, manifest={**other, **changes})
+
+
 def test_mismatched_model_files_are_refused_naming_both(gnn_file, tmp_path):
     out, _ = gnn_file
     man, state = load_model(out)
-    other = dict(man, signature="gnn_conflicts/v0")
-    for k in ("format", "version"):
-        other.pop(k)
-    save_model(tmp_path / "v0.npz", state=state, manifest=other)
+    v0 = _resave(tmp_path / "v0.npz", man, state, signature="gnn_conflicts/v0")
     with pytest.raises(InputError, match="gnn_conflicts/v0.*gnn_conflicts/v1"):
-        load(tmp_path / "v0.npz")
+        load(v0)
     with pytest.raises(InputError, match="gnn_conflicts/v0.*gnn_conflicts/v1"):
-        GNNProposer.from_file(tmp_path / "v0.npz")
-    tampered = dict(man, vocabulary=man["vocabulary"][1:])
-    for k in ("format", "version"):
-        tampered.pop(k)
-    save_model(tmp_path / "vocab.npz", state=state, manifest=tampered)
+        GNNProposer.from_file(v0)
+    vocab = _resave(tmp_path / "vocab.npz", man, state, vocabulary=man["vocabulary"][1:])
     with pytest.raises(InputError, match="vocabulary"):
-        load(tmp_path / "vocab.npz")
+        load(vocab)
     with pytest.raises(InputError, match="conflicts_gnn"):
         load(out, architecture="mlp")
 

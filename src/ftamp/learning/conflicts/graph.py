@@ -51,8 +51,9 @@ LAYOUT: tuple[tuple[str, int], ...] = (
     ("parent_kind", 4),    # init, surface, robot, object (object poses only)
     ("size", 3),           # an object's box size
     ("pose", 4),           # an object's start pose / a robot's base pose: world x, y, z, yaw
-    ("parent_geom", 5),    # surface: centre x, y, z, size x, y; robot: base x, y, z, yaw; object: size
-    ("unary", 7),          # folded unary constraints: Ref, Pose, Grasp, self, static, Stability, other
+    ("parent_geom", 5),    # surface: centre x, y, z, size x, y; robot: base x, y, z, yaw;
+                           # object: size
+    ("unary", 7),          # folded unary constraints (UNARY_TYPES)
     ("ref", 7),            # a Ref's value (robot: joints; object: x, y, z, yaw in its parent frame)
 )
 FEATURE_DIM = sum(w for _, w in LAYOUT)
@@ -225,7 +226,7 @@ def encode_nlp(nlp: FactoredNLP, world) -> EncodedGraph:
         if f.ftype == "Ref" and getattr(f, "idx", None) is None:
             val = np.asarray(f.value, dtype=float)
             if nlp.variable(f.keys[0]).vtype == VarType.OBJECT_POSE and val.size == 6:
-                val = np.array([val[0], val[1], val[2], val[5]])   # x, y, z and the rotation about z
+                val = np.array([val[0], val[1], val[2], val[5]])   # x, y, z, rotation about z
             _put(x[i], "ref", val)
     etypes: list[str] = []
     tindex: dict[str, int] = {}
@@ -241,7 +242,8 @@ def encode_nlp(nlp: FactoredNLP, world) -> EncodedGraph:
         nodes.extend(index[k] for k in f.keys)
         ptr.append(len(nodes))
     time = np.array([nlp.variable(k).time if nlp.variable(k).time is not None else 0 for k in keys])
-    ent = np.stack([_entity_param(nlp.variable(k), world) for k in keys]) if keys else np.zeros((0, 4))
+    ent = (np.stack([_entity_param(nlp.variable(k), world) for k in keys]) if keys
+           else np.zeros((0, 4)))
     return EncodedGraph(keys, x, time, ent, tuple(etypes), np.array(etype, dtype=np.int64),
                         np.array(ptr, dtype=np.int64), np.array(nodes, dtype=np.int64))
 
@@ -251,7 +253,8 @@ def _target_geom(world, target: str) -> tuple[int, np.ndarray]:
         return 2, np.zeros(5)
     if target in world.surfaces:
         s = world.surfaces[target]
-        return 0, np.array([s.pose[0, 3], s.pose[1, 3], s.pose[2, 3], s.shape.size[0], s.shape.size[1]])
+        return 0, np.array([s.pose[0, 3], s.pose[1, 3], s.pose[2, 3], s.shape.size[0],
+                            s.shape.size[1]])
     if target in world.objects:
         o = world.objects[target]
         return 1, np.concatenate([_pose4(o.init_pose), [o.size[2]]])

@@ -31,8 +31,8 @@ from torch_geometric.nn.aggr import MaxAggregation
 
 from ftamp.learning.conflicts.graph import FEATURE_DIM, SCENE_DIM, TOKEN_DIM, unpack_strings
 
-__all__ = ["Batch", "collate", "torch_threads", "ConflictGNN", "ConflictMLP", "ConflictMLPSeq", "MODEL_CLASSES",
-           "build_model"]
+__all__ = ["Batch", "collate", "torch_threads", "ConflictGNN", "ConflictMLP", "ConflictMLPSeq",
+           "MODEL_CLASSES", "build_model"]
 
 
 @contextlib.contextmanager
