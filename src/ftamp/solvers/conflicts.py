@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import importlib
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ftamp.nlp import FactoredNLP, NLPResult
@@ -227,17 +227,9 @@ def load_proposer(model: str, kind: str = "gnn"):
     return getattr(importlib.import_module(module), cls).from_file(model)
 
 
-def _reduce_expert(graph, oracle, cfg, sub):
-    c = extract_conflict(graph, oracle, cfg, sub)
-    return sub if c is None else sub.subgraph(c.factors)
-
-
-#: Reduce of the learned extraction: the planner's own extraction (GNN+e) or the deletion
-#: filter (GNN+g1); ``(graph, oracle, cfg, infeasible subgraph) -> smaller infeasible subgraph``
-REDUCERS: dict[str, Callable] = {
-    "expert": _reduce_expert,
-    "deletion": lambda graph, oracle, cfg, sub: deletion_filter(sub, oracle),
-}
+#: Reduce of the learned extraction: ``expert`` = the planner's own extraction (GNN+e),
+#: ``deletion`` = the deletion filter (GNN+g1)
+REDUCERS = ("expert", "deletion")
 
 
 @dataclass
@@ -260,11 +252,14 @@ def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
     """Thesis ch. 9, Algorithm "Conflict Extraction with a Graph Neural Network": with the
     feasibility scores ŷ of the variables of ``keyframes`` (a variable without a score counts
     as 1), X_δ = {x : ŷ(x) < δ}; every connected component of G[X_δ] not tried yet is solved,
-    and the first the oracle finds infeasible is reduced (``REDUCERS[reduce]``) and returned.
+    and the first the oracle finds infeasible is reduced (``reduce``: one of :data:`REDUCERS`)
+    and returned; with ``expert`` the extraction itself is the Solve (see the code).
     δ grows ×``growth`` per round until X_δ holds every variable, so a keyframe graph whose
     components are all feasible returns None, as :func:`extract_conflict` does. A candidate is
     only a proposal: nothing the oracle does not find infeasible is returned. ``counts``: where
     to count the candidates solved and rejected."""
+    if reduce not in REDUCERS:
+        raise ValueError(f"reduce must be one of {REDUCERS}, not {reduce!r}")
     counts = counts if counts is not None else ProposalStats()
     t0 = time.perf_counter()
     try:
@@ -281,10 +276,21 @@ def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
                 if oracle.deadline.expired:
                     return None
                 counts.proposals += 1
-                if oracle.feasible(comp):
-                    counts.proposals_feasible += 1
-                    continue
-                sub = REDUCERS[reduce](graph, oracle, cfg, comp)
+                if reduce == "expert":
+                    # Solve and Reduce in one: the extraction checks the candidate's
+                    # relaxations loose -> tight, the last one being the candidate itself, and
+                    # returns None iff all are feasible -- so an infeasible candidate costs no
+                    # solve of it whole (the expensive kind: every restart fails)
+                    c = extract_conflict(graph, oracle, cfg, comp)
+                    if c is None:
+                        counts.proposals_feasible += 1
+                        continue
+                    sub = comp.subgraph(c.factors)
+                else:
+                    if oracle.feasible(comp):
+                        counts.proposals_feasible += 1
+                        continue
+                    sub = deletion_filter(comp, oracle)
                 times = [v.time for v in sub.variables if v.time is not None]
                 window = (min(times), max(times)) if times else (0, graph.K)
                 return Conflict(list(sub.factors), f"proposal + {reduce}", window,

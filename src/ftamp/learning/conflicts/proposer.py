@@ -70,9 +70,10 @@ class GNNProposer:
 
         batch = collate([item], self.model.vocab)
         if batch.unknown_types:
+            if not self.unknown_types:      # once per proposer; the planner's stats count them
+                logger.warning("%d hyperedges of types unknown to %s send no message",
+                               batch.unknown_types, self.source)
             self.unknown_types += batch.unknown_types
-            logger.warning("%d hyperedges of types unknown to %s send no message",
-                           batch.unknown_types, self.source)
         p = self.model.predict_batch(batch)
         self.calls += 1
         return {k: float(1.0 - pk) for k, pk in zip(enc.keys, p)}
