@@ -1,11 +1,12 @@
-"""DGCS ablation on Pick and Place (thesis ch. 8, table "ablation"): seeds' coverage, precision
+"""DGCS ablation (thesis ch. 8, table "ablation", on Pick and Place): seeds' coverage, precision
 and error, solutions' coverage, precision and success, for Rand, Rand Data and trained models,
 on held-back instances; plus the network's sampling time against one NLP attempt.
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/dgcs_ablation.py --train DIR --test DIR \\
         --models DIR [--n 10] [--seed 0] [--table FILE]
 
-DIR (train, test): dataset folders of ``ftamp dataset dgcs_pick_place`` (different seeds);
+DIR (train, test): dataset folders of one scenario (``ftamp dataset dgcs_pick_place`` or
+``dgcs_handover``, different seeds);
 ``--models``: a folder with ``big.npz``, ``big_analytic.npz``, ``structured.npz``,
 ``structured_analytic.npz`` (``ftamp train``); the ones present are scored.
 """
@@ -38,17 +39,18 @@ def main(argv=None) -> int:
     from ftamp.learning.datasets import open_dataset
     from ftamp.learning.dgcs.evaluate import (TABLE_HEADER, evaluate, model_method,
                                               rand_data_method, rand_method)
-    from ftamp.learning.dgcs.generators import (pick_place_sampling_problem, scene_from_vector,
-                                                solve_from)
+    from ftamp.learning.dgcs.generators import scenario_of, scene_from_vector, solve_from
     from ftamp.learning.dgcs.train import MODEL_NAMES, load_net
 
-    sig = "dgcs_pick_place/v1"
-    train, test = open_dataset(args.train, expect=sig), open_dataset(args.test, expect=sig)
+    test = open_dataset(args.test)
+    scenario = scenario_of(test.manifest.dataset)
+    train = open_dataset(args.train, expect=scenario.signature)
     train_x = np.concatenate([np.atleast_2d(it["solutions"]) for _, it in train])
     methods = {"Rand": rand_method, "Rand Data": rand_data_method(train_x)}
     for name in MODEL_NAMES:
         path = args.models / f"{name}.npz"
         if path.is_file():
+            load_net(path, expect_signature=scenario.signature)   # refuses another scenario
             methods[name] = model_method(path)
     t0 = time.perf_counter()
     rows = evaluate(methods, test, n=args.n, seed=args.seed,
@@ -61,7 +63,7 @@ def main(argv=None) -> int:
     timing = []
     _, item = next(iter(test))
     tau = torch.tensor(item["tau"][None])
-    sp = pick_place_sampling_problem(scene_from_vector(item["scene"]))
+    sp = scenario.sampling_problem(scene_from_vector(item["scene"]))
     t = time.perf_counter()
     for s in range(20):
         solve_from(sp, None, s)

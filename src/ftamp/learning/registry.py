@@ -117,15 +117,17 @@ MODELS: dict[str, ModelSpec] = {
     # deep generative constraint sampling (thesis ch. 8): WGAN-GP warm starts, +analytic term
     "big": ModelSpec("big", "ftamp.learning.dgcs.train:train_big",
                      "DGCS Big NN: one WGAN-GP generator for all keyframe variables",
-                     ("dgcs_pick_place",)),
+                     ("dgcs_pick_place", "dgcs_handover")),
     "big_analytic": ModelSpec("big_analytic", "ftamp.learning.dgcs.train:train_big_analytic",
-                              "DGCS Big NN + the analytic constraint term", ("dgcs_pick_place",)),
+                              "DGCS Big NN + the analytic constraint term",
+                              ("dgcs_pick_place", "dgcs_handover")),
     "structured": ModelSpec("structured", "ftamp.learning.dgcs.train:train_structured",
-                            "DGCS Structured NN: conditional generators p -> t -> q1, q2",
-                            ("dgcs_pick_place",)),
+                            "DGCS Structured NN: conditional generators p -> t -> q",
+                            ("dgcs_pick_place", "dgcs_handover")),
     "structured_analytic": ModelSpec(
         "structured_analytic", "ftamp.learning.dgcs.train:train_structured_analytic",
-        "DGCS Structured NN + the analytic constraint term", ("dgcs_pick_place",)),
+        "DGCS Structured NN + the analytic constraint term",
+        ("dgcs_pick_place", "dgcs_handover")),
     # conflict learning (thesis ch. 9): P(variable in a minimal infeasible subgraph)
     "gnn": ModelSpec("gnn", "ftamp.learning.conflicts.train:train_gnn",
                      "conflict GNN: message passing over the factored NLP's typed hyperedges",

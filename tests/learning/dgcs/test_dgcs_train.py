@@ -86,19 +86,25 @@ def test_signatures_are_checked(pp_data, tmp_path, capsys):
     save_model(tmp_path / "other.npz", state={"w": np.ones(2)},
                manifest={"model": "structured", "signature": "dgcs_handover/v1"})
     with pytest.raises(InputError) as exc:
-        load_net(tmp_path / "other.npz")
+        load_net(tmp_path / "other.npz", expect_signature="dgcs_pick_place/v1")
     assert "'dgcs_handover/v1'" in str(exc.value) and "'dgcs_pick_place/v1'" in str(exc.value)
     # a dataset folder of another scenario: exit 2 naming both signatures, no model file
     other = tmp_path / "other_set"
     shutil.copytree(pp_data.root, other)
     man = json.loads((other / "manifest.json").read_text())
-    man["dataset"], man["signature"] = "dgcs_handover", "dgcs_handover/v1"
+    man["dataset"], man["signature"] = "dgcs_assembly", "dgcs_assembly/v1"
     (other / "manifest.json").write_text(json.dumps(man))
     assert main(["train", "structured", "--data", str(other), "--out",
                  str(tmp_path / "s.npz")]) == 2
     err = capsys.readouterr().err
-    assert "'dgcs_handover/v1'" in err and "'dgcs_pick_place/v1'" in err
+    assert "'dgcs_assembly/v1'" in err and "'dgcs_pick_place/v1'" in err
     assert not (tmp_path / "s.npz").exists()
+    # a folder whose items do not have its scenario's layout
+    man["dataset"], man["signature"] = "dgcs_handover", "dgcs_handover/v1"
+    (other / "manifest.json").write_text(json.dumps(man))
+    assert main(["train", "structured", "--data", str(other), "--out",
+                 str(tmp_path / "s.npz")]) == 2
+    assert "26 values" in capsys.readouterr().err and not (tmp_path / "s.npz").exists()
 
 
 @pytest.mark.slow
@@ -121,3 +127,20 @@ def test_a_small_model_beats_rand_on_held_back_instances(tmp_path):
     assert m.error < 0.6 * r.error
     assert m.seed_precision < r.seed_precision
     assert m.success >= 0.8
+
+
+@pytest.mark.slow
+def test_handover_models_train_and_sample(tmp_path):
+    """The Handover network (nine variables, eight structured modules) trains and samples
+    60 values per seed; its file carries the Handover signature."""
+    out = tmp_path / "ho"
+    generate("dgcs_handover", 2, out, seed=0, chunk=2, workers=1,
+             params={"attempts": 2, "n_solutions": 2})
+    data = open_dataset(out)
+    for name in ("structured_analytic", "big"):
+        train(name, data, tmp_path / f"{name}.npz", seed=0, config=TINY)
+        net, man = load_net(tmp_path / f"{name}.npz", expect_signature="dgcs_handover/v1")
+        _, item = next(iter(data))
+        x = net.sample(torch.tensor(item["tau"][None]), 3)
+        assert x.shape == (1, 3, 60) and torch.isfinite(x).all()
+    assert len(net.parts) == 1 and len(load_net(tmp_path / "structured_analytic.npz")[0].parts) == 8

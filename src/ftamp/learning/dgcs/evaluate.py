@@ -1,4 +1,5 @@
-"""The thesis' metrics for DGCS samplers on held-back instances (ch. 8, "Ablation Study").
+"""The thesis' metrics for DGCS samplers on held-back instances (ch. 8, "Ablation Study"), for
+either scenario (the test folder's dataset names it).
 
 For every test instance (an item of a dataset generated with another seed than the training
 set), each method draws ``n`` seeds; each seed is projected with the existing AL solver
@@ -23,15 +24,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ftamp.learning.dgcs.generators import (flatten, pick_place_sampling_problem,
-                                            scene_from_vector, solve_from, unflatten)
+from ftamp.learning.dgcs.generators import (flatten, scenario_of, scene_from_vector, solve_from,
+                                            unflatten)
 from ftamp.nlp.factor import EvalContext, Kind
+
+
+def _values(sp, x: np.ndarray) -> dict[str, np.ndarray]:
+    """A flat solution of ``sp``'s variables (in the order of its keys) as values."""
+    return unflatten(x, sp.nlp.keys, [sp.nlp.variable(k).dim for k in sp.nlp.keys])
 
 
 def constraint_error(sp, x: np.ndarray) -> float:
     """‖[h, max(0, g)]‖² of every factor of the compacted keyframe NLP, plus the squared
     violation of the variables' bounds, at the flat solution ``x``."""
-    vals = unflatten(x)
+    vals = _values(sp, x)
     total = 0.0
     for f in sp.nlp.factors:
         if f.kind is Kind.COST:
@@ -56,7 +62,8 @@ def _nn_mean(a: np.ndarray, b: np.ndarray) -> float:
 
 def rand_method(sp, item, n: int, rng: np.random.Generator) -> np.ndarray:
     """*Rand*: the solver's random starts (``Variable.sample``)."""
-    return np.stack([flatten({v.key: v.sample(rng) for v in sp.nlp.variables}) for _ in range(n)])
+    return np.stack([flatten({v.key: v.sample(rng) for v in sp.nlp.variables}, sp.nlp.keys)
+                     for _ in range(n)])
 
 
 def rand_data_method(train_x: np.ndarray):
@@ -109,8 +116,9 @@ def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=Non
              progress=None) -> list[MethodScores]:
     """Score every method (name -> ``draw(sp, item, n, rng)``) on every instance of
     ``test_data`` (module docstring). ``config``: the projection's ALConfig."""
+    scenario = scenario_of(test_data.manifest.dataset)
     items = [item for _, item in test_data]
-    sps = [pick_place_sampling_problem(scene_from_vector(it["scene"])) for it in items]
+    sps = [scenario.sampling_problem(scene_from_vector(it["scene"])) for it in items]
     out = []
     for name, draw in methods.items():
         rng = np.random.default_rng(seed)
@@ -123,11 +131,11 @@ def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=Non
             sc_.append(_nn_mean(ref, seeds))
             sols, n_ok, n_ev = [], 0, 0
             for j, x in enumerate(seeds):
-                ok, res = solve_from(sp, unflatten(x), int(rng.integers(0, 2**31 - 1)), config)
+                ok, res = solve_from(sp, _values(sp, x), int(rng.integers(0, 2**31 - 1)), config)
                 n_ev += res.evaluations
                 if ok:
                     n_ok += 1
-                    sols.append(flatten(res.values))
+                    sols.append(flatten(res.values, sp.nlp.keys))
             sols = np.array(sols).reshape(-1, ref.shape[1])
             solp.append(_nn_mean(sols, ref))
             solc.append(_nn_mean(ref, sols))

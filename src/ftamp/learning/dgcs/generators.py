@@ -30,8 +30,12 @@ Arrays of an item:
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
+
 import numpy as np
 
+from ftamp.errors import InputError
 from ftamp.learning.dgcs.scenes import (Box2, TableScene, handover_problem_dict,
                                         pick_place_problem_dict, sample_handover_scene,
                                         sample_pick_place_scene)
@@ -77,6 +81,44 @@ def pick_place_sampling_problem(scene: TableScene):
 def handover_sampling_problem(scene: TableScene):
     """As :func:`pick_place_sampling_problem` for a Handover scene."""
     return _sampling_problem(handover_problem_dict(scene), "dgcs_handover", HANDOVER_KEYS)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A DGCS scenario as the models see it: its dataset name and signature, the keyframe
+    variables in the order of ``x`` with their sizes, and the builder of an instance's NLP."""
+
+    name: str
+    signature: str
+    keys: tuple[str, ...]
+    dims: tuple[int, ...]
+    sampling_problem: Callable
+
+    def unflatten(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        return unflatten(x, self.keys, self.dims)
+
+    def flatten(self, values) -> np.ndarray:
+        return flatten(values, self.keys)
+
+
+#: the scenarios by dataset name
+SCENARIOS = {
+    "dgcs_pick_place": Scenario("dgcs_pick_place", PICK_PLACE_SIGNATURE, PICK_PLACE_KEYS,
+                                PICK_PLACE_DIMS, pick_place_sampling_problem),
+    "dgcs_handover": Scenario("dgcs_handover", HANDOVER_SIGNATURE, HANDOVER_KEYS, HANDOVER_DIMS,
+                              handover_sampling_problem),
+}
+
+
+def scenario_of(name: str | None = None, *, signature: str | None = None) -> Scenario:
+    """The scenario of a dataset name or of a signature; :class:`~ftamp.errors.InputError`
+    listing the known ones otherwise."""
+    for sc in SCENARIOS.values():
+        if sc.name == name or (signature is not None and sc.signature == signature):
+            return sc
+    raise InputError(f"not a DGCS scenario (known: {', '.join(SCENARIOS)})",
+                     field="signature" if name is None else "dataset",
+                     value=signature if name is None else name, has_value=True)
 
 
 def flatten(values, keys=PICK_PLACE_KEYS) -> np.ndarray:

@@ -10,8 +10,8 @@ standardised with the training data's mean and standard deviation (buffers of th
 they travel in the model file).
 
 * **Big NN** (:data:`BIG`): one module for all variables, all four channels of τ.
-* **Structured NN** (:data:`STRUCTURED`): the chain of the thesis' sampling network for Pick and
-  Place, p → t → (q₁, q₂): ``B_2`` (the placement on the goal pad) from depth, goal and
+* **Structured NN** (:data:`STRUCTURED`, :data:`STRUCTURED_HANDOVER`): the chain of the thesis'
+  sampling network; for Pick and Place p → t → (q₁, q₂): ``B_2`` (the placement on the goal pad) from depth, goal and
   obstacles; ``B_1`` (the grasp) from depth and the object given ``B_2``; ``Q_1`` (pick) from
   depth, object and obstacles given ``B_1``; ``Q_2`` (place) from depth, goal and obstacles given
   ``B_1`` and ``B_2``. Trained on the data's conditionals (each module with the data's values of
@@ -39,7 +39,7 @@ class ModuleSpec:
     channels: tuple[str, ...]
 
 
-#: the Big NN: everything at once
+#: the Big NN of Pick and Place: everything at once
 BIG = (ModuleSpec(("B_1", "Q_1", "B_2", "Q_2"), (), TAU_CHANNELS),)
 #: the Structured NN of Pick and Place (thesis fig. "sampling network": p -> t -> q1, q2)
 STRUCTURED = (
@@ -48,6 +48,25 @@ STRUCTURED = (
     ModuleSpec(("Q_1",), ("B_1",), ("depth", "object", "obstacles")),
     ModuleSpec(("Q_2",), ("B_1", "B_2"), ("depth", "goal", "obstacles")),
 )
+#: Handover: the placement, Q's grasp, W's grasp, then the configurations (the handover
+#: keyframe's two arms together, as its Kin couples them; the idle arms W_1, Q_3 alone)
+STRUCTURED_HANDOVER = (
+    ModuleSpec(("B_3",), (), ("depth", "goal", "obstacles")),
+    ModuleSpec(("B_1",), ("B_3",), ("depth", "object")),
+    ModuleSpec(("B_2",), ("B_1", "B_3"), ("depth", "obstacles")),
+    ModuleSpec(("Q_1",), ("B_1",), ("depth", "object", "obstacles")),
+    ModuleSpec(("Q_2", "W_2"), ("B_1", "B_2"), ("depth", "obstacles")),
+    ModuleSpec(("W_3",), ("B_2", "B_3"), ("depth", "goal", "obstacles")),
+    ModuleSpec(("W_1",), (), ("depth", "obstacles")),
+    ModuleSpec(("Q_3",), (), ("depth", "obstacles")),
+)
+#: scenario -> network kind -> modules
+NETWORKS = {
+    "dgcs_pick_place": {"big": BIG, "structured": STRUCTURED},
+    "dgcs_handover": {"big": (ModuleSpec(("B_1", "Q_1", "W_1", "B_2", "Q_2", "W_2", "B_3", "Q_3",
+                                          "W_3"), (), TAU_CHANNELS),),
+                      "structured": STRUCTURED_HANDOVER},
+}
 
 #: network sizes: small (the tests, CPU seconds to minutes) and full (the thesis' budget)
 #: (``pool``: τ is average-pooled by this factor before the encoder; 4 gives 16 x 32 pixels of

@@ -29,10 +29,8 @@ import numpy as np
 import torch
 
 from ftamp.errors import InputError
-from ftamp.learning.dgcs.generators import (PICK_PLACE_DIMS, PICK_PLACE_KEYS,
-                                            PICK_PLACE_SIGNATURE, pick_place_sampling_problem,
-                                            scene_from_vector)
-from ftamp.learning.dgcs.models import BIG, STRUCTURED, DGCSNet
+from ftamp.learning.dgcs.generators import Scenario, scenario_of, scene_from_vector
+from ftamp.learning.dgcs.models import NETWORKS, DGCSNet
 from ftamp.learning.dgcs.torch_factors import TorchNLP
 from ftamp.learning.modelfile import load_model, partial_path, save_model
 
@@ -60,10 +58,6 @@ CONFIGS = {
 }
 
 
-def _structure(name: str):
-    return STRUCTURED if name.startswith("structured") else BIG
-
-
 def load_training_data(data) -> dict:
     """The dataset as tensors: ``tau`` (N, 4, 64, 128), the pairs' instance index and solution,
     and the scenes (to rebuild their NLPs)."""
@@ -82,16 +76,16 @@ def load_training_data(data) -> dict:
             "scenes": np.stack(scenes)}
 
 
-def torch_nlp_of(scenes: np.ndarray) -> TorchNLP:
+def torch_nlp_of(scenario: Scenario, scenes: np.ndarray) -> TorchNLP:
     """The batched analytic features of the scenes' keyframe NLPs."""
     sps = []
     for v in scenes:
-        sp = pick_place_sampling_problem(scene_from_vector(v))
+        sp = scenario.sampling_problem(scene_from_vector(v))
         if sp is None:
             raise InputError("a scene of the dataset fails its initial-state check",
                              field="scene", value=np.round(v[:7], 3).tolist())
         sps.append(sp)
-    return TorchNLP([sp.nlp for sp in sps], PICK_PLACE_KEYS)
+    return TorchNLP([sp.nlp for sp in sps], scenario.keys)
 
 
 def _analytic_terms(T: TorchNLP, spec) -> list[int]:
@@ -142,12 +136,13 @@ def _state_numpy(net: DGCSNet) -> dict[str, np.ndarray]:
     return {k: v.detach().cpu().numpy() for k, v in net.state_dict().items()}
 
 
-def build_net(name: str, size: str) -> DGCSNet:
-    """The untrained network of a model name and size."""
+def build_net(name: str, size: str, scenario: Scenario) -> DGCSNet:
+    """The untrained network of a model name, size and scenario."""
     if name not in MODEL_NAMES:
         raise InputError(f"unknown DGCS model (known: {', '.join(MODEL_NAMES)})", field="model",
                          value=name)
-    return DGCSNet(_structure(name), PICK_PLACE_KEYS, PICK_PLACE_DIMS, size)
+    kind = "structured" if name.startswith("structured") else "big"
+    return DGCSNet(NETWORKS[scenario.name][kind], scenario.keys, scenario.dims, size)
 
 
 def train(name: str, data, out, *, seed: int = 0, size: str = "small", progress=None,
@@ -164,19 +159,24 @@ def train(name: str, data, out, *, seed: int = 0, size: str = "small", progress=
         torch.set_num_threads(1)   # a small model's tensors gain nothing from intra-op threads
     torch.manual_seed(seed)
     rng = np.random.default_rng(seed)
+    scenario = scenario_of(data.manifest.dataset)
     d = load_training_data(data)
-    T = torch_nlp_of(d["scenes"]) if analytic else None
-    net = build_net(name, cfg.size)
+    if d["x"].shape[1] != sum(scenario.dims):
+        raise InputError(f"the items' solutions have {d['x'].shape[1]} values, the scenario's "
+                         f"variables {sum(scenario.dims)}", source=str(data.root),
+                         field="solutions", value=data.signature)
+    T = torch_nlp_of(scenario, d["scenes"]) if analytic else None
+    net = build_net(name, cfg.size, scenario)
     net.mean.copy_(d["x"].mean(0).float())
     net.std.copy_(d["x"].std(0).clamp(min=1e-3).float())
     taus = net.prepare(d["tau"])
-    manifest = {"model": name, "signature": PICK_PLACE_SIGNATURE, "dataset": data.ref(),
-                "seed": int(seed), "config": {**asdict(cfg), "keys": list(PICK_PLACE_KEYS),
-                                              "dims": list(PICK_PLACE_DIMS)}}
+    manifest = {"model": name, "signature": scenario.signature, "dataset": data.ref(),
+                "seed": int(seed), "config": {**asdict(cfg), "keys": list(scenario.keys),
+                                              "dims": list(scenario.dims)}}
     start = 0
     ckpt = partial_path(out)
     if ckpt.is_file():
-        man, state = load_model(ckpt, expect_model=name, expect_signature=PICK_PLACE_SIGNATURE)
+        man, state = load_model(ckpt, expect_model=name, expect_signature=scenario.signature)
         if all(man.get(k) == manifest[k] for k in ("dataset", "seed", "config")):
             net.load_state_dict({k: torch.tensor(v) for k, v in state.items()})
             start = int(man["metrics"]["step"])
@@ -254,13 +254,15 @@ def train_structured_analytic(data, out, *, seed: int, size: str, progress=None)
     return train("structured_analytic", data, out, seed=seed, size=size, progress=progress)
 
 
-def load_net(path, expect_signature: str | None = PICK_PLACE_SIGNATURE) -> tuple[DGCSNet, dict]:
-    """A trained network and its manifest from a model file (signature checked)."""
+def load_net(path, expect_signature: str | None = None) -> tuple[DGCSNet, dict]:
+    """A trained network and its manifest from a model file (its signature names the
+    scenario; ``expect_signature``: refuse another, naming both)."""
     man, state = load_model(path, expect_signature=expect_signature)
     if man.get("model") not in MODEL_NAMES:
         raise InputError(f"not a DGCS model (model {man.get('model')!r})", source=str(path),
                          field="model", value=man.get("model"))
-    net = build_net(man["model"], man["config"]["size"])
+    net = build_net(man["model"], man["config"]["size"],
+                    scenario_of(signature=man.get("signature")))
     net.load_state_dict({k: torch.tensor(v) for k, v in state.items()})
     net.eval()
     return net, man
