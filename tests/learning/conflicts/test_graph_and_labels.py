@@ -4,6 +4,8 @@ on lab_1 (block1 must travel from W's side to Q's pad) and generated scenes."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -12,8 +14,10 @@ from ftamp.learning.conflicts.graph import (FEATURE_DIM, LAYOUT, LAYOUT_SIGNATUR
                                             constraint_type, encode_nlp, layout_hash,
                                             pack_strings, plan_tokens, scene_vector,
                                             unpack_strings)
+from ftamp.learning.conflicts.data import conflict_item
 from ftamp.learning.conflicts.labels import is_minimal, label_context, minimal_conflicts
 from ftamp.learning.conflicts.problems import ProblemSpec, generate, random_problem
+from ftamp.learning.datasets import item_seed, open_dataset
 from ftamp.pntc.builder import build_graph
 from ftamp.pntc.from_problem import domain_from_problem
 from ftamp.pntc.relax import keyframes_nlp
@@ -127,3 +131,29 @@ def test_random_problems_and_plans_are_deterministic_and_apply():
     assert other.problem.to_dict() != a.problem.to_dict()
     p3 = random_problem(3, ProblemSpec(n_robots=3, n_blocks=5))
     assert len(p3.robots) == 3 and len(p3.objects) == 7
+
+
+TINY = Path(__file__).resolve().parent / "data" / "tiny_train"
+
+
+def test_dataset_items_are_consistent():
+    for _, it in open_dataset(TINY).items():
+        keys = unpack_strings(it["keys"])
+        assert len(keys) == len(it["x"]) == len(it["y"]) == len(it["time"])
+        assert it["edge_ptr"][-1] == len(it["edge_nodes"]) and it["edge_nodes"].max() < len(keys)
+        assert len(unpack_strings(it["etypes"])) > it["edge_type"].max()
+        ptr, cn = it["conf_ptr"], it["conf_nodes"]
+        union = set(cn.tolist())
+        assert len(ptr) - 1 == it["stats"][0] >= 1                  # confirmed conflicts only
+        assert union == set(np.flatnonzero(it["y"]).tolist())       # label = in some conflict
+        assert all(a.dtype.kind in "biuf" for a in it.values())
+
+
+@pytest.mark.slow
+def test_an_item_regenerates_from_its_seed():
+    data = open_dataset(TINY)
+    index, stored = data.items()[0]
+    again = conflict_item(index, item_seed(data.manifest.seed, index), **data.manifest.params)
+    assert set(again) == set(stored)
+    for k in stored:
+        np.testing.assert_array_equal(again[k], stored[k], err_msg=k)
