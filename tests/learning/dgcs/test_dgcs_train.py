@@ -144,3 +144,21 @@ def test_handover_models_train_and_sample(tmp_path):
         x = net.sample(torch.tensor(item["tau"][None]), 3)
         assert x.shape == (1, 3, 60) and torch.isfinite(x).all()
     assert len(net.parts) == 1 and len(load_net(tmp_path / "structured_analytic.npz")[0].parts) == 8
+
+
+def test_the_metrics_on_rand_and_rand_data(pp_data):
+    from ftamp.learning.dgcs.evaluate import (constraint_error, evaluate, rand_data_method,
+                                              rand_method)
+    from ftamp.learning.dgcs.generators import pick_place_sampling_problem, scene_from_vector
+
+    _, item = next(iter(pp_data))
+    sp = pick_place_sampling_problem(scene_from_vector(item["scene"]))
+    assert constraint_error(sp, item["x"]) < 1e-6 < constraint_error(sp, item["x"] + 0.1)
+    train_x = np.concatenate([it["solutions"] for _, it in pp_data])
+    rows = evaluate({"Rand": rand_method, "Rand Data": rand_data_method(train_x)}, pp_data,
+                    n=1, seed=0)
+    for r in rows:
+        assert 0 <= r.success <= 1 and r.trials == 1 and r.error > 0 and r.evaluations > 0
+        assert r.seed_precision > 0 and r.seed_coverage > 0
+    # Rand Data's seeds are solutions (of these instances here): nearer the manifold than Rand's
+    assert rows[1].error < rows[0].error

@@ -12,7 +12,9 @@ factor of the uncompacted keyframe NLP). Per method:
   reference solution of the instance, and from each reference solution to its nearest seed
   (solution); Euclidean in the flat variable vector (metres and radians); lower is better;
 * **success** -- the fraction of seeds whose projection is feasible;
-* **evaluations** -- the mean residual evaluations of a projection (the solver's effort).
+* **evaluations** -- the mean residual evaluations of a projection (the solver's effort);
+* **trials** -- the seeds projected, in order, until the first feasible solution (an unsolved
+  instance counts ``n``, as the thesis counts its unsolved instances as 10 trials).
 
 Methods: *Rand* (the solver's own random start, ``Variable.sample``), *Rand Data* (a solution of
 a random training instance) and trained model files (:func:`model_method`).
@@ -101,15 +103,17 @@ class MethodScores:
     sol_coverage: float
     success: float
     evaluations: float
+    trials: float
 
     def row(self) -> str:
         return (f"| {self.method} | {self.seed_coverage:.3f} | {self.seed_precision:.3f} | "
                 f"{self.error:.3g} ± {self.error_sd:.2g} | {self.sol_coverage:.3f} | "
-                f"{self.sol_precision:.3f} | {self.success:.2f} | {self.evaluations:.1f} |")
+                f"{self.sol_precision:.3f} | {self.success:.2f} | {self.evaluations:.1f} | "
+                f"{self.trials:.2f} |")
 
 
 TABLE_HEADER = ("| method | seeds: coverage | precision | error | solutions: coverage | "
-                "precision | success | evaluations |\n|---|---|---|---|---|---|---|---|")
+                "precision | success | evaluations | trials |\n|---|---|---|---|---|---|---|---|---|")
 
 
 def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=None,
@@ -122,18 +126,19 @@ def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=Non
     out = []
     for name, draw in methods.items():
         rng = np.random.default_rng(seed)
-        errs, sp_, sc_, solp, solc, succ, evals = [], [], [], [], [], [], []
+        errs, sp_, sc_, solp, solc, succ, evals, trials = [], [], [], [], [], [], [], []
         for i, (sp, item) in enumerate(zip(sps, items)):
             ref = np.atleast_2d(item["solutions"])
             seeds = np.asarray(draw(sp, item, n, rng), dtype=float)
             errs.append(np.mean([constraint_error(sp, x) for x in seeds]))
             sp_.append(_nn_mean(seeds, ref))
             sc_.append(_nn_mean(ref, seeds))
-            sols, n_ok, n_ev = [], 0, 0
+            sols, n_ok, n_ev, first = [], 0, 0, len(seeds)
             for j, x in enumerate(seeds):
                 ok, res = solve_from(sp, _values(sp, x), int(rng.integers(0, 2**31 - 1)), config)
                 n_ev += res.evaluations
                 if ok:
+                    first = min(first, j + 1)
                     n_ok += 1
                     sols.append(flatten(res.values, sp.nlp.keys))
             sols = np.array(sols).reshape(-1, ref.shape[1])
@@ -141,10 +146,12 @@ def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=Non
             solc.append(_nn_mean(ref, sols))
             succ.append(n_ok / len(seeds))
             evals.append(n_ev / len(seeds))
+            trials.append(first)
             if progress is not None:
                 progress({"method": name, "instance": i + 1, "of": len(items)})
         out.append(MethodScores(name, float(np.mean(errs)), float(np.std(errs)),
                                 float(np.mean(sp_)), float(np.mean(sc_)),
                                 float(np.nanmean(solp)), float(np.nanmean(solc)),
-                                float(np.mean(succ)), float(np.mean(evals))))
+                                float(np.mean(succ)), float(np.mean(evals)),
+                                float(np.mean(trials))))
     return out
