@@ -141,21 +141,21 @@ MODELS: dict[str, ModelSpec] = {
 }
 
 
+def _lookup(table: dict, kind: str, name: str):
+    try:
+        return table[name]
+    except (KeyError, TypeError):
+        raise UnknownNameError(f"unknown {kind} (known: {', '.join(sorted(table)) or 'none'})",
+                               field=kind, value=name, has_value=True) from None
+
+
 def dataset_spec(name: str) -> DatasetSpec:
     """The spec of dataset ``name``; :class:`~ftamp.errors.UnknownNameError` listing the known
     names otherwise."""
-    try:
-        return DATASETS[name]
-    except (KeyError, TypeError):
-        raise UnknownNameError(f"unknown dataset (known: {', '.join(sorted(DATASETS)) or 'none'})",
-                               field="dataset", value=name, has_value=True) from None
+    return _lookup(DATASETS, "dataset", name)
 
 
 def model_spec(name: str) -> ModelSpec:
     """The spec of model ``name``; :class:`~ftamp.errors.UnknownNameError` listing the known
     names otherwise."""
-    try:
-        return MODELS[name]
-    except (KeyError, TypeError):
-        raise UnknownNameError(f"unknown model (known: {', '.join(sorted(MODELS)) or 'none'})",
-                               field="model", value=name, has_value=True) from None
+    return _lookup(MODELS, "model", name)
