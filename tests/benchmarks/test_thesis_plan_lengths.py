@@ -145,14 +145,8 @@ def test_the_thesis_length_plan_is_feasible(name):
     assert api.validate(path, sol).ok
 
 
-_FALLBACK = pytest.mark.xfail(reason="A* on FF needs more than planner_primary_limit (2 CPU s) on "
-                              "later calls; the fallback's first feasible plan has 18 actions "
-                              "(17 with planner_primary_limit=30, docs/benchmarks.md §3.0)")
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [pytest.param(n, marks=_FALLBACK) if n == "lab_5" else n
-                                  for n in sorted(CASES)])
+@pytest.mark.parametrize("name", sorted(CASES))
 def test_the_planner_finds_the_thesis_length(name):
     sol = api.solve(PROBLEM_DIR / f"{name}.yaml", solver="fnpp_trng", seed=0, trajectory=False,
                     time_limit=300)

@@ -32,7 +32,7 @@ def test_binary_is_found():
 
 
 @pytest.mark.parametrize("search", ["lama-first", "gbfs-ff", "lazy-gbfs-ff", "astar-blind",
-                                    "wastar-ff", "lazy-wastar-ff", "astar-ff",
+                                    "wastar-ff", "lazy-wastar-ff", "astar-ff", "astar-ff-h",
                                     "eager_greedy([ff()])"])
 def test_configs_find_valid_plans(search):
     t = stacking_task(3, table_regions=2)
@@ -41,8 +41,8 @@ def test_configs_find_valid_plans(search):
     assert r.exit_code == 0 and r.rejected == ()
     check = validate_plan(t, r.plan)
     assert check.valid and r.cost == check.cost
-    if search == "astar-blind":
-        assert r.cost == 6  # optimal: pick+place per object
+    if search in ("astar-blind", "astar-ff", "astar-ff-h"):
+        assert r.cost == 6  # optimal: pick+place per object (the A* orders on FF find it too)
 
 
 def test_optimal_search_respects_costs():

@@ -119,6 +119,7 @@ class Stats:
     trajectory_rejected: int = 0          #: optimised trajectories the validator refused
     trajectory_validation_time: float = 0.0
     planner_fallbacks: int = 0            #: planner calls answered by a fallback search
+    planner_primary_cpu: float = 0.0      #: CPU seconds of the primary search's last answer
     #: per planner stage (search): its timeouts in the run's last planner calls, in a row
     planner_stage_timeouts: dict[str, int] = field(default_factory=dict)
 

@@ -188,17 +188,23 @@ class TrajectoryOptions(SolverOptions):
 class PlanningOptions(TrajectoryOptions):
     """The Fast Downward calls of a solver (:func:`ftamp.solvers.planning.plan_once`)."""
 
-    #: the first search of every planner call (default ``astar-ff``: A* order on FF,
-    #: near-shortest plans first): a key of ``SEARCH_CONFIGS`` or a raw search string
-    planner_search: str = "astar-ff"
+    #: the first search of every planner call (default ``astar-ff-h``: A* order on FF, ties
+    #: broken by h, near-shortest plans first): a key of ``SEARCH_CONFIGS`` or a raw search string
+    planner_search: str = "astar-ff-h"
     #: searches tried in turn when the previous one found no plan in its time, ``"a>b"`` a chain
     #: (default ``lazy-wastar2-ff>lazy-wastar-ff``: lazy weighted A* on FF, w = 2 then w = 3);
     #: None: no fallback
     planner_fallback: str | None = "lazy-wastar2-ff>lazy-wastar-ff"
     #: CPU seconds (whole, rounded up) the first search may take before the fallback starts
-    #: (default 2); CPU time, not wall time, so that the stage that answers, and with it the
-    #: plan, does not depend on what else runs on the machine
+    #: (default 2), or ``planner_primary_growth`` times what its last answer took, if more; CPU
+    #: time, not wall time, so that the stage that answers, and with it the plan, does not
+    #: depend on what else runs on the machine
     planner_primary_limit: float = 2.0
+    #: the first search's budget grows to this many times the CPU time of the last call it
+    #: answered (default 3; 0: a fixed budget). A* calls on reformulated tasks grow by about 2×
+    #: per plan length (lab_5: 0.6, 1.7, 2.0, 4.3 s for lengths 15–17), and a fallback plan is
+    #: longer than A*'s; a search that timed out is not given more
+    planner_primary_growth: float = 3.0
     #: CPU seconds of each fallback stage but the last (default 4)
     planner_stage_limit: float = 4.0
     #: a stage (but the last) that timed out in this many planner calls in a row is skipped from
@@ -220,6 +226,10 @@ class PlanningOptions(TrajectoryOptions):
             if getattr(self, key) <= 0:
                 raise InputError(f"{key} must be a positive number of seconds",
                                  field=f"options.{key}", value=getattr(self, key))
+        if self.planner_primary_growth < 0:
+            raise InputError("planner_primary_growth must be a non-negative number",
+                             field="options.planner_primary_growth",
+                             value=self.planner_primary_growth)
         if self.planner_skip_after < 0:
             raise InputError("planner_skip_after must be a non-negative integer",
                              field="options.planner_skip_after", value=self.planner_skip_after)

@@ -15,7 +15,8 @@ log = logging.getLogger(__name__)
 def plan_once(task, ctx):
     """One task-planner call of the run ``ctx`` (its options: :class:`~ftamp.solvers.options.
     PlanningOptions`): Fast Downward with ``planner_search`` for at most
-    ``planner_primary_limit`` CPU seconds, then, while a stage times out and time is left, the
+    ``planner_primary_limit`` CPU seconds (or ``planner_primary_growth`` times the CPU time of
+    its last answer in this run, if more), then, while a stage times out and time is left, the
     same task with each search of ``planner_fallback`` in turn (``"a>b"``: a chain), every stage
     but the last for at most ``planner_stage_limit`` CPU seconds, the last for all the time left
     (its timeout ends the run, so no time is kept back from it). The run's deadline caps every
@@ -36,13 +37,17 @@ def plan_once(task, ctx):
         wall = max(1.0, deadline.remaining) if i else limit
         cpu = None   # a stage's budget is CPU time: which stage answers must not depend on load
         if not last:
-            cpu = opts.planner_primary_limit if search == stages[0] else opts.planner_stage_limit
+            cpu = (max(opts.planner_primary_limit,
+                       opts.planner_primary_growth * stats.planner_primary_cpu)
+                   if search == stages[0] else opts.planner_stage_limit)
             if cpu >= wall:
                 cpu = None
         res = run_fast_downward(task, FastDownwardConfig(search=search, time_limit_s=wall,
                                                          cpu_limit_s=cpu))
         if not last:
             timeouts[search] = timeouts.get(search, 0) + 1 if res.status is PlannerStatus.TIMEOUT else 0
+        if search == stages[0] and res.status is PlannerStatus.SOLVED:
+            stats.planner_primary_cpu = res.cpu_s
         if (last or res.status is not PlannerStatus.TIMEOUT or deadline.remaining <= 1.0
                 or cpu is None):
             break

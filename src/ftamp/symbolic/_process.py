@@ -39,6 +39,9 @@ class ProcessOutcome:
     stdout: str
     stderr: str
     time_s: float
+    #: CPU seconds (user + system) of the children this process reaped during the call: the
+    #: program's own, since the call waits for it and nothing else is reaped meanwhile
+    cpu_s: float = 0.0
 
 
 def _child_limits(memory_limit_mb: int | None, cpu_limit_s: float | None = None):
@@ -93,6 +96,7 @@ def run_process(cmd: list[str], *, stdin_text: str | None, cwd: str | Path,
     process group is killed); ``cpu_limit_s`` the process' own CPU time (``RLIMIT_CPU``, whole
     seconds rounded up), which does not depend on what else runs on the machine."""
     t0 = time.perf_counter()
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     proc = subprocess.Popen(cmd, cwd=str(cwd), stdin=subprocess.PIPE if stdin_text is not None
                             else subprocess.DEVNULL, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True,
@@ -113,8 +117,10 @@ def run_process(cmd: list[str], *, stdin_text: str | None, cwd: str | Path,
         proc.wait()
         raise
     elapsed = time.perf_counter() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (ru1.ru_utime + ru1.ru_stime) - (ru0.ru_utime + ru0.ru_stime)
     return ProcessOutcome(None if timed_out else proc.returncode, timed_out, out or "", err or "",
-                          elapsed)
+                          elapsed, cpu)
 
 
 def tail(text: str, n: int = TAIL_CHARS) -> str:

@@ -60,6 +60,11 @@ SEARCH_CONFIGS: dict[str, str] = {
     #: reformulated tasks the planner meets the geometrically feasible plan after far fewer
     #: detours than with w=3 (field_2: 15 plans instead of 66)
     "astar-ff": "let(h, ff(), eager_wastar([h], preferred=[h], w=1))",
+    #: the A* order on FF in one queue, ties broken by lower h, closed states never reopened:
+    #: the plan lengths of astar-ff with 3–8× fewer expansions on lab_5's reformulated tasks
+    #: (plans of 12–17 actions: 12 356 states expanded against 44 598 for the 17-action one);
+    #: astar-ff's eager_wastar alternates with a preferred-operators-only queue and reopens
+    "astar-ff-h": "let(h, ff(), eager(tiebreaking([sum([g(), h]), h]), reopen_closed=false))",
     #: the A* order, lazy (successors evaluated when expanded, preferred operators first)
     "lazy-astar-ff": "let(h, ff(), lazy_wastar([h], preferred=[h], w=1))",
     #: between the two: the first stage of the planners' fallback chain (remove_transfer:
@@ -122,6 +127,8 @@ class PlanResult:
     stdout_tail: str = field(default="", repr=False)
     rejected: tuple[RejectedPlan, ...] = ()
     message: str = ""
+    #: CPU seconds of the search process (``time_s`` is wall-clock)
+    cpu_s: float = 0.0
 
     def __repr__(self) -> str:
         return (f"PlanResult({self.status.name}, len={None if self.plan is None else len(self.plan)}"
@@ -206,8 +213,8 @@ def run_fast_downward(task: SASTask, config: FastDownwardConfig | None = None, *
         status = status_from_exit_code(out.returncode, out.timed_out)
         files = numbered_plan_files(Path(tmp), "sas_plan")
         plan_texts = [f.read_text() for f in files]
-    common = dict(time_s=out.time_s, exit_code=out.returncode, stderr_tail=tail(out.stderr),
-                  stdout_tail=tail(out.stdout))
+    common = dict(time_s=out.time_s, cpu_s=out.cpu_s, exit_code=out.returncode,
+                  stderr_tail=tail(out.stderr), stdout_tail=tail(out.stdout))
     if status is not PlannerStatus.SOLVED:
         log.debug("fast downward: %s (exit %s)", status.name, out.returncode)
         return PlanResult(status, None, None, message=f"exit code {out.returncode}", **common)
