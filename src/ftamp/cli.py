@@ -333,9 +333,9 @@ def _parser() -> argparse.ArgumentParser:
     tr.add_argument("--data", type=Path, default=None, metavar="DIR", help="dataset folder")
     tr.add_argument("--out", type=Path, default=None, metavar="FILE", help="model file (.npz)")
     tr.add_argument("--seed", type=int, default=0)
-    tr.add_argument("--size", choices=("small", "full"), default="full",
-                    help="small: the reduced model the tests use (CPU, minutes); full: the "
-                    "thesis' size (default)")
+    tr.add_argument("--size", choices=("small", "full"), default="small",
+                    help="small: the reduced model (CPU, minutes; default); full: the thesis' "
+                    "size (hours on a CPU: meant for a GPU machine)")
     tr.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     tr.add_argument("-q", "--quiet", action="store_true", help="no progress output")
 
