@@ -948,6 +948,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return _main(argv)
     except _Terminated:
+        from ftamp.parallel import forget_pools
+        forget_pools()
         _err(_TERM_MSG)
         return EXIT_TERMINATED
     finally:

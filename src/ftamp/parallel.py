@@ -48,7 +48,7 @@ from typing import Any
 log = logging.getLogger(__name__)
 
 __all__ = ["pid_alive", "sweep_dead_owner_dirs", "fork_map", "fork_speculate", "fork_available", "die_with_parent",
-           "set_parent_death_signal"]
+           "forget_pools", "set_parent_death_signal"]
 
 _JOB: Callable[[int], Any] | None = None
 _IN_WORKER = False
@@ -140,6 +140,21 @@ def _stop_pool(ex: ProcessPoolExecutor) -> None:
             p.join(5.0)
         except (OSError, ValueError, AssertionError):
             pass
+
+
+def forget_pools() -> None:
+    """For the SIGTERM exit path, once every worker is killed: the pools' manager threads are no
+    longer woken at interpreter exit. ``concurrent.futures`` writes to each pool's wake-up pipe
+    from its exit hook, and a close that SIGTERM interrupted (the CLI raises in the main thread)
+    can leave that pipe's descriptor closed or reused: the write then prints "Exception ignored
+    ... Bad file descriptor" after a clean exit."""
+    cfp = sys.modules.get("concurrent.futures.process")
+    wakeups = getattr(cfp, "_threads_wakeups", None)
+    if wakeups is None:
+        return
+    for w in list(wakeups.values()):
+        if hasattr(w, "_closed"):
+            w._closed = True
 
 
 def fork_map(fn: Callable[[int], Any], items: Sequence[int], workers: int) -> list:

@@ -219,3 +219,28 @@ def test_fork_speculate_does_not_wait_for_a_stuck_child():
     out = fork_speculate(piece, [0, 1], lambda r: True, wait_s=0.5)
     assert [v for v, _ in out] == [0, 1] and all(pid == parent for _, pid in out)
     assert time.perf_counter() - t < 30
+
+
+def test_forget_pools_leaves_no_pool_for_the_exit_hook_to_wake():
+    """The SIGTERM path: after forget_pools, concurrent.futures' exit hook writes to no pool's
+    wake-up pipe (a write to a descriptor an interrupted close left behind would fail)."""
+    import concurrent.futures.process as cfp
+    import multiprocessing as mp
+
+    from ftamp.parallel import forget_pools
+
+    ex = cfp.ProcessPoolExecutor(1, mp_context=mp.get_context("fork"))
+    try:
+        assert ex.submit(abs, -3).result(timeout=30) == 3
+        sent = []
+        wake = next(w for t, w in cfp._threads_wakeups.items()
+                    if t is ex._executor_manager_thread)
+        wake._writer = type("Pipe", (), {"send_bytes": lambda self, b: sent.append(b),
+                                         "close": lambda self: None})()
+        forget_pools()
+        wake.wakeup()                              # what the exit hook calls
+        assert sent == []
+    finally:                                       # as on SIGTERM: the workers killed first
+        for p in list(ex._processes.values()):
+            p.kill()
+        ex.shutdown(wait=False, cancel_futures=True)
