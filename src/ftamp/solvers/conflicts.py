@@ -17,6 +17,7 @@ already solved in this run, and optionally the graph database.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import time
 from collections.abc import Mapping
@@ -242,7 +243,7 @@ class ProposalStats:
     proposals_feasible: int = 0
 
     def to_dict(self) -> dict:
-        return {"proposals": self.proposals, "proposals_feasible": self.proposals_feasible}
+        return dataclasses.asdict(self)
 
 
 def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
