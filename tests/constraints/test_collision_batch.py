@@ -192,18 +192,10 @@ def _central_differences(f, x, h):
     return np.array(cols).T
 
 
-def _capsule_only(f):
-    """``f`` restricted to its capsule bodies (None when it has no such pair or is all
-    capsules already)."""
-    from ftamp.geometry.shapes import Capsule
-
-    ia = [i for i, b in enumerate(f.bodies_a) if isinstance(b.shape, Capsule)]
-    ib = [j for j, b in enumerate(f.bodies_b) if isinstance(b.shape, Capsule)]
-    pairs = [(ia.index(i), ib.index(j)) for i, j in f.pairs if i in ia and j in ib]
-    if f._capsules is not None or not pairs:
-        return None
-    return Collision([f.bodies_a[i] for i in ia], [f.bodies_b[j] for j in ib], f.margin,
-                     pairs=pairs, cull=f.cull, entities=f.entities, name=f"{f.name}[capsules]")
+def _capsule_rows(f) -> np.ndarray:
+    """Which rows of ``f`` pair two capsules (the vectorised pass; the others go to coal)."""
+    (_, _, ca), (_, _, cb) = f._capsules
+    return ca[f.pairs[:, 0]] & cb[f.pairs[:, 1]]
 
 
 def test_jacobian_matches_finite_differences(keyframe_graph):
@@ -217,14 +209,8 @@ def test_jacobian_matches_finite_differences(keyframe_graph):
     for seed in range(3):
         vals = sample_values(nlp, np.random.default_rng(seed))
         fs, xs = _collisions(nlp, vals)
-        # the Panda's hand and fingers are boxes, so its factors go through coal; their arm
-        # links alone (all capsules) exercise the capsule pass
-        for f, x in list(zip(fs, xs)):
-            g = _capsule_only(f)
-            if g is not None:
-                at = dict(zip(f.keys, x))
-                fs.append(g)
-                xs.append([at[k] for k in g.keys])
+        # the Panda's arm links are capsules, its hand and fingers boxes: a factor between two
+        # robots has rows of both passes
         for f, x in zip(fs, xs):
             live = f.distances(dict(zip(f.keys, x))) < f.margin + f.cull - 1e-3
             if not live.any():
@@ -237,8 +223,10 @@ def test_jacobian_matches_finite_differences(keyframe_graph):
             fd = _central_differences(f, x, h)[live]
             np.testing.assert_allclose(J / scale, fd / scale, rtol=tol, atol=tol,
                                        err_msg=f"{f.name}, seed {seed}")
-            n_live["capsule" if f._capsules is not None else "coal"] += int(live.sum())
-    assert n_live["capsule"] >= 40 and n_live["coal"] >= 50, n_live  # 53 and 95
+            cap = _capsule_rows(f)
+            n_live["capsule"] += int((live & cap).sum())
+            n_live["coal"] += int((live & ~cap).sum())
+    assert n_live["capsule"] >= 40 and n_live["coal"] >= 30, n_live  # 53 and 42
 
 
 def test_compaction_checks_fixed_collisions_without_compiling_batches(traj_graph, monkeypatch):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from ftamp.nlp import FactoredNLP
+from ftamp.nlp import ALConfig, FactoredNLP
 from ftamp.nlp.factor import Equal, Ref
 from ftamp.nlp.variable import Variable
 from ftamp.solvers.base import SolverConfig
@@ -166,3 +166,58 @@ def test_extract_conflict_stops_at_the_deadline():
     cfg = ExtractionConfig(relaxations=False, convergence_heuristic=False, graph_database=False)
     assert extract_conflict(g, Oracle(ctx), cfg, g.nlp) is None
     assert ctx.stats.nlp_calls == 0
+
+
+def _ctx_iterating(restarts: int = 3) -> RunContext:
+    """A run whose NLP solver finds the chain's contradictions by iterating (no compaction:
+    that would see two pins on one merged variable at once), so infeasible costs every
+    attempt, as it does on a real keyframe graph."""
+    return RunContext(SolverConfig(time_limit=60.0, restarts=restarts,
+                                   nlp=ALConfig(compact=False)), FNPPOptions(), solver="test")
+
+
+@pytest.mark.parametrize("K, bad", [(6, (3, 4)), (8, (0, 1)), (8, (7, 8))])
+def test_screened_time_search_finds_the_same_window_in_fewer_attempts(K, bad):
+    first, last = bad
+    g = ChainGraph(K, {0: 0.0, first: 1.0, last: 2.0}, list(range(first, last)) + [K - 1])
+    plain, screened = _ctx_iterating(), _ctx_iterating()
+    want = time_search(g, g.nlp, Oracle(plain))
+    got = time_search(g, g.nlp, Oracle(screened), screen_restarts=1)
+    assert got is not None and got[1] == want[1] == bad
+    assert _names(got[0]) == _names(want[0])
+    # the confirmation of the window is the only check that makes every restart
+    assert screened.stats.nlp_attempts < plain.stats.nlp_attempts
+    assert not Oracle(_ctx()).feasible(got[0])
+
+
+def test_a_failed_screen_is_no_certified_answer():
+    g = ChainGraph(**CONFLICT_34)
+    db = GraphDatabase()
+    ctx = _ctx_iterating(restarts=2)
+    oracle = Oracle(ctx, db)
+    assert not oracle.screen(g.nlp, 1)
+    assert ctx.stats.nlp_attempts == 1 and not db.infeasible
+    assert not oracle.screen(g.nlp, 1) and ctx.stats.nlp_calls == 1   # remembered as a screen
+    assert not oracle.feasible(g.nlp)          # ... but the certified answer is solved for
+    assert ctx.stats.nlp_calls == 2 and ctx.stats.nlp_attempts == 1 + 2 and db.infeasible
+    # a screen with the run's restarts is the certified check itself
+    other = Oracle(_ctx_iterating(restarts=2))
+    assert not other.screen(g.nlp, 2) and not other.feasible(g.nlp)
+    assert other.ctx.stats.nlp_calls == 1
+
+
+class _PessimisticOracle(Oracle):
+    """Every screen fails: the worst a screen can do (say infeasible of a feasible graph)."""
+
+    def screen(self, nlp, restarts):
+        return False
+
+
+@pytest.mark.parametrize("pins, ties, want", [
+    ({0: 0.0, 1: 0.0, 3: 1.0, 4: 2.0, 6: 5.0}, [0, 3, 5], (3, 4)),
+    ({0: 0.0, 4: 0.0}, [0, 1, 2, 3], None),
+])
+def test_a_wrong_screen_is_caught_by_the_confirmation(pins, ties, want):
+    g = ChainGraph(K=6, pins=pins, ties=ties)
+    found = time_search(g, g.nlp, _PessimisticOracle(_ctx()), screen_restarts=1)
+    assert (found and found[1]) == want

@@ -35,6 +35,39 @@ def signed_distance_rt(geo_a, Ra, pa, geo_b, Rb, pb):
     return float(d), wa, wb, n
 
 
+def signed_distances_rt(geo_a, geo_b, ia, ib, R, P):
+    """:func:`signed_distance_rt` of N pairs (geometries ``geo_a[n]``, ``geo_b[n]`` at the poses
+    ``R[ia[n]], P[ia[n]]`` and ``R[ib[n]], P[ib[n]]``): the same numbers, with each pose's coal
+    transform built once however many pairs share it. Returns d (N,), witnesses (N×3 each)
+    and unit normals a→b (N×3)."""
+    N = len(ia)
+    d = np.empty(N)
+    wa, wb, n = np.empty((N, 3)), np.empty((N, 3)), np.empty((N, 3))
+    tfs: dict[int, coal.Transform3s] = {}
+    res = coal.DistanceResult()
+    for r, (ga, gb, i, j) in enumerate(zip(geo_a, geo_b, ia, ib)):
+        Ta = tfs.get(i)
+        if Ta is None:
+            Ta = tfs[i] = coal.Transform3s(R[i], P[i])
+        Tb = tfs.get(j)
+        if Tb is None:
+            Tb = tfs[j] = coal.Transform3s(R[j], P[j])
+        res.clear()
+        d[r] = coal.distance(ga, Ta, gb, Tb, _REQUEST, res)
+        wa[r] = res.getNearestPoint1()
+        wb[r] = res.getNearestPoint2()
+        n[r] = res.normal
+    nn = np.einsum("ij,ij->i", n, n)
+    for r in np.flatnonzero(np.abs(nn - 1.0) > 1e-9).tolist():   # as signed_distance_rt
+        if nn[r] > 1e-24:
+            n[r] = n[r] / math.sqrt(float(nn[r]))
+        else:
+            diff = wb[r] - wa[r]
+            nd = math.sqrt(float(diff @ diff))
+            n[r] = diff / nd if nd > 1e-12 else np.array([0.0, 0.0, 1.0])
+    return d, wa, wb, n
+
+
 def segment_closest_points(p1, q1, p2, q2):
     """Closest points of N segment pairs [p1,q1], [p2,q2] (arrays N×3); Ericson, RTCD 5.1.9."""
     d1 = q1 - p1

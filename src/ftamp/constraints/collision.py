@@ -16,7 +16,7 @@ ignores either way, without gathering and multiplying Jacobians for most rows.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -41,6 +41,14 @@ class Body:
     name: str = ""
     #: set automatically when the chain is a single robot collision-body frame: (element, index)
     robot_body: tuple | None = None
+    #: what every Collision factor of this body reads, computed once (a builder shares one Body
+    #: between the factors of a step): bounding radius, half extents (zero unless a box), is it
+    #: a box, the chain's variable keys, the coal geometry
+    radius: float = field(init=False, repr=False)
+    half_extents: np.ndarray = field(init=False, repr=False)
+    is_box: bool = field(init=False, repr=False)
+    keys: tuple[str, ...] = field(init=False, repr=False)
+    geometry: object = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.robot_body is None and len(self.chain) == 1 and isinstance(self.chain[0], RobotFrame):
@@ -48,10 +56,13 @@ class Body:
             ids = getattr(el.robot, "_body_frame_ids", None)
             if ids is not None and el.fid in ids:
                 object.__setattr__(self, "robot_body", (el, list(ids).index(el.fid)))
-
-    @property
-    def radius(self) -> float:
-        return bounding_radius(self.shape)
+        box = isinstance(self.shape, Box)
+        half = np.array(self.shape.half_extents if box else np.zeros(3), dtype=float)
+        half.setflags(write=False)
+        for name, value in (("radius", float(bounding_radius(self.shape))), ("half_extents", half),
+                            ("is_box", box), ("keys", chain_keys(self.chain)),
+                            ("geometry", self.shape.to_coal())):
+            object.__setattr__(self, name, value)
 
 
 def _robot_bodies_eval(robot, key, waypoint, vals, jac: bool, ctx: EvalContext):
@@ -131,24 +142,22 @@ class Collision(Factor):
                        np.array([b.radius for b in self.bodies_b]))
         #: per side: half extents (N×3, zero for other shapes) and which bodies are boxes
         self._boxes = tuple(
-            (np.array([b.shape.half_extents if isinstance(b.shape, Box) else np.zeros(3)
-                       for b in bs]).reshape(-1, 3),
-             np.array([isinstance(b.shape, Box) for b in bs], dtype=bool))
+            (np.array([b.half_extents for b in bs]).reshape(-1, 3),
+             np.array([b.is_box for b in bs], dtype=bool))
             for bs in (self.bodies_a, self.bodies_b))
-        keys: list[str] = []
-        for b in self.bodies_a + self.bodies_b:
-            for k in chain_keys(b.chain):
-                if k not in keys:
-                    keys.append(k)
+        keys = list(dict.fromkeys(k for b in self.bodies_a + self.bodies_b for k in b.keys))
         super().__init__(keys, Kind.INEQ, max(len(self.pairs), 1), name)
         self._col = {k: i for i, k in enumerate(self.keys)}
-        self._geo_a = [b.shape.to_coal() for b in self.bodies_a]
-        self._geo_b = [b.shape.to_coal() for b in self.bodies_b]
+        self._geo_a = [b.geometry for b in self.bodies_a]
+        self._geo_b = [b.geometry for b in self.bodies_b]
         self._group_a = _robot_group(self.bodies_a)
         self._group_b = _robot_group(self.bodies_b)
-        caps = all(isinstance(b.shape, Capsule) for b in self.bodies_a + self.bodies_b)
-        self._capsules = None if not caps else tuple(
-            (np.array([b.shape.length for b in bs]), np.array([b.shape.radius for b in bs]))
+        #: per side: capsule lengths, radii (zero for other shapes) and which bodies are
+        #: capsules -- a pair of capsules takes the vectorised capsule pass, any other coal
+        self._capsules = tuple(
+            (np.array([b.shape.length if isinstance(b.shape, Capsule) else 0.0 for b in bs]),
+             np.array([b.shape.radius if isinstance(b.shape, Capsule) else 0.0 for b in bs]),
+             np.array([isinstance(b.shape, Capsule) for b in bs], dtype=bool))
             for bs in (self.bodies_a, self.bodies_b))
         self._batch = None  #: compiled single-factor batch (collision_batch), built on first use
         if len(self.pairs) == 0:
@@ -280,16 +289,19 @@ class Collision(Factor):
             offsets.append(off)
             near = np.flatnonzero(near_all[off:off + m])
             if near.size:
-                I, J = f.pairs[near, 0], f.pairs[near, 1]
-                if f._capsules is not None:
-                    (La, ra_c), (Lb, rb_c) = f._capsules
-                    cap_rows.append(off + near)
+                (La, ra_c, ca), (Lb, rb_c, cb) = f._capsules
+                both = ca[f.pairs[near, 0]] & cb[f.pairs[near, 1]]
+                I, J = f.pairs[near[both], 0], f.pairs[near[both], 1]
+                if I.size:
+                    cap_rows.append(off + near[both])
                     for lst, v in zip(cap_args, (A[0][I], A[1][I], La[I], ra_c[I], B[0][J], B[1][J],
                                                  Lb[J], rb_c[J])):
                         lst.append(v)
-                else:
+                other = near[~both]
+                if other.size:
+                    I, J = f.pairs[other, 0], f.pairs[other, 1]
                     ga_geo, gb_geo = f._geo_a, f._geo_b
-                    for row, i, j in zip(off + near, I, J):
+                    for row, i, j in zip(off + other, I, J):
                         d, wa, wb, n = signed_distance_rt(ga_geo[i], A[1][i], A[0][i], gb_geo[j],
                                                            B[1][j], B[0][j])
                         dsd[row] = -d

@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ftamp.constraints._capsules import signed_distance_rt, box_bounds, capsule_pairs
+from ftamp.constraints._capsules import signed_distances_rt, box_bounds, capsule_pairs
 from ftamp.constraints.chain import ChainSet, PoseVar, RobotFrame, evaluate_chain, robot_kinematics
 from ftamp.errors import NLPStructureError
 from ftamp.nlp.factor import EvalContext
@@ -319,13 +319,11 @@ class CollisionBatch:
         self.box_b = _per_body(facs, lambda f: f._boxes[1][1]).astype(bool)[fb]
         self.mc = np.repeat(np.array([f.margin + f.cull for f in facs]), ms)
         self.margin = np.repeat(np.array([f.margin for f in facs]), ms)
-        self.cap = np.repeat(np.array([f._capsules is not None for f in facs], dtype=bool), ms)
-        self.noncap = ~self.cap
-
         def caps(side, j):
-            return _per_body(facs, lambda f: f._capsules[side][j] if f._capsules is not None
-                             else np.zeros(len(f.bodies_a if side == 0 else f.bodies_b)))
+            return _per_body(facs, lambda f: f._capsules[side][j])
 
+        self.cap = caps(0, 2).astype(bool)[fa] & caps(1, 2).astype(bool)[fb]
+        self.noncap = ~self.cap
         self.cap_La = caps(0, 0)[fa]
         self.cap_ra = caps(0, 1)[fa]
         self.cap_Lb = caps(1, 0)[fb]
@@ -466,13 +464,11 @@ class CollisionBatch:
             ia = ta[rows]
             ib = tb[rows]
             geo_a, geo_b = self.geo_a, self.geo_b
-            res = [signed_distance_rt(geo_a[row], R[i], P[i], geo_b[row], R[j], P[j])
-                   for row, i, j in zip(rows.tolist(), ia.tolist(), ib.tolist())]
-            dsd[rows] = [-d for d, _, _, _ in res]
+            rl = rows.tolist()
+            d, wa, wb, n = signed_distances_rt([geo_a[r] for r in rl], [geo_b[r] for r in rl],
+                                               ia.tolist(), ib.tolist(), R, P)
+            dsd[rows] = -d
             if jac:
-                n = np.array([r[3] for r in res])
-                wa = np.array([r[1] for r in res])
-                wb = np.array([r[2] for r in res])
                 ga[rows, :3] = n
                 gb[rows, :3] = n
                 ga[rows, 3:] = np.cross(wa - PA[rows], n)

@@ -103,12 +103,14 @@ class Chains:
     def static_bodies(self, exclude=()) -> list[Body]:
         """The surfaces and obstacles, except those named in ``exclude``."""
         out = []
-        for n, srf in self.w.surfaces.items():
-            if n not in exclude:
-                out.append(Body((Const(srf.pose[:3, :3], srf.pose[:3, 3], n),), srf.shape, n))
-        for n, ob in self.w.obstacles.items():
-            if n not in exclude:
-                out.append(Body((Const(ob.pose[:3, :3], ob.pose[:3, 3], n),), ob.shape, n))
+        for n, ent in list(self.w.surfaces.items()) + list(self.w.obstacles.items()):
+            if n in exclude:
+                continue
+            body = self._bodies.get(("static", n))
+            if body is None:
+                body = Body((Const(ent.pose[:3, :3], ent.pose[:3, 3], n),), ent.shape, n)
+                self._bodies[("static", n)] = body
+            out.append(body)
         return out
 
     def push_start(self, x: str, k: int, facts: Facts) -> tuple[int, str] | None:

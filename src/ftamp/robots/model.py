@@ -58,6 +58,20 @@ def _bake_base_pose(model: pin.Model, geoms: Sequence[pin.GeometryModel], base: 
                 gm.geometryObjects[g] = go
 
 
+@functools.lru_cache(maxsize=256)
+def _shape_bounds(shapes: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(is a box, half extents (zero unless a box), bounding radius (zero for a box)) of each
+    shape: what the sphere bound of :meth:`RobotModel.mesh_distances` reads, per shape list
+    (the validator asks with the same scene's shapes at every configuration)."""
+    box = np.array([isinstance(sh, Box) for sh in shapes], dtype=bool)
+    half = np.array([sh.half_extents if b else np.zeros(3) for sh, b in zip(shapes, box)],
+                    dtype=float).reshape(len(shapes), 3)
+    rad = np.array([0.0 if b else sh.bounding_radius for sh, b in zip(shapes, box)], dtype=float)
+    for a in (box, half, rad):
+        a.setflags(write=False)
+    return box, half, rad
+
+
 @dataclass(frozen=True)
 class MeshDistances:
     """Signed distances between each URDF collision geometry and each given shape.
@@ -131,15 +145,11 @@ class Kinematics:
 
     def collision_poses(self) -> tuple[np.ndarray, np.ndarray]:
         """World positions ``(N,3)`` and rotations ``(N,3,3)`` of ``robot.collision_bodies``."""
-        data = self._data()
+        oMf = self._data().oMf
         ids = self.robot._body_frame_ids
-        pos = np.empty((len(ids), 3))
-        rot = np.empty((len(ids), 3, 3))
-        for k, fid in enumerate(ids):
-            M = data.oMf[fid]
-            pos[k] = M.translation
-            rot[k] = M.rotation
-        return pos, rot
+        # one conversion per frame (its 4×4), not one per translation and rotation
+        H = np.array([oMf[fid].homogeneous for fid in ids], dtype=float).reshape(len(ids), 4, 4)
+        return np.ascontiguousarray(H[:, :3, 3]), np.ascontiguousarray(H[:, :3, :3])
 
     def collision_jacobians(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions ``(N,3)``, rotations ``(N,3,3)`` and Jacobians ``(N,6,nq)`` of all bodies.
@@ -410,25 +420,21 @@ class RobotModel:
         pin.forwardKinematics(self.model, data, q)
         pin.updateGeometryPlacements(self.model, data, self.collision_model, self._geom_data)
         oMg = self._geom_data.oMg
-        Ms = [(np.asarray(pose[:3, :3]), np.asarray(pose[:3, 3]))
-              if isinstance(pose, np.ndarray) and pose.shape == (4, 4)
-              else (lambda M: (np.asarray(M.rotation), np.asarray(M.translation)))(as_se3(pose))
-              for _, pose in shapes_with_poses]
-        G, K = len(geoms), len(Ms)
+        G, K = len(geoms), len(shapes_with_poses)
+        poses = [pose for _, pose in shapes_with_poses]
+        if all(isinstance(T, np.ndarray) and T.shape == (4, 4) for T in poses):
+            H = np.array(poses, dtype=float).reshape(K, 4, 4)
+        else:
+            H = np.array([as_se3(T).homogeneous for T in poses], dtype=float).reshape(K, 4, 4)
+        R, t = H[:, :3, :3], H[:, :3, 3]
+        HG = np.array([M.homogeneous for M in oMg]).reshape(G, 4, 4)
         d = np.empty((G, K))
         if exact_below is None:
             need = np.ones((G, K), dtype=bool)
         elif K:
             c_loc, r = self.mesh_bounding_spheres()
-            RG = np.array([M.rotation for M in oMg]).reshape(G, 3, 3)
-            C = np.einsum("gij,gj->gi", RG, c_loc) + np.array([M.translation for M in oMg]).reshape(G, 3)
-            R = np.array([R for R, _ in Ms]).reshape(K, 3, 3)
-            t = np.array([t for _, t in Ms]).reshape(K, 3)
-            box = np.array([isinstance(sh, Box) for sh, _ in shapes_with_poses])
-            half = np.array([sh.half_extents if b else np.zeros(3)
-                             for (sh, _), b in zip(shapes_with_poses, box)]).reshape(K, 3)
-            rad = np.array([0.0 if b else sh.bounding_radius
-                            for (sh, _), b in zip(shapes_with_poses, box)])
+            C = np.einsum("gij,gj->gi", HG[:, :3, :3], c_loc) + HG[:, :3, 3]
+            box, half, rad = _shape_bounds(tuple(sh for sh, _ in shapes_with_poses))
             lb = sphere_bound(C[:, None, :], r[:, None], R[None], t[None], half[None], box[None],
                               rad[None])                         # (G, K)
             need = ~(lb >= exact_below)
@@ -441,12 +447,11 @@ class RobotModel:
         for i, k in zip(*(ix.tolist() for ix in np.nonzero(need))):
             T = tfs.get(i)
             if T is None:
-                T = tfs[i] = coal.Transform3s(oMg[i].rotation, oMg[i].translation)
+                T = tfs[i] = coal.Transform3s(HG[i, :3, :3].copy(), HG[i, :3, 3].copy())
             o = cgs.get(k)
             if o is None:
-                Rk, tk = Ms[k]
                 o = cgs[k] = (shapes_with_poses[k][0].to_coal(),
-                              coal.Transform3s(np.ascontiguousarray(Rk), np.ascontiguousarray(tk)))
+                              coal.Transform3s(R[k].copy(), t[k].copy()))
             res.clear()
             d[i, k] = coal.distance(geoms[i], T, o[0], o[1], _REQ, res)
         names, links = self._mesh_names

@@ -112,6 +112,8 @@ class Stats:
     nlp_feasible: int = 0
     nlp_infeasible: int = 0
     nlp_time: float = 0.0
+    nlp_attempts: int = 0                 #: attempts (the given start and restarts) of all NLPs
+    nlp_evaluations: int = 0              #: residual evaluations of all NLPs (work, not time)
     nlp_by_size: dict[str, int] = field(default_factory=dict)
     extraction_time: float = 0.0
     conflicts: int = 0
@@ -126,6 +128,8 @@ class Stats:
     def count_nlp(self, result, n_vars: int) -> None:
         self.nlp_calls += 1
         self.nlp_time += result.time_s
+        self.nlp_attempts += result.attempts
+        self.nlp_evaluations += result.evaluations
         if result.feasible:
             self.nlp_feasible += 1
         else:

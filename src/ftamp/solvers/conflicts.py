@@ -55,6 +55,7 @@ class Oracle:
         self._cache: dict = {}
         self._results: dict = {}
         self._alive: dict = {}
+        self._screened: dict = {}   # key -> (factors, result) of screens that failed
         self.last: NLPResult | None = None
 
     @property
@@ -70,6 +71,7 @@ class Oracle:
         self._cache.clear()
         self._results.clear()
         self._alive.clear()
+        self._screened.clear()
 
     def _store(self, key, nlp: FactoredNLP, ok: bool, res: NLPResult | None) -> None:
         self._cache[key] = (ok, res)
@@ -106,6 +108,19 @@ class Oracle:
         return res
 
     def feasible(self, nlp: FactoredNLP) -> bool:
+        """Whether ``nlp`` is feasible: the database, then this run's answers, then a solve
+        with the run's restarts (cached, and recorded in the database)."""
+        return self._check(nlp, None)
+
+    def screen(self, nlp: FactoredNLP, restarts: int) -> bool:
+        """As :meth:`feasible`, but a solve makes only ``restarts`` attempts: True is as certain
+        as :meth:`feasible`'s (a solution was found, or a certified answer is known); False
+        only says that those attempts failed, and is kept apart from the certified answers —
+        neither the cache :meth:`feasible` reads nor the database hears of it. With
+        ``restarts`` ≥ the run's, it is :meth:`feasible`."""
+        return self._check(nlp, restarts if restarts < self.ctx.config.restarts else None)
+
+    def _check(self, nlp: FactoredNLP, restarts: int | None) -> bool:
         self.last = None
         if len(nlp) == 0:
             return True
@@ -114,31 +129,48 @@ class Oracle:
             ok, res = self._cache[key]
             self.last = res
             return ok
+        if restarts is not None and key in self._screened:
+            self.last = self._screened[key][1]
+            return False
         warm = None
         if self.db is not None:
             known, warm = self.db.lookup(nlp, self.deadline)
             if known is not None:   # a subgraph of a solved graph, or containing a refuted one
                 self._store(key, nlp, known, None)
                 return known
-        res = self.ctx.solve_nlp(nlp, init=warm, seed=self.seed)
+        res = self.ctx.solve_nlp(nlp, init=warm, seed=self.seed, restarts=restarts)
         self.last = res
+        if restarts is not None and not res.feasible:
+            self._screened[key] = (nlp.factors, res)
+            return False
         self._store(key, nlp, res.feasible, res)
         if self.db is not None and res.status.value in ("feasible", "infeasible"):
             self.db.add(nlp, res.feasible, res.values if res.feasible else None)
         return res.feasible
 
 
-def time_search(graph: PNTCGraph, nlp: FactoredNLP, oracle: Oracle, known_infeasible: bool = False
-                ) -> tuple[FactoredNLP, tuple[int, int]] | None:
+def time_search(graph: PNTCGraph, nlp: FactoredNLP, oracle: Oracle, known_infeasible: bool = False,
+                screen_restarts: int = 0) -> tuple[FactoredNLP, tuple[int, int]] | None:
     """Double binary search on the time index over the factors of ``nlp`` (a subgraph of
-    ``graph.nlp``). Returns the infeasible window subgraph and (f, l), or None if feasible."""
+    ``graph.nlp``). Returns the infeasible window subgraph and (f, l), or None if feasible.
+
+    ``screen_restarts`` > 0: the checks on the way make that many attempts (an infeasible
+    graph costs every attempt, a feasible one almost always succeeds at the first), and the
+    window found is then confirmed with the run's restarts; should the confirmation solve it,
+    the search runs again with the run's restarts throughout. The answer therefore meets the
+    same standard as without screening: the window returned failed every restart, and the
+    windows it was narrowed against were solved."""
+    if screen_restarts > 0:
+        check = lambda g: oracle.screen(g, screen_restarts)   # noqa: E731
+    else:
+        check = oracle.feasible
     K = graph.K
-    if not known_infeasible and oracle.feasible(nlp):
+    if not known_infeasible and check(nlp):
         return None
     lo, hi = 0, K  # smallest l with window [0, l] infeasible lies in [lo, hi]
     while lo < hi:
         mid = (lo + hi) // 2
-        if oracle.feasible(graph.window(0, mid, nlp)):
+        if check(graph.window(0, mid, nlp)):
             lo = mid + 1
         else:
             hi = mid
@@ -146,12 +178,15 @@ def time_search(graph: PNTCGraph, nlp: FactoredNLP, oracle: Oracle, known_infeas
     lo, hi = 0, last  # largest f with window [f, last] infeasible lies in [lo, hi]
     while lo < hi:
         mid = (lo + hi + 1) // 2
-        if oracle.feasible(graph.window(mid, last, nlp)):
+        if check(graph.window(mid, last, nlp)):
             hi = mid - 1
         else:
             lo = mid
     first = lo
-    return graph.window(first, last, nlp), (first, last)
+    window = graph.window(first, last, nlp)
+    if screen_restarts > 0 and oracle.feasible(window):
+        return time_search(graph, nlp, oracle, known_infeasible)
+    return window, (first, last)
 
 
 def _convergence_candidate(sub: FactoredNLP, oracle: Oracle) -> FactoredNLP | None:
@@ -184,7 +219,8 @@ def extract_conflict(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
                 if oracle.deadline.expired:
                     return None
                 if cfg.time_search:
-                    found = time_search(graph, c, oracle)
+                    found = time_search(graph, c, oracle,
+                                        screen_restarts=cfg.screen_restarts)
                     if found is None:
                         continue
                     sub, window = found

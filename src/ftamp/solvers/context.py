@@ -100,17 +100,20 @@ class RunContext:
     def seed(self) -> int:
         return self.config.seed
 
-    def nlp_config(self) -> ALConfig:
-        """The NLP solver's config for a solve started now: the run's restarts and workers, its
-        time limit trimmed to the time left (at least 50 ms)."""
+    def nlp_config(self, restarts: int | None = None) -> ALConfig:
+        """The NLP solver's config for a solve started now: the run's restarts (or
+        ``restarts``) and workers, its time limit trimmed to the time left (at least 50 ms)."""
         c = self.config
-        return replace(c.nlp, restarts=c.restarts, workers=c.workers,
+        return replace(c.nlp, restarts=c.restarts if restarts is None else restarts,
+                       workers=c.workers,
                        time_limit=max(0.05, min(c.nlp.time_limit, self.deadline.remaining)))
 
-    def solve_nlp(self, nlp, init=None, seed: int | None = None) -> NLPResult:
-        """Solve ``nlp`` with :meth:`nlp_config` (seed: the run's unless given), count it, and
-        raise :class:`NumericalTrouble` on NaN/inf — a modelling error, never a verdict."""
-        res = AugmentedLagrangian(self.nlp_config()).solve(
+    def solve_nlp(self, nlp, init=None, seed: int | None = None,
+                  restarts: int | None = None) -> NLPResult:
+        """Solve ``nlp`` with :meth:`nlp_config` (seed: the run's unless given; ``restarts``:
+        the run's unless given), count it, and raise :class:`NumericalTrouble` on NaN/inf — a
+        modelling error, never a verdict."""
+        res = AugmentedLagrangian(self.nlp_config(restarts)).solve(
             nlp, init=init, seed=self.seed if seed is None else seed)
         self.stats.count_nlp(res, len(nlp.variables))
         if res.status is NLPStatus.NUMERICAL_FAILURE:

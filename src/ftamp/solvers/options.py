@@ -246,6 +246,10 @@ class ExtractionConfig:
     convergence_heuristic: bool = True
     graph_database: bool = True
     order: tuple[Relaxation, ...] = RELAXATION_ORDER
+    #: attempts per check inside the time search (0: the run's restarts). A check that fails
+    #: them is only a screen; the window the search ends on is confirmed with the run's
+    #: restarts, and the search runs again with them if the confirmation finds it feasible
+    screen_restarts: int = 1
 
 
 @dataclass(frozen=True)
@@ -277,17 +281,24 @@ class FNPPOptions(PlanningOptions):
     gnn_model: str = ""
     #: the relaxations in the order they are tried (code only)
     relaxation_order: tuple = RELAXATION_ORDER
+    #: attempts per NLP while the time search narrows a window (0: the run's restarts); the
+    #: window it returns is always confirmed with the run's restarts (default 1)
+    screen_restarts: int = 1
 
     def check(self) -> None:
         super().check()
         if self.soft_conflicts < 0:
             raise InputError("soft_conflicts must be a non-negative integer",
                              field="options.soft_conflicts", value=self.soft_conflicts)
+        if self.screen_restarts < 0:
+            raise InputError("screen_restarts must be a non-negative integer",
+                             field="options.screen_restarts", value=self.screen_restarts)
 
     @property
     def extraction(self) -> ExtractionConfig:
         return ExtractionConfig(self.time_search, self.relaxations, self.convergence_heuristic,
-                                self.graph_database, tuple(self.relaxation_order))
+                                self.graph_database, tuple(self.relaxation_order),
+                                self.screen_restarts)
 
 
 @dataclass(frozen=True)

@@ -391,6 +391,7 @@ class _Validator:
         self.static = [(s, surf.shape, surf.pose) for s, surf in w.surfaces.items()]
         self.static += [(o, ob.shape, ob.pose) for o, ob in w.obstacles.items()]
         self._ent_geom = None
+        self._excl_cache: dict = {}   # (id of an exclusion table, robot, entities) -> (table, mask)
 
     def parent(self, k: int, x: str) -> str:
         return self.S[k][f"parent_{x}"]
@@ -619,14 +620,18 @@ class _Validator:
         for r, q in qs.items():
             md = w.robots[r].model.mesh_distances(q, [(s, T) for _, s, T in others],
                                                   exact_below=EXACT_BELOW)
+            D, geom_links = md.d, md.links
+            # per entity, the closest geometry on a link not excluded for that pair
+            d = np.where(self._excluded(r, geom_links, [name for name, _, _ in others], links),
+                         np.inf, D)
+            self.checked["collision_pairs"] += len(others)
+            if not d.size:
+                continue
+            rows = d.argmin(axis=0)
             for j, (name, _, _) in enumerate(others):
-                ex = links.get((r, name), set())
-                col = [i for i, ln in enumerate(md.links) if ln not in ex]
-                self.checked["collision_pairs"] += 1
-                if not col:
-                    continue
-                i = min(col, key=lambda i: md.d[i, j])
-                record((r, name), md.d[i, j], md.links[i])
+                i = rows[j]
+                if d[i, j] < np.inf:
+                    record((r, name), D[i, j], geom_links[i])
         rs = list(qs)
         if len(rs) > 1:
             tfs = {r: self.meshes[r].transforms(qs[r]) for r in rs}  # PosedMeshes
@@ -650,6 +655,21 @@ class _Validator:
             self.checked["collision_pairs"] += 1
             far = lbs is not None and lbs[n] >= EXACT_BELOW
             record((xa, xb), float(lbs[n]) if far else shape_distance(sa, Ta, sb, Tb), "")
+
+    def _excluded(self, r: str, geom_links: tuple[str, ...], names: list[str], links: dict
+                  ) -> np.ndarray:
+        """(geometries × entities) mask of the pairs that ``links`` excludes for robot ``r``
+        (a geometry is excluded with its link); cached per exclusion table."""
+        key = (id(links), r, tuple(names))
+        got = self._excl_cache.get(key)
+        if got is None or got[0] is not links:
+            m = np.zeros((len(geom_links), len(names)), dtype=bool)
+            for j, name in enumerate(names):
+                ex = links.get((r, name))
+                if ex:
+                    m[:, j] = [ln in ex for ln in geom_links]
+            got = self._excl_cache[key] = (links, m)
+        return got[1]
 
     def _entity_geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(is a box, half extents, bounding radius) of the objects then the static bodies,
