@@ -16,7 +16,7 @@ from ftamp.solvers.mbts import MultiBoundTreeSearch
 from ftamp.solvers.one_way import OneWayTopK
 from ftamp.solvers.single_plan import SinglePlanSolver
 
-__all__ = ["SOLVERS", "get_solver", "solver_names"]
+__all__ = ["SOLVERS", "PEER_SOLVERS", "get_solver", "solver_names", "peer_available"]
 
 #: name -> (description, factory)
 SOLVERS: dict[str, tuple[str, Callable[[], Solver]]] = {
@@ -49,13 +49,44 @@ SOLVERS: dict[str, tuple[str, Callable[[], Solver]]] = {
 }
 
 
+
+def _rai_lgp() -> Solver:
+    from ftamp.solvers.peers.rai_lgp import RaiLGP
+    return RaiLGP()
+
+
+#: other systems run on our problems: name -> (description, the package it needs, what
+#: installs it, factory); listed and solvable only where that package imports
+PEER_SOLVERS: dict[str, tuple[str, str, str, Callable[[], Solver]]] = {
+    "rai_lgp": ("peer: rai's LGP solver (robotic) on the exported problem, in a subprocess with "
+                "a hard time and memory limit; its motion checked by our validator",
+                "robotic", "make peers", _rai_lgp),
+}
+
+
+def peer_available(name: str) -> bool:
+    """Whether the package peer solver ``name`` needs is installed (not imported here)."""
+    import importlib.util
+    return importlib.util.find_spec(PEER_SOLVERS[name][1]) is not None
+
+
 def solver_names() -> dict[str, str]:
-    """{name: one-line description}"""
-    return {k: v[0] for k, v in SOLVERS.items()}
+    """{name: one-line description}: our solvers and the peers whose package is installed"""
+    names = {k: v[0] for k, v in SOLVERS.items()}
+    names.update({k: v[0] for k, v in PEER_SOLVERS.items() if peer_available(k)})
+    return names
 
 
 def get_solver(name: str) -> Solver:
+    if name in PEER_SOLVERS:
+        desc, package, install, factory = PEER_SOLVERS[name]
+        if not peer_available(name):
+            raise UnknownNameError(f"peer solver {name} needs the Python package '{package}', "
+                                   f"which is not installed (run '{install}')",
+                                   field="solver", value=name)
+        return factory()
     if name not in SOLVERS:
-        raise UnknownNameError(f"unknown solver (known: {', '.join(sorted(SOLVERS))})",
+        known = sorted(solver_names())
+        raise UnknownNameError(f"unknown solver (known: {', '.join(known)})",
                                field="solver", value=name)
     return SOLVERS[name][1]()
