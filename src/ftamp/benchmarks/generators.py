@@ -12,7 +12,12 @@
   share a spot), N = 12 + 2 * ``n_obstacles`` (each obstacle is picked and placed elsewhere first,
   grippers free at the end).
 
-Both return validated :class:`~ftamp.scene.Problem` objects (built with
+* :func:`packed_problem` — tight packing (``packed_3`` .. ``packed_8``): N cubes onto one pad
+  whose length leaves their centres only 1 cm of slack in all, so the cubes fit only side by
+  side in one row, 1 cm (the collision margin) apart — the classic hard case of sampling-based
+  TAMP (PDDLStream's ``packed`` example). One Panda for N ≤ 5, two (the lab's) for N ≥ 6.
+
+All return validated :class:`~ftamp.scene.Problem` objects (built with
 :func:`ftamp.scene.problem_from_dict`); :func:`write_family` writes the whole family as YAML files.
 """
 
@@ -26,13 +31,20 @@ from typing import Any
 from ftamp.errors import InputError
 from ftamp.scene import Problem, dump_problem, problem_from_dict
 
-__all__ = ["TOWER_SIZES", "CLUTTER_SIZES", "tower_problem", "cluttered_table_problem",
+__all__ = ["TOWER_SIZES", "CLUTTER_SIZES", "PACKED_SIZES", "tower_problem", "cluttered_table_problem",
+           "packed_problem",
            "scalability_names", "scalability_problem", "write_family"]
 
 #: block counts of the tower family (thesis: 4 -> 32)
 TOWER_SIZES: tuple[int, ...] = (4, 8, 12, 16, 20, 24, 28, 32)
 #: obstacle counts of the cluttered-table family (thesis: 1 -> 6)
 CLUTTER_SIZES: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
+#: cube counts of the tight-packing family
+PACKED_SIZES: tuple[int, ...] = (3, 4, 5, 6, 7, 8)
+
+_CUBE = 0.05                         # [m] side of the packed cubes
+_PACK_MARGIN = 0.01                  # [m] the collision margin of the packing problems
+_PACK_SLACK = 0.01                   # [m] free play of the cubes' centres along the pad, in all
 
 _BLOCK = [0.06, 0.15, 0.09]          # the lab block; turned 90 deg: 0.15 m along x, 0.06 m along y
 _BASES = {"Q": (-0.4, -0.3), "W": (0.4, -0.3)}
@@ -156,9 +168,62 @@ def cluttered_table_problem(n_obstacles: int) -> Problem:
     return problem_from_dict(d, source=f"<cluttered_table_problem({n_obstacles})>")
 
 
+def packed_problem(n_blocks: int) -> Problem:
+    """``n_blocks`` (3..8) cubes ``c0..`` of side 5 cm, standing apart on the table, all to go
+    onto the pad ``pack``. The pad is 7 cm deep and ``(N - 1) · 6 cm + 1 cm`` long: a cube is
+    on it when its centre is over the pad (the thesis' ``centre`` placement), and cubes keep
+    the 1 cm collision margin from each other, so the centres fit only in one row along the
+    pad with 1 cm of play in all (the cubes may overhang the pad's ends). One Panda ``Q`` in
+    front of the pad for N ≤ 5; for N ≥ 6 the lab's two Pandas ``Q`` and ``W``, the cubes
+    split between their sides. The discrete plan is N picks and N places; the hard part is
+    geometric: where each cube goes, and grasps whose fingers stay clear of the neighbours."""
+    if isinstance(n_blocks, bool) or not isinstance(n_blocks, int) or n_blocks not in PACKED_SIZES:
+        raise InputError(f"n_blocks must be one of {list(PACKED_SIZES)}", field="n_blocks",
+                         value=n_blocks)
+    n = n_blocks
+    length = round((n - 1) * (_CUBE + _PACK_MARGIN) + _PACK_SLACK, 4)
+    two = n >= 6
+    robots = ([{"name": "Q", "kind": "panda", "base": {"xyz": [-0.4, -0.3, 0.6], "yaw_deg": 90}},
+               {"name": "W", "kind": "panda", "base": {"xyz": [0.4, -0.3, 0.6], "yaw_deg": 90}}]
+              if two else
+              [{"name": "Q", "kind": "panda", "base": {"xyz": [0.0, -0.3, 0.6], "yaw_deg": 90}}])
+    # the pad in front of the robot(s), 0.55 m from the (middle) base; the cubes 0.1 m apart
+    # in an arc nearer the base, split left/right of the pad's middle
+    pad_y = 0.15 if two else 0.25
+    pad = {"name": "pack", "size": [length, 0.07, 0.01], "pose": {"xyz": [0.0, pad_y, 0.605]},
+           "color": [0.1, 0.8, 0.3]}
+    # the cubes start on an arc 0.42 m around their robot's base, between 30 and 150 degrees
+    # (in front of it, nearer than the pad), split between the robots for N >= 6
+    bases = [(-0.4, -0.3), (0.4, -0.3)] if two else [(0.0, -0.3)]
+    per = [list(range(i, n, len(bases))) for i in range(len(bases))]
+    starts = [(0.0, 0.0)] * n
+    for (bx, by), idx in zip(bases, per):
+        for j, i in enumerate(idx):
+            th = math.radians(30 + 120 * j / max(1, len(idx) - 1))
+            starts[i] = (bx + 0.42 * math.cos(th), by + 0.42 * math.sin(th))
+    objects = [{"name": f"c{i}", "kind": "block", "size": [_CUBE] * 3, "init_parent": "table",
+                "init_pose": {"at": [round(x, 4), round(y, 4)]},
+                "color": [0.9, 0.2 + 0.08 * i, 0.2]} for i, (x, y) in enumerate(starts)]
+    d = _lab_scene([pad])
+    d["robots"] = robots
+    d["settings"] = {"placement": "centre", "collision_margin": _PACK_MARGIN}
+    d["actions"] = {"pick": {}, "place": {"targets": ["pack", "table"]},
+                    **({"handover": {}} if two else {})}
+    d.update({
+        "name": f"packed_{n}",
+        "description": (f"Tight packing: {n} cubes of 5 cm onto a pad that fits their centres "
+                        f"only in one row, 1 cm apart ({'two Pandas' if two else 'one Panda'})."),
+        "objects": objects,
+        "goal": {"parents": {f"c{i}": "pack" for i in range(n)}},
+    })
+    return problem_from_dict(d, source=f"<packed_problem({n})>")
+
+
 def scalability_names() -> list[str]:
-    """Names of the family members: ``tower_4 .. tower_32``, ``cluttered_1 .. cluttered_6``."""
-    return [f"tower_{n}" for n in TOWER_SIZES] + [f"cluttered_{n}" for n in CLUTTER_SIZES]
+    """Names of the family members: ``tower_4 .. tower_32``, ``cluttered_1 .. cluttered_6``,
+    ``packed_3 .. packed_8``."""
+    return ([f"tower_{n}" for n in TOWER_SIZES] + [f"cluttered_{n}" for n in CLUTTER_SIZES]
+            + [f"packed_{n}" for n in PACKED_SIZES])
 
 
 def scalability_problem(name: str) -> Problem:
@@ -169,6 +234,8 @@ def scalability_problem(name: str) -> Problem:
             return tower_problem(int(num))
         if kind == "cluttered":
             return cluttered_table_problem(int(num))
+        if kind == "packed" and int(num) in PACKED_SIZES:
+            return packed_problem(int(num))
     raise InputError(f"unknown scalability problem (known: {', '.join(scalability_names())})",
                      field="name", value=name)
 
