@@ -53,7 +53,7 @@ def test_export_lists_every_collision_pair_but_the_mounts():
     assert ("Q_panda_link0", "table") not in pairs and ("Q_panda_link1", "table") not in pairs
     assert f"coll: [{e.pairs[0][0]} {e.pairs[0][1]}" in e.lgp
     assert "genericCollisions: false" in e.lgp
-    assert 'terminal: "(on A B)"' in e.lgp
+    assert 'terminal: "(goalReached)"' in e.lgp and "(on A B)" in e.fol
     # the FOL allows exactly our grounded operators
     assert "(canHand Q_gripper W_gripper B)" in e.fol and "(canPick Q_gripper B)" in e.fol
     assert "(canPlace W_gripper B A)" in e.fol

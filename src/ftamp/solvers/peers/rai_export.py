@@ -365,26 +365,24 @@ def export_domain(domain, geometry: str = "bodies") -> RaiExport:
 
 # -- the logic ----------------------------------------------------------------------------------
 
-def _terminal(domain) -> str:
+def _goal_literals(domain) -> list[str]:
+    """Our goal as FOL literals; a robot's ``free`` is the negated ``busy`` of its gripper."""
     lits = []
     for key, value in sorted(domain.goal.items()):
         if key.startswith("robot_"):
             r = key[len("robot_"):]
-            if value == "full":
-                lits.append(f"(busy {r}_gripper)")
-            # 'free': rai's terminal condition takes no negated literal; left to the
-            # validator (which checks the whole goal)
+            lits.append(f"(busy {r}_gripper)" + ("" if value == "full" else "!"))
         elif value in domain.world.robots:
             lits.append(f"(on {value}_gripper {key})")
         else:
             lits.append(f"(on {value} {key})")
-    return " ".join(lits)
+    return lits
 
 
 def _lgp(domain, pairs) -> str:
     coll = "\n".join(f"{a} {b}" for a, b in pairs)
     return (f"fol: <problem.fol>\n"
-            f"terminal: \"{_terminal(domain)}\"\n"
+            f"terminal: \"(goalReached)\"\n"
             f"genericCollisions: false\n"
             f"coll: [{coll}]\n")
 
@@ -407,7 +405,7 @@ def _fol(domain, grippers) -> str:
             facts.add(f"(canHand {r1}_gripper {r2}_gripper {x})")
     symbols = ["is_gripper", "is_object", "is_place", "is_pose", "is_box", "is_sphere",
                "is_capsule", "on", "busy", "movable", "canPick", "canPlace", "canHand",
-               "covered", "held", "is_surface", "INFEASIBLE", "above", "touch", "stable", "stableOn", "poseEq", "partOf"]
+               "covered", "held", "is_surface", "goalReached", "INFEASIBLE", "above", "touch", "stable", "stableOn", "poseEq", "partOf"]
     w = domain.world
     for x, o in w.objects.items():
         if o.init_support in w.objects:
@@ -442,6 +440,11 @@ def _fol(domain, grippers) -> str:
         "    (canHand From To Obj) }",
         "  { (on From Obj)!", "    (busy From)!", "    (touch From Obj)!", "    (stable From Obj)!",
         "    (on To Obj)", "    (busy To)", "    (touch To Obj)", "    (stable To Obj) }",
+        "}", "",
+        "# the goal (rai 0.4.2's terminal condition takes a single literal)",
+        "Rule reachGoal {",
+        "  { " + "\n    ".join(_goal_literals(domain)) + " }",
+        "  { (goalReached) }",
         "}", "",
         "# a surface takes any number of objects: only blocks stay covered",
         "Rule uncoverSurfaces {",
