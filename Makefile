@@ -15,7 +15,9 @@ $(VENV)/.installed: pyproject.toml requirements.lock scripts/setup.sh
 	touch $@
 
 # The optional peer solvers (requirements-peers.lock: rai's robotic, which needs apt liblapack3,
-# and casadi's IPOPT) of the NLP benchmark and of tests/nlp/test_peers.py.
+# and casadi's IPOPT) of the NLP benchmark and of tests/nlp/test_peers.py; robotic is also the
+# TAMP peer solver rai_lgp (ftamp solve --solver rai_lgp, bench/rai_peer.py,
+# tests/solvers/test_rai_peer.py).
 peers: $(VENV)/.peers-installed
 
 $(VENV)/.peers-installed: $(VENV)/.installed requirements-peers.lock scripts/setup.sh
