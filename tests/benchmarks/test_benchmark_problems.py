@@ -9,7 +9,7 @@ import pytest
 
 from ftamp.benchmarks import PROBLEM_DIR, builtin_problems
 from ftamp.benchmarks.generators import (
-    CLUTTER_SIZES, TOWER_SIZES, cluttered_table_problem, scalability_names, scalability_problem,
+    CLUTTER_SIZES, PACKED_SIZES, TOWER_SIZES, cluttered_table_problem, scalability_names, scalability_problem,
     tower_problem, write_family,
 )
 from ftamp.errors import InputError
@@ -93,7 +93,8 @@ def test_cluttered_rejects_bad_sizes(bad):
 
 def test_family_names_and_files(tmp_path):
     names = scalability_names()
-    assert names == [f"tower_{n}" for n in TOWER_SIZES] + [f"cluttered_{n}" for n in CLUTTER_SIZES]
+    assert names == ([f"tower_{n}" for n in TOWER_SIZES] + [f"cluttered_{n}" for n in CLUTTER_SIZES]
+                     + [f"packed_{n}" for n in PACKED_SIZES])
     paths = write_family(tmp_path)
     assert [p.stem for p in paths] == names
     for p in paths:

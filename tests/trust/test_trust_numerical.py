@@ -15,6 +15,7 @@ from ftamp.nlp.solver import ALConfig, AugmentedLagrangian, NLPStatus
 from ftamp.nlp.variable import Variable
 from ftamp.solution import SolveStatus
 from ftamp.solvers import SolverConfig, get_solver, solver_names
+from ftamp.solvers.registry import PEER_SOLVERS
 from trust_helpers import domain
 
 
@@ -95,8 +96,9 @@ def nan_placement(monkeypatch):
     monkeypatch.setattr(placement.PlaceOn, "evaluate", poisoned)
 
 
-#: every registered solver: a new one is held to the same contract
-SOLVERS = list(solver_names())
+#: every registered solver: a new one is held to the same contract (not the peers, which solve
+#: their own NLPs, never our factors)
+SOLVERS = [s for s in solver_names() if s not in PEER_SOLVERS]
 
 
 def _quick(solver: str) -> dict:

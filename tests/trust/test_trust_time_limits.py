@@ -28,9 +28,11 @@ def test_every_registered_solver_is_covered():
     # variants that share code with a covered one: fnpp_tr/trn (fnpp_t, fnpp_trng), mbts_0 (mbts),
     # diverse_n4_eager/lazy_pose (diverse_n1_eager, diverse_n4_meta); fnpp_trng_gnn (fnpp_trng;
     # its learned extraction under a time limit, with the model loaded first:
-    # tests/learning/conflicts/test_proposals.py)
+    # tests/learning/conflicts/test_proposals.py); the peer rai_lgp (listed where rai is
+    # installed: its own kill-at-the-deadline test is in tests/solvers/test_rai_peer.py)
     assert set(solver_names()) <= set(SOLVERS) | {"fnpp_tr", "fnpp_trn", "mbts_0", "diverse_n4_eager",
-                                                  "diverse_n4_lazy_pose", "fnpp_trng_gnn"}
+                                                  "diverse_n4_lazy_pose", "fnpp_trng_gnn",
+                                                  "rai_lgp"}
 
 
 #: single_plan tries one plan: lab_5's first plan is refuted in ~0.9 s, blocks_split_5's in ~3 s
