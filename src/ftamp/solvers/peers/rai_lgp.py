@@ -65,6 +65,14 @@ def _events(stdout: str) -> dict[str, dict]:
     return out
 
 
+def _out_of_memory(out) -> bool:
+    """Whether rai's process died of its address-space limit: an allocation that failed (rai's
+    ``resizeMEM`` / ``bad_alloc``), then an abort or a segfault."""
+    err = out.stderr[-4000:]
+    return (out.returncode is not None and out.returncode != 0
+            and ("resizeMEM" in err or "bad_alloc" in err or "MemoryError" in err))
+
+
 def motion_to_solution(domain, plan: list[str], motion: dict, *, problem: str, solver: str,
                        seed: int) -> Solution:
     """Our Solution of rai's full motion: keyframe k (k ≥ 1) is the last step of rai's phase
@@ -158,6 +166,9 @@ class RaiLGP(Solver):
             if out.timed_out:
                 return ctx.finish(SolveStatus.TIMEOUT, "rai's LGP search returned no plan "
                                   "within the time limit (its process was killed)")
+            if _out_of_memory(out):
+                return ctx.finish(SolveStatus.ERROR, f"rai ran out of its memory limit "
+                                  f"({opts.memory_mb} MiB, option memory_mb) without a plan")
             return ctx.finish(SolveStatus.ERROR, f"rai's process ended ({out.returncode}) "
                               f"without a plan: {out.stderr.strip()[-400:]}")
         decisions = ev["plan"]["decisions"]
@@ -168,9 +179,10 @@ class RaiLGP(Solver):
         ctx.report("plan", plan=plan)
         if "motion" not in ev:
             status = SolveStatus.TIMEOUT if out.timed_out else SolveStatus.ERROR
-            return ctx.finish(status, "rai found a plan but no full motion "
-                              + ("within the time limit" if out.timed_out
-                                 else f"(process ended {out.returncode})"), plan=plan)
+            why = ("within the time limit" if out.timed_out else
+                   f"within its memory limit ({opts.memory_mb} MiB)" if _out_of_memory(out)
+                   else f"(process ended {out.returncode})")
+            return ctx.finish(status, "rai found a plan but no full motion " + why, plan=plan)
         m = ev["motion"]
         try:
             sol = motion_to_solution(domain, plan, m, problem=ctx.problem, solver=ctx.solver,
