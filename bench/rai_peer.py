@@ -27,6 +27,7 @@ input (an unknown problem or solver, seeds < 1) is exit 2 before anything runs.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import resource
@@ -59,7 +60,8 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float) -> dict:
     motion = bool(sol.keyframes)
     validated, kinds, first = None, {}, None
     if motion:
-        rep = validate_solution(dom, sol)
+        # the motion itself (a rejected rai motion is kept with status no_plan)
+        rep = validate_solution(dom, dataclasses.replace(sol, status="solved"))
         validated = bool(rep.ok)
         for v in rep.violations:
             kinds[v.kind] = kinds.get(v.kind, 0) + 1
