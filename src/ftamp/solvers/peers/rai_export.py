@@ -286,8 +286,7 @@ def export_domain(domain, geometry: str = "bodies") -> RaiExport:
     ``geometry``: ``bodies`` (default) — each robot's collision bodies, the capsules and
     rounded boxes our optimiser uses, fitted to and containing the URDF collision meshes (a
     motion clear of them is clear of the meshes); ``meshes`` — the URDF collision meshes
-    themselves (what our validator checks; rai's distances on them cost far more: 50 s for
-    two_robot_stack's keyframes against 1 s)."""
+    themselves (what our validator checks; rai's distances on them cost far more)."""
     if geometry not in GEOMETRIES:
         raise InputError(f"unknown robot geometry; one of {list(GEOMETRIES)}", field="geometry",
                          value=geometry)
