@@ -221,3 +221,38 @@ def test_packed_3_solves_and_validates_with_fnpp_trng():
     sol = api.solve(p, "fnpp_trng", seed=0, time_limit=100.0)
     assert sol.solved
     assert api.validate(p, sol).ok
+
+
+@pytest.mark.peers
+def test_exported_gripper_has_rais_gripper_convention():
+    """The exported ``<R>_gripper`` sits in the flange frame as rai's own Panda's ``gripper``
+    does (z back out of the fingers, x the finger axis); only the depth differs (rai 0.2105 m,
+    the URDF's tool point 0.2104 m)."""
+    if not HAVE_RAI:
+        pytest.skip("rai's robotic is not installed (make peers)")
+    import robotic as ry
+
+    from ftamp.robots.panda import panda
+
+    C = ry.Config()
+    C.addFile(ry.raiPath("panda/panda.g"))
+    j7, g = C.getFrame("panda_joint7"), C.getFrame("gripper")
+    rai_R = j7.getRotationMatrix().T @ g.getRotationMatrix()
+    r = panda("Q")
+    k = r.fk(r.home)
+    ours = np.linalg.inv(k.frame_matrix("panda_link7")) @ k.frame_matrix("panda_hand_tcp") \
+        @ gripper_offset()
+    assert np.abs(ours[:3, :3] - rai_R).max() < 1e-5
+    assert ours[:3, 3] == pytest.approx([0.0, 0.0, 0.2104], abs=1e-6)
+
+
+@pytest.mark.peers
+def test_memory_limit_ends_the_run_with_an_error_and_no_process():
+    if not HAVE_RAI:
+        pytest.skip("rai's robotic is not installed (make peers)")
+    before = set(_children())
+    sol = registry.get_solver("rai_lgp").solve(
+        _domain("pick_place"), SolverConfig(time_limit=60.0, options={"memory_mb": 300}),
+        problem_name="pick_place")
+    assert sol.status == "error" and not sol.solved and not sol.keyframes
+    assert set(_children()) <= before
