@@ -1,4 +1,5 @@
-"""The subprocess that runs rai's LGP solver on an exported problem (``python -m`` this module).
+"""The subprocess that runs rai's LGP solver on an exported problem (run as a script: it imports
+numpy and rai only, nothing of ftamp).
 
 Reads one JSON request on stdin — ``{"folder": <the export>, "seed": n}`` — and writes JSON
 lines on stdout, each as soon as it is known (a run killed by the time or memory limit still

@@ -30,6 +30,8 @@ from ftamp.solvers.peers.rai_export import GEOMETRIES, Unsupported, export_domai
 
 __all__ = ["RaiLGP", "RaiLGPOptions", "motion_to_solution"]
 
+_WORKER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_rai_worker.py")
+
 
 @dataclass(frozen=True)
 class RaiLGPOptions(SolverOptions):
@@ -42,8 +44,8 @@ class RaiLGPOptions(SolverOptions):
     geometry: str = "bodies"
 
     def check(self) -> None:
-        if self.memory_mb < 256:
-            raise InputError("memory_mb must be at least 256", field="options.memory_mb",
+        if self.memory_mb < 16:
+            raise InputError("memory_mb must be at least 16", field="options.memory_mb",
                              value=self.memory_mb)
         if self.geometry not in GEOMETRIES:
             raise InputError(f"geometry must be one of {list(GEOMETRIES)}",
@@ -140,13 +142,10 @@ class RaiLGP(Solver):
             export.write(tmp)
             req = json.dumps({"folder": str(tmp), "seed": ctx.seed})
             env = dict(os.environ)
-            src = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
-                os.path.abspath(__file__)))))
-            env["PYTHONPATH"] = src + (os.pathsep + env["PYTHONPATH"]
-                                       if env.get("PYTHONPATH") else "")
             env.setdefault("OPENBLAS_NUM_THREADS", "1")
             ctx.report("rai", stage="start")
-            out = run_process([sys.executable, "-m", "ftamp.solvers.peers._rai_worker"],
+            # the worker as a script: it imports rai and numpy only, not this package
+            out = run_process([sys.executable, "-I", _WORKER],
                               stdin_text=req, cwd=tmp, timeout_s=max(0.1, ctx.deadline.remaining),
                               memory_limit_mb=opts.memory_mb, env=env)
         ev = _events(out.stdout)
