@@ -37,7 +37,7 @@ _WORKER = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_rai_worker.
 class RaiLGPOptions(SolverOptions):
     """Options of the rai peer."""
 
-    #: memory limit of rai's process [MiB] (its address space; rai was seen taking 2.2 GB)
+    #: memory limit of rai's process [MiB] (its address space; its search took 3.8 GB on packed_5)
     memory_mb: int = 4096
     #: robot collision geometry given to rai: bodies (our capsules and rounded boxes, which
     #: contain the URDF meshes) or meshes (the URDF collision meshes)
