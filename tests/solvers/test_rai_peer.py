@@ -259,3 +259,36 @@ def test_memory_limit_ends_the_run_with_an_error_and_no_process():
         problem_name="pick_place")
     assert sol.status in ("error", "timeout") and not sol.solved and not sol.keyframes
     assert set(_children()) <= before
+
+
+def test_each_kind_of_problem_exports_or_is_unsupported_by_name():
+    """No partial export: a problem gives the whole export or an ``Unsupported`` naming the
+    action (push, move, picking a stack). One problem of each family (all of them: 21 s)."""
+    seen = {}
+    for n in ("pick_place", "lab_3", "hanoi_0", "packed_6", "tower_6", "meta_transfer_obs",
+              "work_1", "field_2", "blocks_0"):
+        try:
+            e = export_domain(_domain(n))
+        except Unsupported as exc:
+            seen[n] = exc.action
+            continue
+        assert e.pairs and "world: {}" in e.scene and "Rule reachGoal" in e.fol
+    assert seen["work_1"] == "push" and seen["field_2"] == "move"
+    assert seen["blocks_0"] == "pick (stacks: true)"
+    assert not any(n.startswith(("lab_", "packed_", "hanoi_")) for n in seen)
+
+
+@pytest.mark.peers
+@pytest.mark.parametrize("name", ["lab_1", "hanoi_0", "packed_6"])
+def test_rai_reads_the_export(name, tmp_path):
+    if not HAVE_RAI:
+        pytest.skip("rai's robotic is not installed (make peers)")
+    import robotic as ry
+
+    e = export_domain(_domain(name))
+    e.write(tmp_path)
+    C = ry.Config()
+    C.addFile(str(tmp_path / "scene.g"))
+    ry.default_LGP_TAMP_Abstraction(C, str(tmp_path / "problem.lgp"))   # raises on a bad file
+    for a, b in e.pairs[:5]:
+        assert C.eval(ry.FS.distance, [a, b])[0].shape == (1,)

@@ -357,6 +357,11 @@ def export_domain(domain, geometry: str = "bodies") -> RaiExport:
     for i, a in enumerate(objects):
         for b in (*objects[i + 1:], *statics):
             pairs.append((a, b))
+    names = [ln.split("(", 1)[0] for ln in lines[1:]]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise InputError("two exported rai frames get the same name (a robot's frames are "
+                         "named <robot>_<frame>; rename the entity)", field="names", value=dup)
     scene = "\n".join(lines) + "\n"
     return RaiExport(scene=scene, lgp=_lgp(domain, pairs), fol=_fol(domain, grippers),
                      joints=joints, grippers=grippers, objects=objects, pairs=tuple(pairs))
@@ -409,7 +414,13 @@ def _fol(domain, grippers) -> str:
     for x, o in w.objects.items():
         if o.init_support in w.objects:
             facts.add(f"(covered {o.init_support})")
-    facts.update(f"(is_surface {s})" for s, v in w.surfaces.items() if v.placeable)
+    # a surface of capacity 1 (place: capacity) stays covered while an object rests on it
+    single = set(getattr(domain.options, "single_surfaces", ()))
+    for x, o in w.objects.items():
+        if o.init_support in single:
+            facts.add(f"(covered {o.init_support})")
+    facts.update(f"(is_surface {s})" for s, v in w.surfaces.items()
+                 if v.placeable and s not in single)
     start = "\n".join(sorted(facts))
     # the constants the START_STATE facts name must be declared before it (rai's FOL parser)
     constants = [*grippers, *w.objects, *(s for s in w.surfaces if w.surfaces[s].placeable)]
