@@ -49,6 +49,9 @@ __all__ = ["RaiExport", "Unsupported", "export_domain", "rai_plan_to_ours", "SUP
 
 #: our PNTC operators and the rai action each becomes
 SUPPORTED_OPERATORS = {"pick": "pick_touch", "place": "place_straightOn", "handover": "handover"}
+#: rai's pick actions: ``touch`` (the gripper point on the object's surface, any shape) or
+#: ``box`` (rai's box grasp: the fingers across the box's y axis, centred on it, the palm clear)
+PICKS = {"touch": "pick_touch", "box": "pick_box"}
 #: operators rai's default abstraction has no action for, by the problem-file action they come from
 _UNSUPPORTED = {"push_start": "push", "push_end": "push", "start_move": "move",
                 "end_move": "move", "pick_stack": "pick (stacks: true)",
@@ -279,14 +282,17 @@ def _check_supported(domain) -> None:
 GEOMETRIES = ("bodies", "meshes")
 
 
-def export_domain(domain, geometry: str = "bodies") -> RaiExport:
+def export_domain(domain, geometry: str = "bodies", pick: str = "touch") -> RaiExport:
     """The rai export of a built :class:`~ftamp.pntc.Domain` (see the module docstring);
     raises :class:`Unsupported` for an action or goal rai cannot express.
 
     ``geometry``: ``bodies`` (default) — each robot's collision bodies, the capsules and
     rounded boxes our optimiser uses, fitted to and containing the URDF collision meshes (a
     motion clear of them is clear of the meshes); ``meshes`` — the URDF collision meshes
-    themselves (what our validator checks; rai's distances on them cost far more)."""
+    themselves (what our validator checks; rai's distances on them cost far more).
+    ``pick``: rai's pick action, ``touch`` (default) or ``box`` (:data:`PICKS`)."""
+    if pick not in PICKS:
+        raise InputError(f"unknown rai pick; one of {list(PICKS)}", field="pick", value=pick)
     if geometry not in GEOMETRIES:
         raise InputError(f"unknown robot geometry; one of {list(GEOMETRIES)}", field="geometry",
                          value=geometry)
@@ -363,7 +369,7 @@ def export_domain(domain, geometry: str = "bodies") -> RaiExport:
         raise InputError("two exported rai frames get the same name (a robot's frames are "
                          "named <robot>_<frame>; rename the entity)", field="names", value=dup)
     scene = "\n".join(lines) + "\n"
-    return RaiExport(scene=scene, lgp=_lgp(domain, pairs), fol=_fol(domain, grippers),
+    return RaiExport(scene=scene, lgp=_lgp(domain, pairs), fol=_fol(domain, grippers, PICKS[pick]),
                      joints=joints, grippers=grippers, objects=objects, pairs=tuple(pairs))
 
 
@@ -391,7 +397,7 @@ def _lgp(domain, pairs) -> str:
             f"coll: [{coll}]\n")
 
 
-def _fol(domain, grippers) -> str:
+def _fol(domain, grippers, pick: str = "pick_touch") -> str:
     """The FOL file: rai's pick-by-touch domain with the grounded operators of our task as
     facts (one literal per line: rai 0.4.2's parser wants it so)."""
     facts = set()
@@ -430,7 +436,7 @@ def _fol(domain, grippers) -> str:
         "", *symbols, "", *constants, "",
         "START_STATE {", start, "}", "",
         "REWARD {", "}", "",
-        "DecisionRule pick_touch {",
+        f"DecisionRule {pick} {{",
         "  Obj, From, Hand,",
         "  { (is_gripper Hand)", "    (on From Obj)", "    (busy Hand)!", "    (covered Obj)!",
         "    (canPick Hand Obj) }",
@@ -479,7 +485,7 @@ def rai_plan_to_ours(domain, decisions, grippers: dict[str, str]) -> list[str]:
             continue
         act = d[0]
         try:
-            if act == "pick_touch":
+            if act in PICKS.values():
                 x, r = d[1], grippers[d[3]]
                 plan.append(f"pick {x} {r} {parent[x]}")
                 parent[x] = r

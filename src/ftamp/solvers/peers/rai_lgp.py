@@ -26,7 +26,8 @@ from ftamp.errors import InputError
 from ftamp.solution import Solution, SolveStatus, matrix_to_pose7, pose7_to_matrix
 from ftamp.solvers.context import RunContext, Solver
 from ftamp.solvers.options import SolverOptions
-from ftamp.solvers.peers.rai_export import GEOMETRIES, Unsupported, export_domain, rai_plan_to_ours
+from ftamp.solvers.peers.rai_export import (GEOMETRIES, PICKS, Unsupported, export_domain,
+                                            rai_plan_to_ours)
 
 __all__ = ["RaiLGP", "RaiLGPOptions", "motion_to_solution"]
 
@@ -42,8 +43,14 @@ class RaiLGPOptions(SolverOptions):
     #: robot collision geometry given to rai: bodies (our capsules and rounded boxes, which
     #: contain the URDF meshes) or meshes (the URDF collision meshes)
     geometry: str = "bodies"
+    #: rai's pick: touch (its gripper point on the object, any shape) or box (its box grasp,
+    #: the fingers across the object's y axis: only for objects at most 8 cm along y)
+    pick: str = "touch"
 
     def check(self) -> None:
+        if self.pick not in PICKS:
+            raise InputError(f"pick must be one of {list(PICKS)}", field="options.pick",
+                             value=self.pick)
         if self.memory_mb < 16:
             raise InputError("memory_mb must be at least 16", field="options.memory_mb",
                              value=self.memory_mb)
@@ -137,7 +144,7 @@ class RaiLGP(Solver):
         from ftamp.validate import validate_solution
 
         opts: RaiLGPOptions = ctx.options
-        export = export_domain(domain, geometry=opts.geometry)   # Unsupported: bad input
+        export = export_domain(domain, geometry=opts.geometry, pick=opts.pick)  # Unsupported: bad input
         with scratch_dir("ftamp_rai_") as tmp:
             export.write(tmp)
             req = json.dumps({"folder": str(tmp), "seed": ctx.seed})
