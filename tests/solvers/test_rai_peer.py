@@ -292,3 +292,17 @@ def test_rai_reads_the_export(name, tmp_path):
     ry.default_LGP_TAMP_Abstraction(C, str(tmp_path / "problem.lgp"))   # raises on a bad file
     for a, b in e.pairs[:5]:
         assert C.eval(ry.FS.distance, [a, b])[0].shape == (1,)
+
+
+def test_box_pick_is_rais_pick_box():
+    d = _domain("packed_3")
+    e = export_domain(d, pick="box")
+    assert "DecisionRule pick_box {" in e.fol and "pick_touch" not in e.fol
+    assert rai_plan_to_ours(d, [["pick_box", "c0", "table", "Q_gripper"]],
+                            e.grippers) == ["pick c0 Q c0_init"]
+    with pytest.raises(InputError, match="pick"):
+        export_domain(d, pick="suction")
+    from ftamp.solvers.peers.rai_lgp import RaiLGPOptions   # no rai import
+
+    with pytest.raises(InputError, match="options.pick"):
+        RaiLGPOptions().parse({"pick": "suction"}, solver="rai_lgp")
