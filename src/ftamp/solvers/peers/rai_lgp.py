@@ -180,7 +180,10 @@ class RaiLGP(Solver):
         decisions = ev["plan"]["decisions"]
         if not decisions:
             return ctx.finish(SolveStatus.NO_PLAN, "rai's LGP search returned an empty plan")
-        plan = rai_plan_to_ours(domain, decisions, export.grippers)
+        try:
+            plan = rai_plan_to_ours(domain, decisions, export.grippers)
+        except InputError as exc:       # rai's answer, not the user's input
+            return ctx.finish(SolveStatus.ERROR, f"rai's plan cannot be read: {exc}")
         st.plans_tried += 1
         ctx.report("plan", plan=plan)
         if "motion" not in ev:
