@@ -306,3 +306,15 @@ def test_box_pick_is_rais_pick_box():
 
     with pytest.raises(InputError, match="options.pick"):
         RaiLGPOptions().parse({"pick": "suction"}, solver="rai_lgp")
+
+
+@pytest.mark.peers
+@pytest.mark.slow
+def test_rai_runs_are_deterministic_per_seed():
+    if not HAVE_RAI:
+        pytest.skip("rai's robotic is not installed (make peers)")
+    d = _domain("pick_place")
+    a, b = (registry.get_solver("rai_lgp").solve(d, SolverConfig(time_limit=100.0, seed=3))
+            for _ in range(2))
+    assert a.plan == b.plan and a.status == b.status
+    assert np.allclose(np.asarray(a.trajectories[0]["Q"]), np.asarray(b.trajectories[0]["Q"]))
