@@ -179,7 +179,7 @@ def test_cli_answers_unsupported_with_exit_2(capsys):
     _, err = capsys.readouterr()
     assert code == EXIT_BAD_INPUT
     # with rai: the action it cannot express; without: how to install it
-    assert ("push" in err and "cannot express" in err) if HAVE_RAI else "make peers" in err
+    assert ("unsupported" in err and "push" in err) if HAVE_RAI else "make peers" in err
 
 
 @pytest.mark.peers

@@ -67,7 +67,8 @@ class Unsupported(InputError):
 
     def __init__(self, action: str, reason: str):
         self.action = action
-        super().__init__(f"rai's LGP solver cannot express it: {reason}", field="actions",
+        super().__init__(f"unsupported: rai's LGP solver cannot express it: {reason}",
+                         field="actions",
                          value=action)
 
 
