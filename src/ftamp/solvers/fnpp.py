@@ -45,7 +45,7 @@ from ftamp.solvers.planning import plan_once
 from ftamp.solvers.trajectory import finish_with_trajectory
 from ftamp.symbolic import PlannerStatus, forbid_sequence, forbid_transition
 
-__all__ = ["FactoredNLPPlanner", "VARIANTS"]
+__all__ = ["FactoredNLPPlanner", "VARIANTS", "soften"]
 
 #: the thesis' ablation: time search, + relaxations, + convergence heuristic, + graph database
 VARIANTS = {
@@ -186,31 +186,35 @@ class FactoredNLPPlanner(Solver):
                                                   proposer.scores(graph, kf), counts=counts)
 
     def _soften(self, conflict, graph, kf, oracle, key_of, seen, ctx, extract=None):
-        """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to
-        ``soft_conflicts`` other seeds (over the whole run, per partial-state sequence). A
-        solution certifies the subgraph feasible in the oracle and the database (its refutations
-        are dropped there) and the extraction runs again on the same plan; the conflict it
-        returns then, or None, is the answer. ``key_of(conflict)``: what the retries are counted
-        by (its partial-state sequence); ``extract(graph, kf)``: the run's extraction (default:
-        the expert one)."""
+        """:func:`soften` with the run's extraction as the default ``extract``."""
         if extract is None:
             extract = self._extractor(ctx, oracle)
-        soft = ctx.options.soft_conflicts
-        while conflict is not None and not ctx.deadline.expired:
-            key = key_of(conflict)
-            sub = graph.nlp.subgraph(conflict.factors)
-            found = None
-            while found is None and seen.get(key, 0) < soft and not ctx.deadline.expired:
-                seen[key] = seen.get(key, 0) + 1
-                retry = Oracle(ctx, seed=ctx.seed + 1000 * seen[key])
-                if retry.feasible(sub):
-                    found = retry.last
-            if found is None:
-                return conflict
-            oracle.certify(sub, found)
-            ctx.report("soft_conflict_released", window=conflict.window)
-            conflict = extract(graph, kf)
-        return conflict
+        return soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract,
+                      ctx.options.soft_conflicts)
+
+
+def soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract, soft: int):
+    """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to
+    ``soft`` other seeds (over the whole run, per partial-state sequence). A solution certifies
+    the subgraph feasible in the oracle and the database (its refutations are dropped there)
+    and the extraction runs again on the same plan; the conflict it returns then, or None, is
+    the answer. ``key_of(conflict)``: what the retries are counted by (its partial-state
+    sequence); ``extract(graph, kf)``: the run's extraction; ``seen``: the retries so far."""
+    while conflict is not None and not ctx.deadline.expired:
+        key = key_of(conflict)
+        sub = graph.nlp.subgraph(conflict.factors)
+        found = None
+        while found is None and seen.get(key, 0) < soft and not ctx.deadline.expired:
+            seen[key] = seen.get(key, 0) + 1
+            retry = Oracle(ctx, seed=ctx.seed + 1000 * seen[key])
+            if retry.feasible(sub):
+                found = retry.last
+        if found is None:
+            return conflict
+        oracle.certify(sub, found)
+        ctx.report("soft_conflict_released", window=conflict.window)
+        conflict = extract(graph, kf)
+    return conflict
 
 
 def _seq_key(seq):

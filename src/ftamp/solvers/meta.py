@@ -109,7 +109,7 @@ from ftamp.solvers.planning import plan_once
 from ftamp.solvers.trajectory import finish_with_trajectory
 from ftamp.symbolic import PlannerStatus, SASTask
 
-__all__ = ["MetaOptions", "MetaSolver", "POLICIES", "DESCRIPTIONS"]
+__all__ = ["MetaOptions", "MetaSolver", "MetaSearch", "POLICIES", "DESCRIPTIONS"]
 
 POLICIES = ("meta", "opt", "sampling")
 
@@ -161,6 +161,8 @@ class _Node:
     level: int = 0
     expanded: bool = False
     tid: int = -1       #: its node in the recorded computation tree
+    version: int = 0    #: the reformulation of the task ``state`` belongs to
+    tries: int = 0      #: its numeric expansions so far
 
     @property
     def n_free(self) -> int:
@@ -250,133 +252,271 @@ class MetaSolver(Solver):
         self.description = DESCRIPTIONS[policy]
         self.default_options = options or MetaOptions(policy=policy)
 
+    #: the search of a run (a subclass of :class:`MetaSearch` adds to it)
+    def _search(self, domain, ctx: RunContext) -> "MetaSearch":
+        return MetaSearch(domain, ctx)
+
     def _solve(self, domain, ctx: RunContext) -> Solution:
-        opts: MetaOptions = ctx.options
-        task = domain.task
-        counters = _Counters()
-        ctx.add_stats(counters.to_dict)
-        tree = _Tree(opts.policy)
-        ctx.add_stats(lambda: {"tree": tree.to_dict()})
+        return self._search(domain, ctx).run()
+
+    # kept as the class' names: other modules call them
+    @staticmethod
+    def _cache_plan(task, state, plan, cache: dict) -> None:
+        cache_plan(task, state, plan, cache)
+
+    @staticmethod
+    def _assign(kf: FactoredNLP, node: _Node, ctx: RunContext, seed: int) -> Values | None:
+        nlp, unknown = expansion_nlp(kf, node)
+        res = ctx.solve_nlp(nlp, seed=seed)
+        return complete_values(kf, node, unknown, res.values if res.feasible else None, ctx)
+
+
+def cache_plan(task, state, plan, cache: dict) -> None:
+    """c_TASK of ``state`` and of every state along ``plan`` from it (the rest's length)."""
+    n = len(plan)
+    cache[state] = n
+    s = state
+    for i, op in enumerate(plan):
+        s = task.successor(s, op)
+        cache.setdefault(s, n - i - 1)
+
+
+def expansion_nlp(kf: FactoredNLP, node: _Node) -> tuple[FactoredNLP, set]:
+    """The NLP of the numeric expansion of ``node`` on its prefix's keyframe graph ``kf``, and
+    the keys it assigns: the factors touching a variable without a value (a free state), the
+    valued variables they touch pinned by ``Ref``."""
+    known = node.values
+    unknown = {v.key for v in kf.variables
+               if v.key not in known or (v.time is not None and v.time > node.fixed)}
+    sub = kf.subgraph(lambda f: any(k in unknown for k in f.keys))
+    pins = [Ref(k, known[k], name=f"Fixed({k})") for k in sub.keys if k not in unknown]
+    return FactoredNLP(sub.variables, list(sub.factors) + pins,
+                       f"numeric({len(node.plan)})"), unknown
+
+
+def complete_values(kf: FactoredNLP, node: _Node, unknown: set, found: Values | None,
+                    ctx: RunContext) -> Values | None:
+    """The values of every keyframe variable of ``kf``: those of ``node`` with ``found`` (the
+    expansion's solution, or None: FAIL) for ``unknown``; None unless every factor of ``kf``
+    holds at the joint values."""
+    if found is None:
+        return None
+    values = node.values.copy()
+    values.update({k: found[k] for k in unknown})
+    missing = [k for k in kf.keys if k not in values]
+    if missing:        # a variable no factor touches: not expected from Π, but keep it whole
+        return None
+    asm = Assembly(kf)
+    ev = asm.evaluate(asm.to_vector(values), jac=False)
+    if ev.bad_factor >= 0:
+        return None
+    viol = asm.factor_violations(ev.r)
+    tol = 2.0 * ctx.config.nlp.tol
+    return values if viol.size == 0 or float(np.max(viol)) <= tol else None
+
+
+class MetaSearch:
+    """The state of one run of the meta-solver: the task whose c_TASK scores the nodes and whose
+    operators expand them, the open list, the tree, the counters. :meth:`run` is the thesis'
+    loop; a subclass (``meta_conflicts``) hooks into :meth:`solve_expansion` (how the NLP of a
+    numeric expansion is answered), :meth:`on_failure` (after a FAIL) and :meth:`replace_task`
+    (a reformulated task: the nodes made before it are re-read in it when they are next met)."""
+
+    def __init__(self, domain, ctx: RunContext):
+        self.domain = domain
+        self.ctx = ctx
+        self.opts: MetaOptions = ctx.options
+        self.task: SASTask = domain.task
+        self.version = 0            #: how often the task was replaced
+        self.counters = _Counters()
+        ctx.add_stats(self.counters.to_dict)
+        self.tree = _Tree(self.opts.policy)
+        ctx.add_stats(lambda: {"tree": self.tree.to_dict()})
+        self.h_cache: dict[tuple, int | None] = {}
+        self.rng = np.random.default_rng(ctx.seed)
+        self.order = itertools.count()
+        self.open_list: list = []
+        self.graphs: dict[tuple, tuple] = {}
+
+    # -- the task and its heuristic -----------------------------------------------------------
+    def c_task(self, state) -> int | None:
+        if state not in self.h_cache:
+            if self.ctx.deadline.expired:       # a wide expansion: one planner call per child
+                raise OutOfTime
+            task = self.task
+            self.counters.task_heuristic_calls += 1
+            sub = SASTask.derived(task.variables, task.operators, state, task.goal,
+                                  name=task.name)
+            r = plan_once(sub, self.ctx)
+            if r.status is PlannerStatus.SOLVED:
+                cache_plan(task, state, r.plan, self.h_cache)
+            elif r.status is PlannerStatus.UNSOLVABLE:
+                self.h_cache[state] = None
+            else:
+                raise _Stop(r.status)
+        return self.h_cache[state]
+
+    def replace_task(self, task: SASTask) -> None:
+        """Score and expand with ``task`` from now on (its plans, projected on operator names,
+        are plans of the domain's task): c_TASK's cache starts anew, and a node made before is
+        re-read in ``task`` (:meth:`refresh`) when it is next pushed or popped."""
+        self.task = task
+        self.version += 1
+        self.h_cache = {}
+
+    def refresh(self, node: _Node) -> bool:
+        """``node``'s discrete state in the current task, by replaying its prefix from the
+        task's initial state; False when the prefix is no longer a prefix of the task's plans
+        (an operator became inapplicable, or a forbidden sequence was passed: a dead end)."""
+        if node.version == self.version:
+            return True
+        task = self.task
+        s = task.init
+        for name in node.plan:
+            if not task.applicable(s, name):
+                return False
+            s = task.successor(s, name)
+        node.state, node.version = s, self.version
+        return not self.dead(s)
+
+    def dead(self, state) -> bool:
+        """A state from which no plan of the current task exists by construction (the base
+        search: never)."""
+        return False
+
+    # -- the open list ------------------------------------------------------------------------
+    def push(self, node: _Node) -> None:
+        if not self.refresh(node):
+            self.prune(node)
+            return
+        h = self.c_task(node.state)
+        if h is None:
+            self.tree.nodes[node.tid]["pruned"] = True
+            return
+        self.counters.max_level = max(self.counters.max_level, node.level)
+        heapq.heappush(self.open_list, (h + len(node.plan) + node.level, -node.fixed,
+                                        float(self.rng.random()), next(self.order), node))
+
+    def prune(self, node: _Node) -> None:
+        """``node`` contains what the current task forbids (never with the domain's task)."""
+        self.tree.nodes[node.tid]["pruned"] = True
+
+    def reinsert(self, node: _Node) -> None:
+        node.level += 1
+        if node.level <= self.opts.max_level:
+            self.push(node)
+
+    def kf_graph(self, plan: tuple) -> FactoredNLP:
+        return self.prefix_graph(plan)[1]
+
+    def prefix_graph(self, plan: tuple) -> tuple:
+        """(PNTC graph, keyframe graph) of a plan prefix, built once per prefix."""
+        g = self.graphs.get(plan)
+        if g is None:
+            graph = build_graph(self.domain, list(plan))
+            g = (graph, keyframes_nlp(graph))
+            self.graphs[plan] = g
+        return g
+
+    # -- the two expansions -------------------------------------------------------------------
+    def solve_expansion(self, nlp: FactoredNLP, node: _Node, seed: int) -> Values | None:
+        """The solution of a numeric expansion's NLP, or None (FAIL)."""
+        res = self.ctx.solve_nlp(nlp, seed=seed)
+        return res.values if res.feasible else None
+
+    def on_failure(self, node: _Node) -> None:
+        """After a FAIL of ``node``'s numeric expansion (the base search: nothing)."""
+
+    def numeric(self, node: _Node) -> _Node | None:
+        """Numeric_Expansion(N): all free states jointly, or None (FAIL)."""
+        ctx, counters, tree, task = self.ctx, self.counters, self.tree, self.task
+        t0 = time.perf_counter()
+        seed = ctx.seed + _SEED_STRIDE * (counters.numeric_expansions + 1)
+        counters.numeric_expansions += 1
+        goal = task.is_goal(node.state)
+        if goal:
+            counters.numeric_goal += 1
+        else:
+            counters.numeric_inner += 1
+        edge = {"steps": [node.fixed + 1, len(node.plan)],
+                "expansion": counters.numeric_expansions}
+        try:
+            kf = self.kf_graph(node.plan)
+            nlp, unknown = expansion_nlp(kf, node)
+            found = self.solve_expansion(nlp, node, seed)
+            node.tries += 1
+            values = complete_values(kf, node, unknown, found, ctx)
+        except BaseException:
+            tree.failed(node, goal, interrupted=True, **edge)
+            raise
+        finally:
+            counters.numeric_time += time.perf_counter() - t0
+        ctx.report("nlp", plan=list(node.plan), feasible=values is not None)
+        if values is None:
+            counters.numeric_failures += 1
+            tree.failed(node, goal, **edge)
+            return None
+        counters.nodes += 1
+        child = _Node(node.state, node.plan, values, len(node.plan), node.level,
+                      version=node.version)
+        tree.state(node, child, goal, "numeric", **edge)
+        return child
+
+    def discrete(self, node: _Node) -> None:
+        if node.expanded or len(node.plan) >= self.opts.max_depth:
+            return
+        node.expanded = True
+        self.counters.discrete_expansions += 1
+        task = self.task
+        for op in task.applicable_operators(node.state):
+            self.counters.nodes += 1
+            child = _Node(task.successor(node.state, op), node.plan + (op.name,),
+                          node.values, node.fixed, node.level, version=node.version)
+            self.tree.state(node, child, task.is_goal(child.state), "discrete")
+            self.push(child)
+
+    # -- the loop -----------------------------------------------------------------------------
+    def run(self) -> Solution:
+        ctx, opts, tree, task = self.ctx, self.opts, self.tree, self.task
         root = _Node(task.init, (), Values(), 0)
         tree.state(None, root, task.is_goal(task.init), "root")
         # c_TASK(s_0): an unreachable goal ends the run at this one planner call
         res = plan_once(task, ctx)
         if res.status is not PlannerStatus.SOLVED:
             return ctx.planner_failed(res.status)
-        h_cache: dict[tuple, int | None] = {}
-        self._cache_plan(task, task.init, res.plan, h_cache)
-
-        def c_task(state) -> int | None:
-            if state not in h_cache:
-                if ctx.deadline.expired:       # a wide expansion: one planner call per child
-                    raise OutOfTime
-                counters.task_heuristic_calls += 1
-                sub = SASTask.derived(task.variables, task.operators, state, task.goal,
-                                      name=task.name)
-                r = plan_once(sub, ctx)
-                if r.status is PlannerStatus.SOLVED:
-                    self._cache_plan(task, state, r.plan, h_cache)
-                elif r.status is PlannerStatus.UNSOLVABLE:
-                    h_cache[state] = None
-                else:
-                    raise _Stop(r.status)
-            return h_cache[state]
-
-        rng = np.random.default_rng(ctx.seed)
-        order = itertools.count()
-        open_list: list = []
-
-        def push(node: _Node) -> None:
-            h = c_task(node.state)
-            if h is None:
-                tree.nodes[node.tid]["pruned"] = True
-                return
-            counters.max_level = max(counters.max_level, node.level)
-            heapq.heappush(open_list, (h + len(node.plan) + node.level, -node.fixed,
-                                       float(rng.random()), next(order), node))
-
-        def reinsert(node: _Node) -> None:
-            node.level += 1
-            if node.level <= opts.max_level:
-                push(node)
-
-        graphs: dict[tuple, FactoredNLP] = {}
-
-        def kf_graph(plan: tuple) -> FactoredNLP:
-            g = graphs.get(plan)
-            if g is None:
-                g = keyframes_nlp(build_graph(domain, list(plan)))
-                graphs[plan] = g
-            return g
-
-        def numeric(node: _Node) -> _Node | None:
-            """Numeric_Expansion(N): all free states jointly, or None (FAIL)."""
-            t0 = time.perf_counter()
-            seed = ctx.seed + _SEED_STRIDE * (counters.numeric_expansions + 1)
-            counters.numeric_expansions += 1
-            goal = task.is_goal(node.state)
-            if goal:
-                counters.numeric_goal += 1
-            else:
-                counters.numeric_inner += 1
-            edge = {"steps": [node.fixed + 1, len(node.plan)],
-                    "expansion": counters.numeric_expansions}
-            try:
-                values = self._assign(kf_graph(node.plan), node, ctx, seed)
-            except BaseException:
-                tree.failed(node, goal, interrupted=True, **edge)
-                raise
-            finally:
-                counters.numeric_time += time.perf_counter() - t0
-            ctx.report("nlp", plan=list(node.plan), feasible=values is not None)
-            if values is None:
-                counters.numeric_failures += 1
-                tree.failed(node, goal, **edge)
-                return None
-            counters.nodes += 1
-            child = _Node(node.state, node.plan, values, len(node.plan), node.level)
-            tree.state(node, child, goal, "numeric", **edge)
-            return child
-
-        def discrete(node: _Node) -> None:
-            if node.expanded or len(node.plan) >= opts.max_depth:
-                return
-            node.expanded = True
-            counters.discrete_expansions += 1
-            for op in task.applicable_operators(node.state):
-                counters.nodes += 1
-                child = _Node(task.successor(node.state, op), node.plan + (op.name,),
-                              node.values, node.fixed, node.level)
-                tree.state(node, child, task.is_goal(child.state), "discrete")
-                push(child)
-
+        cache_plan(task, task.init, res.plan, self.h_cache)
         try:
-            counters.nodes += 1
-            push(root)
-            while open_list:
+            self.counters.nodes += 1
+            self.push(root)
+            while self.open_list:
                 if ctx.deadline.expired:
                     return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
-                node = heapq.heappop(open_list)[-1]
+                node = heapq.heappop(self.open_list)[-1]
+                if node.version != self.version:
+                    # made before the task was reformulated: re-read and re-scored in it
+                    self.push(node)
+                    continue
                 tree.chosen(node)
-                goal = task.is_goal(node.state)
+                goal = self.task.is_goal(node.state)
                 if goal and node.n_free == 0 and node.plan:
                     plan = list(node.plan)
                     ctx.stats.plans_tried += 1
-                    motion = finish_with_trajectory(domain, plan, node.values, ctx)
+                    motion = finish_with_trajectory(self.domain, plan, node.values, ctx)
                     if motion is not None:
                         tree.nodes[node.tid]["solution"] = True
                         ctx.report("solved", plan=plan)
                         return ctx.finish(SolveStatus.SOLVED, plan=plan, motion=motion)
                     continue
                 if node.n_free > 0 and (opts.policy != "opt" or goal):
-                    child = numeric(node)
+                    child = self.numeric(node)
                     if child is None:
-                        reinsert(node)
+                        self.on_failure(node)
+                        self.reinsert(node)
                         continue
-                    push(child)
-                    reinsert(node)
+                    self.push(child)
+                    self.reinsert(node)
                 if node.n_free == 0 or opts.policy != "sampling":
-                    discrete(node)
+                    self.discrete(node)
         except _Stop as stop:
             st, msg = planner_failure(stop.status)
             return ctx.finish(st, msg)
@@ -384,41 +524,3 @@ class MetaSolver(Solver):
             return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
         return ctx.finish(SolveStatus.NO_PLAN, "computation tree exhausted (depth ≤ "
                           f"{opts.max_depth}, level ≤ {opts.max_level})")
-
-    @staticmethod
-    def _cache_plan(task, state, plan, cache: dict) -> None:
-        """c_TASK of ``state`` and of every state along ``plan`` from it (the rest's length)."""
-        n = len(plan)
-        cache[state] = n
-        s = state
-        for i, op in enumerate(plan):
-            s = task.successor(s, op)
-            cache.setdefault(s, n - i - 1)
-
-    @staticmethod
-    def _assign(kf: FactoredNLP, node: _Node, ctx: RunContext, seed: int) -> Values | None:
-        """The values of every keyframe variable of ``kf`` with those of ``node`` kept, or
-        None: the factors touching a variable without a value (a free state), the valued
-        variables they touch pinned by ``Ref``, solved from ``seed``; then every factor of
-        ``kf`` checked at the joint values."""
-        known = node.values
-        unknown = {v.key for v in kf.variables
-                   if v.key not in known or (v.time is not None and v.time > node.fixed)}
-        sub = kf.subgraph(lambda f: any(k in unknown for k in f.keys))
-        pins = [Ref(k, known[k], name=f"Fixed({k})") for k in sub.keys if k not in unknown]
-        nlp = FactoredNLP(sub.variables, list(sub.factors) + pins, f"numeric({len(node.plan)})")
-        res = ctx.solve_nlp(nlp, seed=seed)
-        if not res.feasible:
-            return None
-        values = known.copy()
-        values.update({k: res.values[k] for k in unknown})
-        missing = [k for k in kf.keys if k not in values]
-        if missing:        # a variable no factor touches: not expected from Π, but keep it whole
-            return None
-        asm = Assembly(kf)
-        ev = asm.evaluate(asm.to_vector(values), jac=False)
-        if ev.bad_factor >= 0:
-            return None
-        viol = asm.factor_violations(ev.r)
-        tol = 2.0 * ctx.config.nlp.tol
-        return values if viol.size == 0 or float(np.max(viol)) <= tol else None

@@ -9,7 +9,7 @@ from collections.abc import Callable
 
 from ftamp.errors import UnknownNameError
 from ftamp.solvers import diverse, fnpp
-from ftamp.solvers import meta
+from ftamp.solvers import meta, meta_conflicts
 from ftamp.solvers.context import Solver
 from ftamp.solvers.mbts import DESCRIPTIONS as MBTS_DESCRIPTIONS
 from ftamp.solvers.mbts import MultiBoundTreeSearch
@@ -44,6 +44,7 @@ SOLVERS: dict[str, tuple[str, Callable[[], Solver]]] = {
     "meta": (meta.DESCRIPTIONS["meta"], lambda: meta.MetaSolver("meta")),
     "meta_opt": (meta.DESCRIPTIONS["opt"], lambda: meta.MetaSolver("opt")),
     "meta_sampling": (meta.DESCRIPTIONS["sampling"], lambda: meta.MetaSolver("sampling")),
+    "meta_conflicts": (meta_conflicts.DESCRIPTION, meta_conflicts.MetaConflictsSolver),
     "one_way": (OneWayTopK.description, OneWayTopK),
     "single_plan": (SinglePlanSolver.description, SinglePlanSolver),
 }
