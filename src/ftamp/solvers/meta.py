@@ -76,7 +76,8 @@ length K), ``fixed`` (g_c: the fixed steps), ``free`` (|X̃|), ``level`` (l at c
 numeric child: the level of its parent when it was expanded), ``goal`` (the prefix reaches the
 discrete goal), ``kind`` (``fixed``: no free states; ``goal``: no free states at the discrete
 goal; ``free``: free states; ``failed``: a numeric expansion that FAILED), ``chosen`` (how often
-the search popped it), ``first_chosen`` (its rank in the pop order, or None), ``pruned`` (c_TASK
+the search popped it), ``first_chosen`` and ``last_chosen`` (its first and last rank in the pop
+order, or None), ``pruned`` (c_TASK
 found no plan from its discrete state: never pushed), ``solution`` (the node that ended the run);
 a numeric node also holds ``steps`` (the first and last step it assigned) and ``expansion`` (its
 rank among the run's numeric expansions, from 1). Counts: nodes of edge ``numeric`` =
@@ -204,6 +205,7 @@ class _Tree:
                "action": node.plan[-1] if edge == "discrete" else None,
                "depth": len(node.plan), "fixed": node.fixed, "free": node.n_free,
                "level": level, "goal": goal, "kind": kind, "chosen": 0, "first_chosen": None,
+               "last_chosen": None,
                "pruned": False, "solution": False, **extra}
         self.nodes.append(rec)
         node.tid = rec["id"]
@@ -225,6 +227,7 @@ class _Tree:
         if rec["first_chosen"] is None:
             rec["first_chosen"] = self.pops
         rec["chosen"] += 1
+        rec["last_chosen"] = self.pops
         self.pops += 1
 
     def to_dict(self) -> dict:
@@ -391,7 +394,7 @@ class MetaSearch:
             return
         h = self.c_task(node.state)
         if h is None:
-            self.tree.nodes[node.tid]["pruned"] = True
+            self.unreachable(node)
             return
         self.counters.max_level = max(self.counters.max_level, node.level)
         heapq.heappush(self.open_list, (h + len(node.plan) + node.level, -node.fixed,
@@ -400,6 +403,15 @@ class MetaSearch:
     def prune(self, node: _Node) -> None:
         """``node`` contains what the current task forbids (never with the domain's task)."""
         self.tree.nodes[node.tid]["pruned"] = True
+
+    def unreachable(self, node: _Node) -> None:
+        """c_TASK found no plan from ``node``'s discrete state: it is never pushed."""
+        self.tree.nodes[node.tid]["pruned"] = True
+
+    def exhausted(self) -> bool:
+        """The open list ran empty: True if the search goes on (something was pushed again);
+        the base search ends (no plan)."""
+        return False
 
     def reinsert(self, node: _Node) -> None:
         node.level += 1
@@ -488,9 +500,11 @@ class MetaSearch:
         try:
             self.counters.nodes += 1
             self.push(root)
-            while self.open_list:
+            while self.open_list or (not ctx.deadline.expired and self.exhausted()):
                 if ctx.deadline.expired:
                     return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
+                if not self.open_list:
+                    continue         # what exhausted() pushed again was pruned at once
                 node = heapq.heappop(self.open_list)[-1]
                 if node.version != self.version:
                     # made before the task was reformulated: re-read and re-scored in it

@@ -57,6 +57,9 @@ from ftamp.solvers.meta import MetaOptions, MetaSearch, MetaSolver, _Node
 from ftamp.solvers.options import ExtractionConfig
 from ftamp.symbolic import forbid_sequence
 
+#: the seed of round r's re-solve of kept conflict i: run seed + _RELEASE_STRIDE · r + i
+_RELEASE_STRIDE = 15_485_863
+
 __all__ = ["MetaConflictsOptions", "MetaConflictsSolver", "MetaConflictsSearch", "DESCRIPTION"]
 
 DESCRIPTION = ("TAMP meta-solver with conflicts compiled into the task and numeric expansions "
@@ -93,6 +96,9 @@ class MetaConflictsOptions(MetaOptions):
     conflict_preconditions: bool = True
     #: re-solves of a conflict's subgraph from other seeds before it is compiled (default 2)
     soft_conflicts: int = 2
+    #: rounds of re-solving the compiled conflicts (one new seed each) when the tree runs
+    #: empty: a conflict found feasible is released and the search goes on (default 3)
+    release_rounds: int = 3
     #: the relaxations in the order they are tried (code only)
     relaxation_order: tuple = RELAXATION_ORDER
 
@@ -105,6 +111,10 @@ class MetaConflictsOptions(MetaOptions):
             raise InputError(f"conflict_after must be a positive integer, got "
                              f"{self.conflict_after}", field="options.conflict_after",
                              value=self.conflict_after)
+        if self.release_rounds < 0:
+            raise InputError(f"release_rounds must be a non-negative integer, got "
+                             f"{self.release_rounds}", field="options.release_rounds",
+                             value=self.release_rounds)
         if self.soft_conflicts < 0:
             raise InputError(f"soft_conflicts must be a non-negative integer, got "
                              f"{self.soft_conflicts}", field="options.soft_conflicts",
@@ -125,6 +135,7 @@ class _Counts:
         self.reuse_hits = 0
         self.reuse_refuted = 0
         self.task_versions = 0
+        self.conflicts_released = 0
 
     def to_dict(self) -> dict:
         return dict(vars(self))
@@ -151,6 +162,10 @@ class MetaConflictsSearch(MetaSearch):
         self.checked: set[tuple] = set()
         self.seen_soft: dict = {}
         self.learned: list[dict] = []
+        self.kept: list[dict] = []          #: the conflicts compiled into the task now
+        self.released: set = set()          #: conflicts found feasible: never compiled again
+        self.dropped: list[_Node] = []      #: nodes dropped while conflicts were compiled
+        self.rounds = 0
         # the tree with the conflicts beside its nodes (a later source overrides "tree")
         ctx.add_stats(lambda: {"tree": {**self.tree.to_dict(), "conflicts": list(self.learned)}})
 
@@ -165,6 +180,58 @@ class MetaConflictsSearch(MetaSearch):
         rec["pruned"] = True
         rec["conflict_pruned"] = True
         self.more.conflict_pruned += 1
+        self.dropped.append(node)
+
+    def unreachable(self, node: _Node) -> None:
+        super().unreachable(node)
+        if self.kept:            # no plan because of the conflicts, perhaps: kept for a release
+            self.dropped.append(node)
+
+    def exhausted(self) -> bool:
+        """The tree ran empty with conflicts compiled: they are the oracle's verdict (the NLP
+        solver with its restarts), not a proof. Each kept conflict's subgraph is solved again
+        from one new seed per round, for up to ``release_rounds`` rounds, until one is found
+        feasible: it is released (never compiled again), the task rebuilt from the domain's
+        with the others, and every node dropped since the first conflict pushed again (re-read
+        in the rebuilt task). None released: the search ends (no plan)."""
+        opts: MetaConflictsOptions = self.opts
+        ctx = self.ctx
+        while self.kept and self.rounds < opts.release_rounds and not ctx.deadline.expired:
+            self.rounds += 1
+            released = []
+            for i, kept in enumerate(self.kept):
+                if ctx.deadline.expired:
+                    return False
+                retry = Oracle(ctx, seed=ctx.seed + _RELEASE_STRIDE * self.rounds + i)
+                if retry.feasible(kept["nlp"]):
+                    self.oracle.certify(kept["nlp"], retry.last)
+                    released.append(i)
+            if not released:
+                continue
+            for i in reversed(released):
+                kept = self.kept.pop(i)
+                self.released.add(kept["key"])
+                self.more.conflicts_released += 1
+                for rec in self.learned:
+                    if rec["index"] == kept["index"]:
+                        rec["released_pops"] = self.tree.pops
+            task = self.domain.task
+            for kept in self.kept:
+                task = self._compile(task, kept)
+            self.replace_task(task)
+            self.more.task_versions += 1
+            dropped, self.dropped = self.dropped, []
+            for node in dropped:
+                rec = self.tree.nodes[node.tid]
+                rec["pruned"] = rec["conflict_pruned"] = False
+                rec["restored"] = True
+                self.push(node)
+            return True
+        return False
+
+    def _compile(self, task, kept: dict):
+        return forbid_sequence(task, kept["seq"], anchored=kept["anchored"],
+                               repeat=kept["repeat"], shortcut=self.opts.conflict_preconditions)
 
     def _trace(self, graph, conflict):
         return graph.trace(conflict.factors, repeat=self.opts.repeat_conflicts,
@@ -198,16 +265,20 @@ class MetaConflictsSearch(MetaSearch):
             self.more.prefixes_feasible += 1
             return
         trace = self._trace(graph, conflict)
+        seq = [dict(p) for p in trace.partial_states]
+        key = (_seq_key(seq), trace.anchored, trace.repeat)
+        if key in self.released:
+            return              # found feasible from another seed before: not compiled again
         record = ConflictRecord(conflict.relaxation, plan, trace, n_factors=len(conflict.factors),
                                 extraction="meta", factors=tuple(f.name for f in conflict.factors))
         ctx.add_conflict(record)
         self.learned.append({"index": len(ctx.conflicts) - 1, "node": len(self.tree.nodes) - 1,
                              "pops": self.tree.pops, "nodes": len(self.tree.nodes)})
         self.tree.nodes[-1]["conflict"] = len(ctx.conflicts) - 1
-        seq = [dict(p) for p in trace.partial_states]
-        self.replace_task(forbid_sequence(self.task, seq, anchored=trace.anchored,
-                                          repeat=trace.repeat,
-                                          shortcut=opts.conflict_preconditions))
+        kept = {"index": len(ctx.conflicts) - 1, "seq": seq, "anchored": trace.anchored,
+                "repeat": trace.repeat, "key": key, "nlp": graph.nlp.subgraph(conflict.factors)}
+        self.kept.append(kept)
+        self.replace_task(self._compile(self.task, kept))
         self.more.task_versions += 1
 
     # -- reuse --------------------------------------------------------------------------------
