@@ -1,5 +1,6 @@
 """The meta-solver's table (thesis ch. 7, Table "meta solver results"): the 7 problems ×
-{meta_opt, meta_sampling, meta, fnpp_trng} × seeds, keyframes only, beside the thesis' numbers.
+{meta_opt, meta_sampling, meta, fnpp_trng} × seeds, keyframes only, beside the thesis' numbers
+(``--solvers`` may add ``meta_conflicts``, column MetaC, normalised like FNPP).
 
 Runs through the benchmark harness (``ftamp.benchmarks.harness.run_benchmark``: one process per
 run, each solution validated, a resumable JSON-lines store), then reads its records:
@@ -36,7 +37,8 @@ PROBLEMS = ["meta_handover", "meta_small", "meta_cluttered", "meta_stack", "meta
             "meta_transfer", "meta_transfer_obs"]          # the thesis' row order
 SOLVERS = ["meta_opt", "meta_sampling", "meta", "fnpp_trng"]
 POLICIES = ["meta_opt", "meta_sampling", "meta"]
-LABEL = {"meta_opt": "Opt", "meta_sampling": "Sampling", "meta": "Meta", "fnpp_trng": "FNPP"}
+LABEL = {"meta_opt": "Opt", "meta_sampling": "Sampling", "meta": "Meta", "fnpp_trng": "FNPP",
+         "meta_conflicts": "MetaC"}
 THESIS_ROW = {"meta_handover": "handover", "meta_small": "small", "meta_cluttered": "cluttered",
               "meta_stack": "stack", "meta_occupied": "occupied", "meta_transfer": "transfer",
               "meta_transfer_obs": "transfer-obs"}

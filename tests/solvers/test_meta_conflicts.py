@@ -116,10 +116,11 @@ def test_same_seed_same_tree(runs, occupied):
 
 
 def test_an_expansion_is_answered_from_an_isomorphic_solved_sub_nlp():
-    """meta_handover, seed 0: two top grasps of one block by the two hands; a node's first
-    expansion repeats one solved before under the same pins (its NLP is a subgraph, up to time
-    indices, of a solved one) and takes its solution, mapped, without an NLP solve; switching
-    the reuse off solves it, and the answer still validates."""
+    """meta_handover, seed 0: the prefix (pick W, handover W Q) fails as a one-step expansion;
+    its check solves the prefix's keyframe graph without pins, and the prefix's node with both
+    steps free later asks for the same NLP (isomorphic, the step-0 pins being the scene's): it
+    takes that solution, mapped, without an NLP solve. With the reuse off it is solved; both
+    validate."""
     from ftamp.validate import validate_solution
 
     dom = _domain("meta_handover")

@@ -41,8 +41,8 @@ def _bodies(ctx: Context, r: str, site: Site, skip=()):
 
 def self_collision(ctx: Context, site: Site, r: str) -> Emitted:
     """Robot r's bodies with each other (the model's self-collision pairs)."""
-    if not ctx.opt.self_collision:
-        return
+    if not ctx.opt.self_collision or not ctx.w.robots[r].model.self_collision_pairs:
+        return          # (a robot of one body, e.g. a planar disc, has no pair)
     bodies = _bodies(ctx, r, site)
     yield (Collision(bodies, bodies, ctx.opt.self_collision_margin,
                      pairs=ctx.w.robots[r].model.self_collision_pairs,
@@ -88,7 +88,10 @@ def object_collisions(ctx: Context, site: Site, x: str) -> Emitted:
         if site.waypoint is not None and not moving and ctx.pairs.out_of_reach(r, x, k):
             continue
         skip = w.robots[r].hand_bodies if r in contacts else ()
-        yield (Collision(_bodies(ctx, r, site, skip=skip), ob, m, entities=(r, x),
+        bodies = _bodies(ctx, r, site, skip=skip)
+        if not bodies:       # a robot that is all hand (a planar disc) touching x
+            continue
+        yield (Collision(bodies, ob, m, entities=(r, x),
                          name=f"Collision({r},{x}@{site.tag})"), facts.copy())
     static = ctx.chains.static_bodies(exclude=contacts) if moving else None
     if static:

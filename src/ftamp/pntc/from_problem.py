@@ -9,6 +9,7 @@ from ftamp.errors import ProblemFileError
 from ftamp.pntc.domain import Domain, DomainOptions
 from ftamp.pntc.world import MovableObject, Obstacle, RobotEntity, Surface, World
 from ftamp.robots import RobotModel, mobile_panda, panda
+from ftamp.robots.collision_model import urdf_collision_bodies
 
 __all__ = ["world_from_problem", "domain_from_problem"]
 
@@ -36,7 +37,8 @@ def _robot(spec, source) -> RobotEntity:
         mobile = True
     else:
         model = RobotModel.from_urdf(spec.urdf, spec.name, _se3(base),
-                                     gripper_frame=spec.gripper_frame)
+                                     gripper_frame=spec.gripper_frame,
+                                     collision_bodies=urdf_collision_bodies(spec.urdf))
         q = np.asarray(spec.q_home if spec.q_home is not None else model.home, dtype=float)
         mobile = False
     if model.nq == 0:
@@ -49,7 +51,12 @@ def _robot(spec, source) -> RobotEntity:
     # a fixed arm's link0/link1 sit on the surface it is mounted on; a mobile base drives on the
     # floor, so every one of its bodies is checked against tables and obstacles
     mount = () if mobile else RobotEntity.mount_bodies
-    return RobotEntity(spec.name, model, q, mobile, mount_bodies=mount)
+    if spec.kind != "urdf":
+        return RobotEntity(spec.name, model, q, mobile, mount_bodies=mount)
+    # a URDF robot: the bodies on its gripper frame touch what it holds (a planar disc that
+    # grasps by touch); it is mounted on nothing
+    hand = tuple(b.name for b in model.collision_bodies if model.gripper_frame in (b.frame, b.link))
+    return RobotEntity(spec.name, model, q, mobile, hand_bodies=hand, mount_bodies=())
 
 
 def _rgba(c, default):

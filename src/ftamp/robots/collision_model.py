@@ -20,6 +20,7 @@ of the approximation, e.g. the large base capsule and link 2).
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -27,10 +28,11 @@ import pinocchio as pin
 
 from ftamp.errors import InvalidValueError
 from ftamp.geometry.distance import signed_distance
-from ftamp.geometry.shapes import Box, Capsule, Shape
+from ftamp.geometry.shapes import Box, Capsule, Cylinder, Shape, Sphere
 
 __all__ = ["CollisionBody", "box_between", "capsule_between", "fit_box", "fit_capsule",
-           "fit_rounded_box", "rounded_box_excess", "segment_distances", "self_collision_pairs"]
+           "fit_rounded_box", "rounded_box_excess", "segment_distances", "self_collision_pairs",
+           "urdf_collision_bodies"]
 
 
 @dataclass(frozen=True)
@@ -196,3 +198,45 @@ def self_collision_pairs(bodies, body_joints, parents, world_poses) -> list[tupl
                     continue
             pairs.append((i, j))
     return pairs
+
+
+def _origin(el) -> np.ndarray:
+    """4×4 pose of a URDF ``<origin xyz rpy>`` element (identity when absent)."""
+    T = np.eye(4)
+    if el is None:
+        return T
+    xyz = [float(v) for v in el.get("xyz", "0 0 0").split()]
+    rpy = [float(v) for v in el.get("rpy", "0 0 0").split()]
+    T[:3, :3] = pin.rpy.rpyToMatrix(*rpy)
+    T[:3, 3] = xyz
+    return T
+
+
+def urdf_collision_bodies(path) -> list[CollisionBody]:
+    """The primitive ``<collision>`` geometries of a URDF (box, sphere, cylinder) as collision
+    bodies on their links' frames, one per element (``<link>`` or ``<link>_<i>`` for a link
+    with several). Meshes are skipped: a mesh needs fitted primitives, as the Panda's have
+    (:func:`ftamp.robots.panda.panda_collision_bodies`)."""
+    root = ET.parse(str(path)).getroot()
+    out: list[CollisionBody] = []
+    for link in root.findall("link"):
+        name = link.get("name", "")
+        elems = link.findall("collision")
+        for i, col in enumerate(elems):
+            geo = col.find("geometry")
+            if geo is None:
+                continue
+            shape: Shape | None = None
+            if geo.find("box") is not None:
+                shape = Box(tuple(float(v) for v in geo.find("box").get("size", "").split()))
+            elif geo.find("sphere") is not None:
+                shape = Sphere(float(geo.find("sphere").get("radius")))
+            elif geo.find("cylinder") is not None:
+                c = geo.find("cylinder")
+                shape = Cylinder(float(c.get("length")), float(c.get("radius")))
+            if shape is None:
+                continue
+            body = name if len(elems) == 1 else f"{name}_{i}"
+            out.append(CollisionBody(name=body, frame=name, local_pose=_origin(col.find("origin")),
+                                     shape=shape, link=name))
+    return out
