@@ -299,18 +299,30 @@ class RobotModel:
             while j > 0:
                 t = pm.jointPlacements[j].translation
                 total += float(np.linalg.norm(t - base)) if pm.parents[j] == 0 else float(np.linalg.norm(t))
+                total += self._travel(j)
                 j = pm.parents[j]
             out.append(total)
         arr = np.array(out)
         arr.flags.writeable = False
         return arr
 
+    def _travel(self, j: int) -> float:
+        """How far prismatic joint ``j`` moves its child from the joint placement (the larger of
+        its limits' magnitudes; 0 for a revolute joint)."""
+        jm = self.model.joints[j]
+        if "Prismatic" not in jm.shortname() and jm.shortname() not in (
+                "JointModelPX", "JointModelPY", "JointModelPZ"):
+            return 0.0
+        i = jm.idx_q
+        return float(max(abs(self.model.lowerPositionLimit[i]), abs(self.model.upperPositionLimit[i])))
+
     @functools.cached_property
     def reach_bound(self) -> float:
         """An upper bound of how far any collision body reaches from the base: the sum of the
         joint placements' offsets along the tree plus the largest body extent."""
         pm = self.model
-        total = sum(float(np.linalg.norm(pm.jointPlacements[j].translation)) for j in range(1, pm.njoints))
+        total = sum(float(np.linalg.norm(pm.jointPlacements[j].translation)) + self._travel(j)
+                    for j in range(1, pm.njoints))
         ext = 0.0
         for b, fid in zip(self.collision_bodies, self._body_frame_ids):
             ext = max(ext, float(np.linalg.norm(pm.frames[fid].placement.translation)) + bounding_radius(b.shape))
