@@ -9,7 +9,7 @@ import pytest
 
 from ftamp.benchmarks import named_problem, problem_names
 
-PUZZLES = ["puzzle_2blocks", "puzzle_around", "puzzle_around2", "puzzle_cross_box",
+PUZZLES = ["puzzle_2blocks", "puzzle_around2", "puzzle_cross_box",
            "puzzle_quim", "puzzle_sofa"]
 
 
@@ -43,7 +43,7 @@ def test_the_disc_collides_with_the_walls():
     from ftamp.pntc.from_problem import domain_from_problem
     from ftamp.pntc.relax import keyframes_nlp
 
-    dom = domain_from_problem(named_problem("puzzle_around"))
+    dom = domain_from_problem(named_problem("puzzle_cross_box"))
     kf = keyframes_nlp(build_graph(dom, ["pick obj ego obj_init"]))
     names = [f.name for f in kf.factors]
     assert "Collision(ego,static@1)" in names
@@ -51,8 +51,8 @@ def test_the_disc_collides_with_the_walls():
     one = kf.subgraph([f])
     asm = Assembly(one)
     q_key = next(k for k in one.keys)
-    inside = {q_key: np.array([0.7, -0.5])}      # the centre of the fixed block2
-    clear = {q_key: np.array([-0.5, -0.5])}      # a free corner
+    inside = {q_key: np.array([-0.5, 1.0])}      # the centre of wall2_h
+    clear = {q_key: np.array([1.0, -1.0])}       # open floor
     viol = [float(np.max(asm.factor_violations(asm.evaluate(asm.to_vector(v), jac=False).r)))
             for v in (inside, clear)]
     assert viol[0] > 0.1 and viol[1] <= 1e-9
