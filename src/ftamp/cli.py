@@ -638,7 +638,7 @@ def _cmd_tree(args) -> int:
         raise InputError(exc.message, field="--solver", value=args.solver) from None
     if not isinstance(slv, MetaSolver):
         raise InputError("only the meta-solvers record a computation tree (meta, meta_opt, "
-                         "meta_sampling)", field="--solver", value=args.solver)
+                         "meta_sampling, meta_conflicts)", field="--solver", value=args.solver)
     api._check_out(args.out, field="--out")
     options = _parse_options(args.option)
     prob = api.load(args.problem)

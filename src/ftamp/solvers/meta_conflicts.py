@@ -21,7 +21,12 @@ Factored-NLP Planner (ch. 5):
   node made before the reformulation is re-read in the new task when it is next popped
   (its prefix replayed from the new initial state) and pushed again with its new score.
   A prefix is checked once (``conflict_after``: after how many FAILs of its nodes); one found
-  feasible (no conflict) is not checked again.
+  feasible (no conflict) is not checked again. A conflict is the oracle's verdict (the NLP
+  solver with its restarts), not a proof: when the tree runs empty with conflicts compiled,
+  each is solved again from one new seed per round (``release_rounds``); one found feasible is
+  released (never compiled again), the task is rebuilt from the domain's with the others, and
+  every node dropped since the first conflict is pushed again. Only a tree that runs empty with
+  no conflict released is ``no_plan``.
 * **Reuse of numeric expansions.** Every solved expansion NLP (the free states' factors plus
   the ``Ref`` pins of the fixed values) goes into a :class:`~ftamp.solvers.graph_db.GraphDatabase`,
   the one the extraction uses. Before a node's *first* numeric expansion, its NLP is looked up:
@@ -34,11 +39,12 @@ Factored-NLP Planner (ch. 5):
 Counters beyond ``meta``'s: ``conflict_checks`` (prefixes sent to the extraction),
 ``prefixes_feasible`` (checked, no conflict), ``conflict_pruned`` (nodes dropped because their
 prefix contains a conflict), ``reuse_lookups``, ``reuse_hits`` (expansions answered from the
-database), ``reuse_refuted`` (FAILs answered from it), ``task_versions`` (reformulations), and
-the database's ``db_*``. The recorded tree (``stats["tree"]``) has, beyond ``meta``'s format,
+database), ``reuse_refuted`` (FAILs answered from it), ``task_versions`` (reformulations),
+``conflicts_released``, and the database's ``db_*``. The recorded tree (``stats["tree"]``) has, beyond ``meta``'s format,
 ``conflicts``: per conflict its ``index`` in the solution's conflicts, ``node`` (the FAILED node
-whose check found it), ``pops`` (how many nodes had been chosen then) and ``nodes`` (how many
-tree nodes existed then); a node dropped for a conflict has ``pruned`` and ``conflict_pruned``.
+whose check found it), ``pops`` (how many nodes had been chosen then), ``nodes`` (how many
+tree nodes existed then) and, once released, ``released_pops``; a node dropped for a conflict
+has ``pruned`` and ``conflict_pruned``, one pushed again after a release ``restored``.
 """
 
 from __future__ import annotations

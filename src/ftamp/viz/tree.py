@@ -88,7 +88,7 @@ def tree_of(source) -> dict:
         tree = stats.get("tree")
         if tree is None:
             raise InputError("this solution has no computation tree (only the meta-solvers "
-                             "meta, meta_opt, meta_sampling record one)", field="stats.tree",
+                             "meta, meta_opt, meta_sampling, meta_conflicts record one)", field="stats.tree",
                              value=getattr(source, "solver", None))
     elif isinstance(source, dict) and "tree" in source and "nodes" not in source:
         tree = source["tree"]
