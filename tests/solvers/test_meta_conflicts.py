@@ -87,7 +87,9 @@ def test_no_node_containing_a_conflict_is_chosen_or_kept_after_it_is_learned(run
     plans = _plans(tree)
     task = occupied.task
     checked = 0
-    for learned in tree["conflicts"]:
+    kept = [c for c in tree["conflicts"] if "released_pops" not in c]
+    assert kept, "every conflict was released"
+    for learned in kept:
         conflict = mc.conflicts[learned["index"]]
         failed = tree["nodes"][learned["node"]]
         assert failed["kind"] == "failed" and failed["conflict"] == learned["index"]
@@ -178,3 +180,25 @@ def test_unsolvable_geometry_ends_as_no_plan_by_its_conflicts(tmp_path):
     wall = time.perf_counter() - t0
     assert sol.status == SolveStatus.NO_PLAN, (sol.status, sol.message)
     assert not sol.keyframes and sol.conflicts and wall < limit
+
+
+@pytest.mark.slow
+def test_a_false_conflict_is_released_when_the_tree_runs_empty():
+    """meta_cluttered, seed 0: the joint placement of both blocks in the cluttered corners fails
+    from every seed the extraction and the soft check try, so both orders of the plan are
+    compiled away and the tree runs empty; a re-solve from a new seed finds one feasible, it is
+    released, the dropped nodes come back, and the run solves (validated)."""
+    from ftamp.validate import validate_solution
+
+    dom = _domain("meta_cluttered")
+    sol = get_solver("meta_conflicts").solve(dom, KF, problem_name="meta_cluttered")
+    assert sol.status == SolveStatus.SOLVED, sol.message
+    assert sol.stats["conflicts_released"] >= 1
+    tree = sol.stats["tree"]
+    assert any("released_pops" in c for c in tree["conflicts"])
+    assert any(n.get("restored") for n in tree["nodes"])
+    assert validate_solution(dom, sol).ok
+    off = get_solver("meta_conflicts").solve(dom, SolverConfig(
+        trajectory=False, time_limit=60.0, options={"release_rounds": 0}),
+        problem_name="meta_cluttered")
+    assert off.status == SolveStatus.NO_PLAN and off.stats["conflicts_released"] == 0
