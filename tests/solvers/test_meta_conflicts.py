@@ -172,7 +172,7 @@ def test_unsolvable_geometry_ends_as_no_plan_by_its_conflicts(tmp_path):
     assert moved != text
     p = tmp_path / "far.yaml"
     p.write_text(moved)
-    limit = 20.0
+    limit = 60.0
     t0 = time.perf_counter()
     sol = get_solver("meta_conflicts").solve(_domain(p), SolverConfig(trajectory=False,
                                                                       time_limit=limit),
@@ -180,6 +180,9 @@ def test_unsolvable_geometry_ends_as_no_plan_by_its_conflicts(tmp_path):
     wall = time.perf_counter() - t0
     assert sol.status == SolveStatus.NO_PLAN, (sol.status, sol.message)
     assert not sol.keyframes and sol.conflicts and wall < limit
+    # the pick's conflict is re-solved each round, never released but by the fallback, and
+    # the tree that follows (as meta's) runs empty too
+    assert sol.stats["fallbacks"] == 1 and sol.stats["conflicts_released"] == len(sol.conflicts)
 
 
 @pytest.mark.slow
@@ -199,6 +202,6 @@ def test_a_false_conflict_is_released_when_the_tree_runs_empty():
     assert any(n.get("restored") for n in tree["nodes"])
     assert validate_solution(dom, sol).ok
     off = get_solver("meta_conflicts").solve(dom, SolverConfig(
-        trajectory=False, time_limit=60.0, options={"release_rounds": 0}),
+        trajectory=False, time_limit=60.0, options={"release_rounds": 0, "fallback": False}),
         problem_name="meta_cluttered")
     assert off.status == SolveStatus.NO_PLAN and off.stats["conflicts_released"] == 0

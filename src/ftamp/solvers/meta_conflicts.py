@@ -25,8 +25,10 @@ Factored-NLP Planner (ch. 5):
   solver with its restarts), not a proof: when the tree runs empty with conflicts compiled,
   each is solved again from one new seed per round (``release_rounds``); one found feasible is
   released (never compiled again), the task is rebuilt from the domain's with the others, and
-  every node dropped since the first conflict is pushed again. Only a tree that runs empty with
-  no conflict released is ``no_plan``.
+  every node dropped since the first conflict is pushed again. When no round releases one
+  (``fallback``, default on), all are released and the search goes on as ``meta`` (nodes are
+  still never given up there: they rise in level up to ``max_level``); ``no_plan`` is then a
+  tree that runs empty with no conflict compiled.
 * **Reuse of numeric expansions.** Every solved expansion NLP (the free states' factors plus
   the ``Ref`` pins of the fixed values) goes into a :class:`~ftamp.solvers.graph_db.GraphDatabase`,
   the one the extraction uses. Before a node's *first* numeric expansion, its NLP is looked up:
@@ -40,10 +42,11 @@ Counters beyond ``meta``'s: ``conflict_checks`` (prefixes sent to the extraction
 ``prefixes_feasible`` (checked, no conflict), ``conflict_pruned`` (nodes dropped because their
 prefix contains a conflict), ``reuse_lookups``, ``reuse_hits`` (expansions answered from the
 database), ``reuse_refuted`` (FAILs answered from it), ``task_versions`` (reformulations),
-``conflicts_released``, and the database's ``db_*``. The recorded tree (``stats["tree"]``) has, beyond ``meta``'s format,
+``conflicts_released``, ``fallbacks``, and the database's ``db_*``. The recorded tree (``stats["tree"]``) has, beyond ``meta``'s format,
 ``conflicts``: per conflict its ``index`` in the solution's conflicts, ``node`` (the FAILED node
 whose check found it), ``pops`` (how many nodes had been chosen then), ``nodes`` (how many
-tree nodes existed then) and, once released, ``released_pops``; a node dropped for a conflict
+tree nodes existed then) and, once released, ``released_pops`` and ``fallback`` (released by
+the fallback); a node dropped for a conflict
 has ``pruned`` and ``conflict_pruned``, one pushed again after a release ``restored``.
 """
 
@@ -105,6 +108,8 @@ class MetaConflictsOptions(MetaOptions):
     #: rounds of re-solving the compiled conflicts (one new seed each) when the tree runs
     #: empty: a conflict found feasible is released and the search goes on (default 3)
     release_rounds: int = 3
+    #: when no round releases a conflict, release them all and go on as ``meta`` (default on)
+    fallback: bool = True
     #: the relaxations in the order they are tried (code only)
     relaxation_order: tuple = RELAXATION_ORDER
 
@@ -142,6 +147,7 @@ class _Counts:
         self.reuse_refuted = 0
         self.task_versions = 0
         self.conflicts_released = 0
+        self.fallbacks = 0
 
     def to_dict(self) -> dict:
         return dict(vars(self))
@@ -212,28 +218,38 @@ class MetaConflictsSearch(MetaSearch):
                 if retry.feasible(kept["nlp"]):
                     self.oracle.certify(kept["nlp"], retry.last)
                     released.append(i)
-            if not released:
-                continue
-            for i in reversed(released):
-                kept = self.kept.pop(i)
-                self.released.add(kept["key"])
-                self.more.conflicts_released += 1
-                for rec in self.learned:
-                    if rec["index"] == kept["index"]:
-                        rec["released_pops"] = self.tree.pops
-            task = self.domain.task
-            for kept in self.kept:
-                task = self._compile(task, kept)
-            self.replace_task(task)
-            self.more.task_versions += 1
-            dropped, self.dropped = self.dropped, []
-            for node in dropped:
-                rec = self.tree.nodes[node.tid]
-                rec["pruned"] = rec["conflict_pruned"] = False
-                rec["restored"] = True
-                self.push(node)
+            if released:
+                self._release(released)
+                return True
+        if self.kept and opts.fallback and not ctx.deadline.expired:
+            # none could be released: drop them all and go on as ``meta`` does
+            self.more.fallbacks += 1
+            self._release(list(range(len(self.kept))), fallback=True)
             return True
         return False
+
+    def _release(self, indices: list[int], fallback: bool = False) -> None:
+        """Release the kept conflicts at ``indices``: rebuild the task without them and push
+        every node dropped since the first conflict again."""
+        for i in sorted(indices, reverse=True):
+            kept = self.kept.pop(i)
+            self.released.add(kept["key"])
+            self.more.conflicts_released += 1
+            for rec in self.learned:
+                if rec["index"] == kept["index"]:
+                    rec["released_pops"] = self.tree.pops
+                    rec["fallback"] = fallback
+        task = self.domain.task
+        for kept in self.kept:
+            task = self._compile(task, kept)
+        self.replace_task(task)
+        self.more.task_versions += 1
+        dropped, self.dropped = self.dropped, []
+        for node in dropped:
+            rec = self.tree.nodes[node.tid]
+            rec["pruned"] = rec["conflict_pruned"] = False
+            rec["restored"] = True
+            self.push(node)
 
     def _compile(self, task, kept: dict):
         return forbid_sequence(task, kept["seq"], anchored=kept["anchored"],
