@@ -714,6 +714,8 @@ def _cmd_bench(args) -> int:
     from ftamp.benchmarks.harness import (format_diverse_table, format_table, load_bench_problem,
                                           run_benchmark, run_tag, summarize)
     from ftamp import api
+    from ftamp.benchmarks.meta_table import PROBLEMS as META_PROBLEMS
+    from ftamp.benchmarks.meta_table import format_meta_table
     from ftamp.benchmarks.thesis import DIVERSE
     from ftamp.solvers import solver_names
 
@@ -775,6 +777,10 @@ def _cmd_bench(args) -> int:
     if problems and all(p in DIVERSE or p.startswith(("blocks_", "hanoi_", "push_")) for p in problems):
         # the Diverse-Planning problems: the thesis' ch. 4 table (time, Pose / Keyframes calls)
         table = format_diverse_table(recs, solvers)
+    elif problems and not tag and set(problems) <= set(META_PROBLEMS):
+        # the meta-solver's problems: the thesis' ch. 7 table, normalised, beside the thesis'
+        table = format_meta_table(recs, [p for p in META_PROBLEMS if p in problems], solvers,
+                                  args.time_limit, trajectory=not args.no_trajectory).rstrip()
     else:
         table = format_table(summarize(recs), solvers)
     sys.stdout.write(table + "\n")
