@@ -255,23 +255,12 @@ class MetaSolver(Solver):
         self.description = DESCRIPTIONS[policy]
         self.default_options = options or MetaOptions(policy=policy)
 
-    #: the search of a run (a subclass of :class:`MetaSearch` adds to it)
     def _search(self, domain, ctx: RunContext) -> "MetaSearch":
+        """The search of a run (a subclass of :class:`MetaSearch` adds to it)."""
         return MetaSearch(domain, ctx)
 
     def _solve(self, domain, ctx: RunContext) -> Solution:
         return self._search(domain, ctx).run()
-
-    # kept as the class' names: other modules call them
-    @staticmethod
-    def _cache_plan(task, state, plan, cache: dict) -> None:
-        cache_plan(task, state, plan, cache)
-
-    @staticmethod
-    def _assign(kf: FactoredNLP, node: _Node, ctx: RunContext, seed: int) -> Values | None:
-        nlp, unknown = expansion_nlp(kf, node)
-        res = ctx.solve_nlp(nlp, seed=seed)
-        return complete_values(kf, node, unknown, res.values if res.feasible else None, ctx)
 
 
 def cache_plan(task, state, plan, cache: dict) -> None:
