@@ -21,7 +21,7 @@ LIMIT = 1.0
 MARGIN = 5.0
 SOLVERS = ["single_plan", "fnpp_t", "fnpp_trng", "mbts", "mbts_1", "mbts_2", "one_way",
            "diverse_n1_eager", "diverse_n4_meta", "diverse_n4_meta_patterns", "meta", "meta_opt",
-           "meta_sampling"]
+           "meta_sampling", "meta_conflicts"]
 
 
 def test_every_registered_solver_is_covered():
