@@ -26,8 +26,9 @@ Factored-NLP Planner (ch. 5):
   each is solved again from one new seed per round (``release_rounds``); one found feasible is
   released (never compiled again), the task is rebuilt from the domain's with the others, and
   every node dropped since the first conflict is pushed again. When no round releases one
-  (``fallback``, default on), all are released and the search goes on as ``meta`` (nodes are
-  still never given up there: they rise in level up to ``max_level``); ``no_plan`` is then a
+  (``fallback``, default on), all are released and the search goes on as ``meta`` (no more
+  checks, no refutation from the database trusted; nodes are never given up there: they rise
+  in level up to ``max_level``); ``no_plan`` is then a
   tree that runs empty with no conflict compiled.
 * **Reuse of numeric expansions.** Every solved expansion NLP (the free states' factors plus
   the ``Ref`` pins of the fixed values) goes into a :class:`~ftamp.solvers.graph_db.GraphDatabase`,
@@ -178,6 +179,7 @@ class MetaConflictsSearch(MetaSearch):
         self.released: set = set()          #: conflicts found feasible: never compiled again
         self.dropped: list[_Node] = []      #: nodes dropped while conflicts were compiled
         self.rounds = 0
+        self.as_meta = False                #: after the fallback: no checks, no refutations
         # the tree with the conflicts beside its nodes (a later source overrides "tree")
         ctx.add_stats(lambda: {"tree": {**self.tree.to_dict(), "conflicts": list(self.learned)}})
 
@@ -205,7 +207,9 @@ class MetaConflictsSearch(MetaSearch):
         from one new seed per round, for up to ``release_rounds`` rounds, until one is found
         feasible: it is released (never compiled again), the task rebuilt from the domain's
         with the others, and every node dropped since the first conflict pushed again (re-read
-        in the rebuilt task). None released: the search ends (no plan)."""
+        in the rebuilt task). None released: with ``fallback`` all are released and the
+        search goes on as ``meta`` (no more checks, no refutation from the database trusted);
+        without, it ends (no plan)."""
         opts: MetaConflictsOptions = self.opts
         ctx = self.ctx
         while self.kept and self.rounds < opts.release_rounds and not ctx.deadline.expired:
@@ -224,6 +228,7 @@ class MetaConflictsSearch(MetaSearch):
         if self.kept and opts.fallback and not ctx.deadline.expired:
             # none could be released: drop them all and go on as ``meta`` does
             self.more.fallbacks += 1
+            self.as_meta = True
             self._release(list(range(len(self.kept))), fallback=True)
             return True
         return False
@@ -262,7 +267,7 @@ class MetaConflictsSearch(MetaSearch):
     def on_failure(self, node: _Node) -> None:
         opts: MetaConflictsOptions = self.opts
         plan = node.plan
-        if not opts.conflicts or not plan or plan in self.checked:
+        if not opts.conflicts or self.as_meta or not plan or plan in self.checked:
             return
         self.fails[plan] = self.fails.get(plan, 0) + 1
         if self.fails[plan] < opts.conflict_after:
@@ -309,7 +314,7 @@ class MetaConflictsSearch(MetaSearch):
         if db is not None:
             self.more.reuse_lookups += 1
             known, values = db.lookup(nlp, self.ctx.deadline)
-            if known is False:
+            if known is False and not self.as_meta:
                 self.more.reuse_refuted += 1
                 return None
             if known and node.tries == 0 and values is not None \
