@@ -10,6 +10,10 @@ Conventions
   the world frame.
 * Jacobians are 6×nq, ``LOCAL_WORLD_ALIGNED`` (linear velocity of the frame origin and angular
   velocity, both in world axes), matching the twist convention of :mod:`ftamp.geometry`.
+* ``q_order`` (optional): the pinocchio model's coordinates in another order than the robot's
+  public ``q`` — coordinate i of the model is ``q[q_order[i]]``. A chain read from its other end
+  (:mod:`ftamp.robots.two_ended`) has its joints in reverse order in pinocchio, but the same
+  public ``q``; ``lower``, ``upper``, ``joint_names``, Jacobian columns are all in public order.
 """
 
 from __future__ import annotations
@@ -93,15 +97,16 @@ class Kinematics:
         self.robot = robot
         self.q = q.copy()
         self.q.flags.writeable = False
+        self._qp = self.q if robot.q_order is None else self.q[robot.q_order]
         self._jacobians = False
         self._compute()
 
     def _compute(self) -> None:
         r = self.robot
         if self._jacobians:
-            pin.computeJointJacobians(r.model, r.data, self.q)
+            pin.computeJointJacobians(r.model, r.data, self._qp)
         else:
-            pin.forwardKinematics(r.model, r.data, self.q)
+            pin.forwardKinematics(r.model, r.data, self._qp)
         pin.updateFramePlacements(r.model, r.data)
         r._owner = self
         r._owner_jac = self._jacobians
@@ -127,7 +132,7 @@ class Kinematics:
         """6×nq ``LOCAL_WORLD_ALIGNED`` Jacobian of a frame (linear first)."""
         fid = self.robot.frame_id(frame) if isinstance(frame, str) else frame
         data = self._data(jacobians=True)
-        return np.array(pin.getFrameJacobian(self.robot.model, data, fid, _LWA))
+        return self.robot._public_columns(np.array(pin.getFrameJacobian(self.robot.model, data, fid, _LWA)))
 
     def collision_poses(self) -> tuple[np.ndarray, np.ndarray]:
         """World positions ``(N,3)`` and rotations ``(N,3,3)`` of ``robot.collision_bodies``."""
@@ -153,6 +158,8 @@ class Kinematics:
         J = np.empty((len(pos), 6, self.robot.nq))
         for k, fid in enumerate(self.robot._body_frame_ids):
             J[k] = pin.getFrameJacobian(model, data, fid, _LWA)
+        if self.robot.q_order is not None:
+            J = self.robot._public_columns(J)
         return pos, rot, J
 
     def __repr__(self) -> str:
@@ -168,7 +175,7 @@ class RobotModel:
     def __init__(self, name: str, model: pin.Model, collision_model: pin.GeometryModel, *,
                  source: str, base_pose: pin.SE3, gripper_frame: str | None = None,
                  collision_bodies: Sequence[CollisionBody] = (), home=None,
-                 package_dirs: Sequence[str] = ()) -> None:
+                 package_dirs: Sequence[str] = (), q_order: Sequence[int] | None = None) -> None:
         for j in range(1, model.njoints):
             if model.joints[j].nq != 1 or model.joints[j].nv != 1:
                 raise RobotModelError("only 1-dof joints are supported after locking",
@@ -179,10 +186,19 @@ class RobotModel:
         self.base_pose = pin.SE3(base_pose)
         self.model = model
         self.collision_model = collision_model
-        self.joint_names: tuple[str, ...] = tuple(model.names[1:])
-        self.lower = np.array(model.lowerPositionLimit, dtype=float)
-        self.upper = np.array(model.upperPositionLimit, dtype=float)
-        self.velocity_limit = np.array(model.velocityLimit, dtype=float)
+        self.q_order: np.ndarray | None = None
+        if q_order is not None:
+            order = np.asarray(q_order, dtype=int).reshape(-1)
+            if sorted(order.tolist()) != list(range(model.nq)):
+                raise RobotModelError(f"q_order must be a permutation of 0..{model.nq - 1}",
+                                      source=source, field="q_order", value=order.tolist())
+            if not np.array_equal(order, np.arange(model.nq)):
+                self.q_order = order
+                self.q_order.flags.writeable = False
+        self.joint_names: tuple[str, ...] = tuple(self._public(np.array(model.names[1:], dtype=object)))
+        self.lower = self._public(np.array(model.lowerPositionLimit, dtype=float))
+        self.upper = self._public(np.array(model.upperPositionLimit, dtype=float))
+        self.velocity_limit = self._public(np.array(model.velocityLimit, dtype=float))
         self.gripper_frame = gripper_frame
         if gripper_frame is not None:
             self.frame_id(gripper_frame)
@@ -199,6 +215,27 @@ class RobotModel:
         self._convex: list | None = None
         if self.collision_bodies:
             self._compute_self_pairs()
+
+    def _public(self, v: np.ndarray) -> np.ndarray:
+        """A per-coordinate vector in pinocchio's order, in the public order of ``q``."""
+        if self.q_order is None:
+            return v
+        out = np.empty_like(v)
+        out[self.q_order] = v
+        return out
+
+    def _public_columns(self, J: np.ndarray) -> np.ndarray:
+        """Jacobian columns (last axis) in pinocchio's order, in the public order of ``q``."""
+        if self.q_order is None:
+            return J
+        out = np.empty_like(J)
+        out[..., self.q_order] = J
+        return out
+
+    def pinocchio_q(self, q) -> np.ndarray:
+        """The public ``q`` in the pinocchio model's coordinate order."""
+        q = np.asarray(q, dtype=float).reshape(-1)
+        return q if self.q_order is None else q[self.q_order]
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -218,8 +255,13 @@ class RobotModel:
                        *, source: str, locked_joints: Mapping[str, float] | None = None,
                        gripper_frame: str | None = None,
                        collision_bodies: Sequence[CollisionBody] = (), home=None,
-                       package_dirs: Sequence[str] = ()) -> "RobotModel":
-        """Wrap a full pinocchio model: lock joints, bake the base pose (copies the inputs)."""
+                       package_dirs: Sequence[str] = (), q_order: Sequence[int] | None = None
+                       ) -> "RobotModel":
+        """Wrap a full pinocchio model: lock joints, bake the base pose (copies the inputs).
+        ``q_order`` (see the module docstring) is for a model without locked joints."""
+        if q_order is not None and locked_joints:
+            raise RobotModelError("q_order and locked_joints cannot be combined", source=source,
+                                  field="q_order", value=list(q_order))
         model = pin.Model(model)
         geom = geom.copy()
         if locked_joints:
@@ -239,7 +281,8 @@ class RobotModel:
         base = pin.SE3.Identity() if base_pose is None else as_se3(base_pose)
         _bake_base_pose(model, [geom], base)
         return cls(name, model, geom, source=source, base_pose=base, gripper_frame=gripper_frame,
-                   collision_bodies=collision_bodies, home=home, package_dirs=package_dirs)
+                   collision_bodies=collision_bodies, home=home, package_dirs=package_dirs,
+                   q_order=q_order)
 
     def _add_collision_bodies(self, bodies: Sequence[CollisionBody]) -> None:
         names = set()
@@ -329,7 +372,7 @@ class RobotModel:
 
     def neutral(self) -> np.ndarray:
         """``pin.neutral`` clipped into the joint limits."""
-        return np.clip(np.asarray(pin.neutral(self.model), dtype=float), self.lower, self.upper)
+        return np.clip(self._public(np.asarray(pin.neutral(self.model), dtype=float)), self.lower, self.upper)
 
     def random_configuration(self, rng: np.random.Generator) -> np.ndarray:
         """Uniform sample inside the joint limits (deterministic for a seeded ``rng``)."""
@@ -407,7 +450,7 @@ class RobotModel:
             raise InvalidValueError(f"configuration of robot '{self.name}' needs {self.nq} entries",
                                     field="q", value=q.shape)
         data = self._mesh_data
-        pin.forwardKinematics(self.model, data, q)
+        pin.forwardKinematics(self.model, data, self.pinocchio_q(q))
         pin.updateGeometryPlacements(self.model, data, self.collision_model, self._geom_data)
         oMg = self._geom_data.oMg
         Ms = [(np.asarray(pose[:3, :3]), np.asarray(pose[:3, 3]))
