@@ -26,9 +26,10 @@ def field_graphs():
 def test_the_derived_rule_sets():
     assert STUTTER_SAFE_RULES == {"ref_init", "ref_robot", "equal", "kin", "grasp", "pose",
                                   "collision", "self_collision", "base_fixed", "push_contact",
-                                  "push_support", "push_direction", "stability"}
-    assert STUTTER_TIES == {"equal", "base_fixed"}
-    assert TWO_STEP_RULES == {"equal", "kin", "base_fixed"}
+                                  "push_support", "push_direction", "stability",
+                                  "anchor_pose", "anchor_equal", "climb"}
+    assert STUTTER_TIES == {"equal", "base_fixed", "anchor_equal"}
+    assert TWO_STEP_RULES == {"equal", "kin", "base_fixed", "anchor_equal", "climb"}
     assert COLLISION_RULES == {"collision", "self_collision", "traj_collision", "self_traj_collision"}
     assert TRAJECTORY_RULES == {"traj", "traj_push_support", "traj_collision", "self_traj_collision"}
     assert COLLISION_TYPES == ("Collision",) and TIME_TYPES == ("Equal",)

@@ -50,12 +50,47 @@ class Chains:
             T = self.w.surfaces[parent].pose
             return (Const(T[:3, :3], T[:3, 3], parent),)
         if parent in self.w.robots:
-            ent = self.w.robots[parent]
-            return (RobotFrame(ent.model, self._configuration(parent, k, waypoint), ent.gripper_frame),)
+            return self.gripper_chain(parent, k, facts, waypoint)
         if parent in self.w.objects:
             self._check_acyclic(parent, x, k)
             return self.chain(parent, k, facts, waypoint)
         raise KeyError(parent)
+
+    def root(self, r: str, k: int, facts: Facts | None = None):
+        """(chain of the robot's root, the model rooted there) at step k: ``((), model)`` for a
+        robot with a fixed or planar base and for a two-ended robot standing where it started;
+        after a climb, the chain of the support and the anchor variable (the standing end's
+        pose on it) with the model rooted at the standing end. Records the facts; None when
+        the (partial) state does not decide it."""
+        ent = self.w.robots[r]
+        if ent.two_ended is None:
+            return (), ent.model
+        a = self.d.anchor(r, self.states[k])
+        if a is None:
+            return None
+        support, end = a
+        if r in self.d.climb_targets and facts is not None:
+            facts.note(k, f"anchor_{r}", support)
+            facts.note(k, f"foot_{r}", end)
+        if support == f"{r}_init":
+            return (), ent.model
+        if support in self.w.surfaces:
+            T = self.w.surfaces[support].pose
+            pre = (Const(T[:3, :3], T[:3, 3], support),)
+        else:
+            pre = self.chain(support, k, facts if facts is not None else Facts())
+            if pre is None:
+                return None
+        return pre + (PoseVar(self.vars.anchorvar(r, k)),), ent.two_ended.models[end]
+
+    def gripper_chain(self, r: str, k: int, facts: Facts, waypoint: int | None = None):
+        """The world-pose chain of robot r's gripper frame at step k (a two-ended robot: its
+        free end); None if undetermined."""
+        rt = self.root(r, k, facts)
+        if rt is None:
+            return None
+        pre, model = rt
+        return pre + (RobotFrame(model, self._configuration(r, k, waypoint), model.gripper_frame),)
 
     def _check_acyclic(self, parent: str, x: str, k: int) -> None:
         """A cycle of parents would recurse forever: refuse it."""
@@ -67,18 +102,26 @@ class Chains:
             seen.add(p)
             p = self.states[k].get(f"parent_{p}")
 
-    def robot_bodies(self, r: str, k: int, skip=(), waypoint: int | None = None) -> list[Body]:
-        """The collision bodies of robot r at step k (or a waypoint), except those in ``skip``."""
+    def robot_bodies(self, r: str, k: int, skip=(), waypoint: int | None = None,
+                     facts: Facts | None = None) -> list[Body] | None:
+        """The collision bodies of robot r at step k (or a waypoint), except those in ``skip``,
+        on the chain of its root there (:meth:`root`; records its facts in ``facts``); None
+        when the root is undetermined (a two-ended robot's anchor in a partial state)."""
         ent = self.w.robots[r]
         key = self._configuration(r, k, waypoint)
+        rt = self.root(r, k, facts)
+        if rt is None:
+            return None
+        pre, model = rt
+        sig = tuple(getattr(e, "key", None) or getattr(e, "name", "") for e in pre)
         out = []
-        for b in ent.model.collision_bodies:
+        for b in model.collision_bodies:
             if b.name in skip:
                 continue
-            ck = ("robot", r, key, b.name)
+            ck = ("robot", r, key, b.name) + ((sig, id(model)) if pre else ())
             body = self._bodies.get(ck)
             if body is None:
-                body = Body((RobotFrame(ent.model, key, f"collision/{b.name}"),), b.shape, f"{r}/{b.name}")
+                body = Body(pre + (RobotFrame(model, key, f"collision/{b.name}"),), b.shape, f"{r}/{b.name}")
                 self._bodies[ck] = body
             out.append(body)
         return out

@@ -48,7 +48,7 @@ class CollisionPairs:
     def _body_reach(self, r: str, bodies) -> np.ndarray | None:
         """Reach bound per given body of robot r (None for mobile robots: no fixed base)."""
         ent = self.w.robots[r]
-        if ent.mobile:
+        if ent.mobile or ent.two_ended is not None:   # no fixed base: no bound
             return None
         full = ent.model.body_reach_bounds
         idx = {b.name: i for i, b in enumerate(ent.model.collision_bodies)}
@@ -82,7 +82,7 @@ class CollisionPairs:
         """During a phase, object x rests (its pose is keyframe k's); with reference values
         (the solved keyframes) skip robot r's waypoint collisions with it when no body of r can
         come near: |object − base| > reach bound of r + object radius + margin + 5 cm."""
-        if self.reference is None or self.w.robots[r].mobile:
+        if self.reference is None or self.w.robots[r].mobile or self.w.robots[r].two_ended is not None:
             return False
         pos = self._world_position(x, k)
         if pos is None:

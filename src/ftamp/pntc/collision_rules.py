@@ -35,18 +35,22 @@ def margin(ctx: Context, site: Site) -> float:
     return m
 
 
-def _bodies(ctx: Context, r: str, site: Site, skip=()):
-    return ctx.chains.robot_bodies(r, site.k, skip=skip, waypoint=site.waypoint)
+def _bodies(ctx: Context, r: str, site: Site, skip=(), facts: Facts | None = None):
+    """Robot r's bodies at the site (None: its root undetermined), its root's facts in ``facts``."""
+    return ctx.chains.robot_bodies(r, site.k, skip=skip, waypoint=site.waypoint, facts=facts)
 
 
 def self_collision(ctx: Context, site: Site, r: str) -> Emitted:
     """Robot r's bodies with each other (the model's self-collision pairs)."""
     if not ctx.opt.self_collision:
         return
-    bodies = _bodies(ctx, r, site)
+    facts = Facts()
+    bodies = _bodies(ctx, r, site, facts=facts)
+    if bodies is None:
+        return
     yield (Collision(bodies, bodies, ctx.opt.self_collision_margin,
                      pairs=ctx.w.robots[r].model.self_collision_pairs,
-                     entities=(r, r), name=f"SelfCollision({r}@{site.tag})"), Facts())
+                     entities=(r, r), name=f"SelfCollision({r}@{site.tag})"), facts)
 
 
 def robot_static(ctx: Context, site: Site, r: str) -> Emitted:
@@ -55,22 +59,28 @@ def robot_static(ctx: Context, site: Site, r: str) -> Emitted:
     if not static:
         return
     m = margin(ctx, site)
-    bodies = _bodies(ctx, r, site, skip=ctx.w.robots[r].mount_bodies)
+    facts = Facts()
+    bodies = _bodies(ctx, r, site, skip=ctx.w.robots[r].mount_bodies, facts=facts)
+    if bodies is None:
+        return
     pairs = ctx.pairs.reachable_pairs(r, bodies, static, m)  # None: no bound, all pairs
     if pairs is None or pairs:
         yield (Collision(bodies, static, m, pairs=pairs, entities=(r, "static"),
-                         name=f"Collision({r},static@{site.tag})"), Facts())
+                         name=f"Collision({r},static@{site.tag})"), facts)
 
 
 def robot_robot(ctx: Context, site: Site, pair: tuple[str, str]) -> Emitted:
     """Two robots' bodies, the pairs their reach bounds allow."""
     r, r2 = pair
     m = margin(ctx, site)
-    ba, bb = _bodies(ctx, r, site), _bodies(ctx, r2, site)
+    facts = Facts()
+    ba, bb = _bodies(ctx, r, site, facts=facts), _bodies(ctx, r2, site, facts=facts)
+    if ba is None or bb is None:
+        return
     pairs = ctx.pairs.robot_robot_pairs(r, r2, ba, bb, m)
     if pairs is None or pairs:
         yield (Collision(ba, bb, m, pairs=pairs, entities=(r, r2),
-                         name=f"Collision({r},{r2}@{site.tag})"), Facts())
+                         name=f"Collision({r},{r2}@{site.tag})"), facts)
 
 
 def object_collisions(ctx: Context, site: Site, x: str) -> Emitted:
@@ -88,8 +98,11 @@ def object_collisions(ctx: Context, site: Site, x: str) -> Emitted:
         if site.waypoint is not None and not moving and ctx.pairs.out_of_reach(r, x, k):
             continue
         skip = w.robots[r].hand_bodies if r in contacts else ()
-        yield (Collision(_bodies(ctx, r, site, skip=skip), ob, m, entities=(r, x),
-                         name=f"Collision({r},{x}@{site.tag})"), facts.copy())
+        f = facts.copy()
+        rb = _bodies(ctx, r, site, skip=skip, facts=f)
+        if rb is None:
+            continue
+        yield (Collision(rb, ob, m, entities=(r, x), name=f"Collision({r},{x}@{site.tag})"), f)
     static = ctx.chains.static_bodies(exclude=contacts) if moving else None
     if static:
         yield (Collision(ob, static, m, entities=(x, "static"), name=f"Collision({x},static@{site.tag})"),

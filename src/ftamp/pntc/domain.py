@@ -31,6 +31,13 @@ effects, so A* on lmcut stays available), and taking Y off a block P asks for ``
 (the chains carry it). An object that starts on a block Y sits at its initial world pose
 (``X_init``), not in Y's frame, until picked; ``moved_X ∈ {no, yes}`` records that first pick,
 and Y may be picked with a stack only after it.
+
+Two-ended robots that may climb (``climbers``; :mod:`ftamp.robots.two_ended`): ``anchor_R`` is
+what R stands on (``R_init``: its initial world pose; a placeable surface or block) and
+``foot_R`` which of its two ends stands there. ``climb R E P S`` (R free) puts the free end E
+on S and lets the standing end go: ``anchor_R`` P → S, ``foot_R`` → E. A block stood on has
+``clear_S = stood`` (nothing is placed on it, it is not picked), given back when R leaves it.
+The free end is the gripper.
 """
 
 from __future__ import annotations
@@ -70,6 +77,9 @@ class DomainOptions:
     moving_bases: tuple[str, ...] = ()
     #: pushable objects and the sticks that may push them: ((X, (S, ...)), ...)
     push_pairs: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    #: two-ended robots that may climb, each with the supports it may stand on (None: every
+    #: placeable surface and support block): ((R, (S, ...) | None), ...)
+    climbers: tuple[tuple[str, tuple[str, ...] | None], ...] = ()
 
 
 @dataclass(eq=False)
@@ -97,6 +107,22 @@ class Domain:
                     raise UnknownNameError("unknown object", field="push_pairs", value=n)
             self.push_tools[xo] = tuple(t for t in tools if t != xo)
         self.tools = sorted({t for ts in self.push_tools.values() for t in ts})
+        #: climbing robot -> the supports it may stand on (surfaces, then blocks)
+        self.climb_targets: dict[str, tuple[str, ...]] = {}
+        for r, targets in self.options.climbers:
+            ent = w.robots.get(r)
+            if ent is None or ent.two_ended is None:
+                raise UnknownNameError("not a two-ended robot", field="climbers", value=r)
+            allowed = self.surfaces + self.supports
+            if targets is not None:
+                for t in targets:
+                    if t not in allowed:
+                        raise UnknownNameError("not a placeable surface or support block",
+                                               field="actions.climb.targets", value=t)
+                allowed = [t for t in allowed if t in targets]
+            self.climb_targets[r] = tuple(allowed)
+        self.stood_on = sorted({t for ts in self.climb_targets.values() for t in ts
+                                if t in self.supports})
         self.task = self._build_task()
 
     # -- SAS+ ---------------------------------------------------------------------------------
@@ -119,7 +145,8 @@ class Domain:
                              field="pick_stacks", value=True)
         held_vals = [] if self.options.place_on_held else ["held"] + (["stack"] if stacks else [])
         for y in self.supports:
-            b.add_variable(f"clear_{y}", ["yes", "no"] + held_vals)
+            b.add_variable(f"clear_{y}", ["yes", "no"] + held_vals
+                           + (["stood"] if y in self.stood_on else []))
         singles = list(self.options.single_surfaces)
         for sname in singles:
             if sname not in w.surfaces:
@@ -132,6 +159,9 @@ class Domain:
             b.add_variable(f"base_{r}", ["parked", "moving"])
         for t in self.tools:
             b.add_variable(f"tool_{t}", ["idle", "busy"])
+        for r, targets in self.climb_targets.items():
+            b.add_variable(f"anchor_{r}", [f"{r}_init"] + list(targets))
+            b.add_variable(f"foot_{r}", list(w.robots[r].ends))
         # holding stacks: an object that starts on a block keeps its initial (world) pose until
         # picked, so that block is picked, with or without a stack, only after it left
         on_block = {}
@@ -147,10 +177,12 @@ class Domain:
         init.update({f"base_{r}": "parked" for r in bases})
         init.update({f"tool_{t}": "idle" for t in self.tools})
         init.update({f"moved_{x}": "no" for x in on_block})
+        init.update({f"anchor_{r}": f"{r}_init" for r in self.climb_targets})
+        init.update({f"foot_{r}": w.robots[r].anchor_end for r in self.climb_targets})
         b.set_init(init)
         goal = {}
         for k, v in self.goal.items():
-            var = k if k.startswith(("parent_", "robot_", "clear_", "tool_")) else f"parent_{k}"
+            var = k if k.startswith(("parent_", "robot_", "clear_", "tool_", "anchor_", "foot_")) else f"parent_{k}"
             goal[var] = v
         try:
             b.set_goal(goal)
@@ -221,6 +253,7 @@ class Domain:
                                                 f"robot_{r2}": "full"})
         if "push" in acts:
             self._push_operators(b, allows, limited, parked)
+        self._climb_operators(b)
         for r in bases:
             b.add_operator(f"start_move {r}", pre={f"base_{r}": "parked"}, eff={f"base_{r}": "moving"})
             b.add_operator(f"end_move {r}", pre={f"base_{r}": "moving"}, eff={f"base_{r}": "parked"})
@@ -254,6 +287,41 @@ class Domain:
                             pre[f"clear_{t}"] = "yes"
                             eff[f"clear_{t}"] = "no"
                         b.add_operator(f"push_end {x} {r} {s} {t}", pre=pre, eff=eff)
+
+    def _climb_operators(self, b) -> None:
+        """``climb R E P S``: free end E of R onto S, R standing on P before (see the module
+        docstring)."""
+        w = self.world
+        for r, targets in self.climb_targets.items():
+            ends = w.robots[r].ends
+            for e in ends:
+                other = ends[1] if e == ends[0] else ends[0]
+                for p in [f"{r}_init"] + list(targets):
+                    for s in targets:
+                        if s == p and s in self.supports:
+                            continue     # a block: one foot at a time
+                        pre = {f"anchor_{r}": p, f"foot_{r}": other, f"robot_{r}": "free"}
+                        eff = {f"anchor_{r}": s, f"foot_{r}": e}
+                        if s in self.supports and s != p:
+                            pre[f"clear_{s}"] = "yes"
+                            eff[f"clear_{s}"] = "stood"
+                        if p in self.supports and s != p:
+                            pre[f"clear_{p}"] = "stood"
+                            eff[f"clear_{p}"] = "yes"
+                        b.add_operator(f"climb {r} {e} {p} {s}", pre=pre, eff=eff)
+
+    def anchor(self, r: str, state: State) -> tuple[str, str] | None:
+        """(support or ``R_init``, standing end) of robot r in a (partial) state; for a robot
+        that never climbs its start; None when the state does not decide it."""
+        ent = self.world.robots[r]
+        if ent.two_ended is None:
+            return None
+        if r not in self.climb_targets:
+            return f"{r}_init", ent.anchor_end
+        a, f = state.get(f"anchor_{r}"), state.get(f"foot_{r}")
+        if a is None or f is None:
+            return None
+        return a, f
 
     def push_start_support(self, x: str, p: str) -> str | None:
         """The surface X slides on when a push starts from parent value p (None: not a start)."""

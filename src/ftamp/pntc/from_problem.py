@@ -8,7 +8,7 @@ import pinocchio as pin
 from ftamp.errors import ProblemFileError
 from ftamp.pntc.domain import Domain, DomainOptions
 from ftamp.pntc.world import MovableObject, Obstacle, RobotEntity, Surface, World
-from ftamp.robots import RobotModel, mobile_panda, panda
+from ftamp.robots import RobotModel, climber, mobile_panda, panda, two_ended
 
 __all__ = ["world_from_problem", "domain_from_problem"]
 
@@ -34,6 +34,23 @@ def _robot(spec, source) -> RobotEntity:
         arm = np.asarray(spec.q_home, dtype=float) if spec.q_home is not None else model.home[3:]
         q = np.concatenate([[base[0, 3], base[1, 3], yaw], arm])
         mobile = True
+    elif spec.kind == "two_ended":
+        from ftamp.errors import RobotModelError
+        try:
+            te = (climber(spec.name) if spec.urdf is None
+                  else two_ended(spec.urdf, spec.name, spec.ends))
+        except RobotModelError as e:
+            raise ProblemFileError(str(e), source=source, field=f"robots.{spec.name}.ends",
+                                   value=list(spec.ends)) from None
+        model = te.anchored_at(spec.anchor_end, _se3(base))
+        q = np.asarray(spec.q_home if spec.q_home is not None else model.home, dtype=float)
+        if q.size != model.nq:
+            raise ProblemFileError(f"q_init needs {model.nq} values", source=source,
+                                   field=f"robots.{spec.name}.q_init", value=q.tolist())
+        # the end frames are contact pads beyond the end links' bodies: nothing is exempt
+        return RobotEntity(spec.name, model, np.clip(q, model.lower, model.upper), False,
+                           hand_bodies=(), mount_bodies=(), two_ended=te,
+                           anchor_end=spec.anchor_end, anchor_pose=base.copy())
     else:
         model = RobotModel.from_urdf(spec.urdf, spec.name, _se3(base),
                                      gripper_frame=spec.gripper_frame)
@@ -114,7 +131,12 @@ def domain_from_problem(problem, world: World | None = None) -> Domain:
     if move is not None:
         bases = tuple(r for r, e in world.robots.items() if e.mobile and move.allows(r))
     pick = acts.get("pick")
-    opts = DomainOptions(actions=tuple(acts), allows=allows,
+    climb = acts.get("climb")
+    climbers: tuple = ()
+    if climb is not None:
+        climbers = tuple((r, climb.targets) for r, e in world.robots.items()
+                         if e.two_ended is not None and climb.allows(r))
+    opts = DomainOptions(climbers=climbers, actions=tuple(acts), allows=allows,
                          pick_stacks=pick is not None and pick.stacks,
                          place_targets=None if place is None else place.targets,
                          single_surfaces=tuple(singles), moving_bases=bases,

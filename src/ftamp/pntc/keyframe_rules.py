@@ -11,7 +11,7 @@ from collections.abc import Iterator
 import numpy as np
 import pinocchio as pin
 
-from ftamp.constraints import Const, Kin, PartialEqual, PlaceOn, PoseVar
+from ftamp.constraints import Const, Kin, PartialEqual, PlaceOn, PoseVar, RobotFrame
 from ftamp.constraints.stability import StableStack
 from ftamp.nlp import Equal, Factor, Ref
 from ftamp.pntc.context import Context
@@ -20,7 +20,12 @@ from ftamp.pntc.geometry import object_extents
 from ftamp.pntc.site import Site
 
 __all__ = ["parent_kind", "ref_robot", "ref_init", "grasp", "pose", "stability", "objects_on",
-           "stack_above", "base_fixed", "equal", "kin", "kin_variant"]
+           "stack_above", "base_fixed", "equal", "kin", "kin_variant", "anchor_pose",
+           "anchor_equal", "climb", "FOOT_PAD"]
+
+#: [m] the size of a two-ended robot's standing pad (its end frame at the centre of its bottom
+#: face): what must fit on the support's top face
+FOOT_PAD = (0.08, 0.08, 0.0)
 
 Emitted = Iterator[tuple[Factor, Facts]]
 
@@ -87,7 +92,7 @@ def objects_on(ctx: Context, z: str, k: int, facts: Facts) -> list[str] | None:
     starts = [y for y, o in w.objects.items() if o.init_support == z and y != z]
     var = f"clear_{z}"
     clear = s.get(var) if z in ctx.d.supports else None
-    if clear in ("yes", "held"):
+    if clear in ("yes", "held", "stood"):
         facts.note(k, var, clear)
         return []
     if z in ctx.d.supports and clear is None:
@@ -228,3 +233,63 @@ def kin_variant(ctx: Context, x: str, p: str, p2: str) -> str:
     if p2 in R:
         return "handover" if p in R else "pick"
     return "place_on" if p2 in ctx.w.objects else "place"
+
+
+def _anchor_facts(r: str, k: int, a: tuple[str, str]) -> Facts:
+    return Facts({k: {f"anchor_{r}": a[0], f"foot_{r}": a[1]}})
+
+
+def anchor_pose(ctx: Context, site: Site, item: tuple[str, tuple[str, str]]) -> Emitted:
+    """anchor_R = S (not R_init): R's standing end rests flat on S's top face (its frame
+    upright, origin on the face, the pad inside it)."""
+    r, a = item
+    if a[0] == f"{r}_init":
+        return
+    k = site.k
+    yield (PlaceOn(ctx.vars.anchorvar(r, k), FOOT_PAD, ctx.w.support_shape(a[0]).size, entity=r,
+                   support=a[0], name=f"Stand({r}_anchor_{k} on {a[0]})"), _anchor_facts(r, k, a))
+
+
+def anchor_equal(ctx: Context, site: Site, item: tuple[str, tuple[str, str], tuple[str, str]]) -> Emitted:
+    """anchor_R and foot_R unchanged (not R_init): the standing end keeps its pose on S."""
+    r, a, a2 = item
+    if a != a2 or a[0] == f"{r}_init":
+        return
+    k = site.k
+    yield (Equal(ctx.vars.anchorvar(r, k), ctx.vars.anchorvar(r, k + 1), 6,
+                 name=f"Equal({r}_anchor_{k},{r}_anchor_{k+1})"),
+           _anchor_facts(r, k, a).merged(_anchor_facts(r, k + 1, a2)))
+
+
+def climb(ctx: Context, site: Site, item: tuple[str, tuple[str, str], tuple[str, str]]) -> Emitted:
+    """anchor_R = P with end E0 standing at k, S with end E1 at k+1: at the climb's
+    configuration q_{k+1} the chain closes — end E1, computed from the old root, is where the
+    new anchor puts it: chain_P(k+1) ⊕ FK_E0(q_{k+1})[E1] = chain_S(k+1) ⊕ anchor_{k+1}."""
+    r, a, a2 = item
+    if a == a2:
+        return
+    k = site.k
+    facts = _anchor_facts(r, k, a).merged(_anchor_facts(r, k + 1, a2))
+    ent = ctx.w.robots[r]
+    q = ctx.vars.qvar(r, k + 1)
+    if a[0] == f"{r}_init":
+        old, model = (), ent.model
+    else:
+        pre = _support_chain(ctx, a[0], k + 1, facts)
+        if pre is None:
+            return
+        old, model = pre + (PoseVar(ctx.vars.anchorvar(r, k)),), ent.two_ended.models[a[1]]
+    new = _support_chain(ctx, a2[0], k + 1, facts)
+    if new is None:
+        return
+    yield (Kin(old + (RobotFrame(model, q, a2[1]),), new + (PoseVar(ctx.vars.anchorvar(r, k + 1)),),
+               variant="climb", entities=(r, a[0], a2[0]),
+               name=f"Kin({r}_anchor_{k}->{r}_anchor_{k+1} climb)"), facts)
+
+
+def _support_chain(ctx: Context, support: str, k: int, facts: Facts):
+    """World-pose chain of a surface's or block's centre frame at step k."""
+    if support in ctx.w.surfaces:
+        T = ctx.w.surfaces[support].pose
+        return (Const(T[:3, :3], T[:3, 3], support),)
+    return ctx.chains.chain(support, k, facts)

@@ -32,6 +32,10 @@ rule                     partial state(s)                          factor
 ``equal``                parent_X = P, parent_X' = P               Equal(x_k, x_{k+1})
 ``kin``                  parent_X = P, parent_X' = P' ≠ P (+ the   Kin(chain_P(k+1) ⊕ x_k =
                          parents of P, P' at k+1 when objects)     chain_P'(k+1) ⊕ x_{k+1})
+``anchor_pose``          anchor_R = S, foot_R = E (S ≠ R_init)     Stand(a_k): E flat on S
+``anchor_equal``         anchor_R, foot_R unchanged (≠ R_init)     Equal(a_k, a_{k+1})
+``climb``                anchor_R, foot_R = P, E → S, E' (+ the    Kin(chain_P ⊕ FK_E(q_{k+1})[E']
+                         parents of P, S at k+1 when blocks)       = chain_S(k+1) ⊕ a_{k+1})
 ``traj``                 — / parents at k (phase k+1)              Boundary, Smoothness,
                                                                    ZeroVelocity
 ``traj_push_support``    as push_support, at k (phase k+1)         WorldPlaceOn at waypoints
@@ -140,6 +144,8 @@ RULES: tuple[Rule, ...] = (
     Rule("stability", "state", _clauses(("parent", keyframe.stability)), ("Stability",),
          "placement: stable: the centre of mass of X and all on it over its support's face",
          **_KEYFRAME),
+    Rule("anchor_pose", "state", _clauses(("anchor", keyframe.anchor_pose)), ("Pose",),
+         "anchor_R = S: R's standing end flat on S's top face", **_KEYFRAME),
     Rule("self_collision", "state", _clauses(("robot", collisions.self_collision)), ("Collision",),
          "each robot with itself", collision=True, **_KEYFRAME),
     Rule("collision", "state", _clauses(*collisions.CLAUSES), ("Collision",),
@@ -153,6 +159,12 @@ RULES: tuple[Rule, ...] = (
          time_consistency=True, **_KEYFRAME),
     Rule("kin", "pair", _clauses(("parent", keyframe.kin)), ("Kin",),
          "parent_X switches: X's world pose is continuous", two_steps=True, switch=True, **_KEYFRAME),
+    Rule("anchor_equal", "pair", _clauses(("anchor", keyframe.anchor_equal)), ("Equal",),
+         "anchor_R unchanged: the standing end keeps its pose on its support", two_steps=True,
+         stutter_tie=True, time_consistency=True, **_KEYFRAME),
+    Rule("climb", "pair", _clauses(("anchor", keyframe.climb)), ("Kin",),
+         "anchor_R switches: the chain closes at the climb", two_steps=True, switch=True,
+         **_KEYFRAME),
     Rule("traj", "phase", _clauses(("robot", trajectory.robot_motion), ("object", trajectory.object_rest)),
          ("Boundary", "Smoothness", "ZeroVelocity"),
          "waypoints from keyframe to keyframe, smooth; objects at rest", trajectory=True),
@@ -214,6 +226,26 @@ def _moved(ctx: Context, site: Site) -> list[tuple[str, str, str]]:
             if s.get(f"parent_{x}") is not None and s2.get(f"parent_{x}") is not None]
 
 
+def _anchors(ctx: Context, site: Site) -> list[tuple[str, tuple[str, str]]]:
+    """(R, (anchor_R, foot_R) at k) for every climbing robot whose anchor is known there."""
+    out = []
+    for r in ctx.d.climb_targets:
+        a = ctx.d.anchor(r, ctx.states[site.k])
+        if a is not None:
+            out.append((r, a))
+    return out
+
+
+def _anchor_moves(ctx: Context, site: Site) -> list[tuple[str, tuple[str, str], tuple[str, str]]]:
+    """(R, anchor at k, anchor at k+1) for every climbing robot whose anchors are known there."""
+    out = []
+    for r in ctx.d.climb_targets:
+        a, a2 = ctx.d.anchor(r, ctx.states[site.k]), ctx.d.anchor(r, ctx.states[site.k + 1])
+        if a is not None and a2 is not None:
+            out.append((r, a, a2))
+    return out
+
+
 def _moving_bases(ctx: Context, site: Site) -> list[str]:
     return list(ctx.d.options.moving_bases)
 
@@ -231,8 +263,9 @@ _COLLISION_STAGES = (Stage("robot", _robots), Stage("robot_pair", _robot_pairs),
 
 #: the stages of each scope, in the order Π runs them at a site
 STAGES: dict[str, tuple[Stage, ...]] = {
-    "state": (Stage("start", _robots), Stage("parent", _placed)) + _COLLISION_STAGES,
-    "pair": (Stage("base", _moving_bases), Stage("parent", _moved)),
+    "state": (Stage("start", _robots), Stage("parent", _placed), Stage("anchor", _anchors))
+             + _COLLISION_STAGES,
+    "pair": (Stage("base", _moving_bases), Stage("parent", _moved), Stage("anchor", _anchor_moves)),
     "phase": (Stage("robot", _robots), Stage("object", _placed), Stage("pushed", _placed)),
     "waypoint": _COLLISION_STAGES,
 }

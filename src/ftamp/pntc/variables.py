@@ -51,6 +51,21 @@ class Variables:
             self._vars[key] = self.nlp.add_variable(v)
         return key
 
+    def anchorvar(self, r: str, k: int) -> str:
+        """Pose of two-ended robot r's standing end relative to its support at keyframe k
+        (the support's centre frame, as an object's pose on it)."""
+        key = f"{r}_anchor_{k}"
+        if key not in self._vars:
+            s = self.states[k]
+            support = s.get(f"anchor_{r}")
+            half = np.asarray(self.w.support_shape(support).size) / 2
+            v = Variable(key, 6, VarType.RELATIVE_POSE, r, k,
+                         init_center=np.array([0.0, 0.0, half[2], 0.0, 0.0, 0.0]),
+                         init_scale=np.array([half[0], half[1], 0.01, 0.05, 0.05, np.pi]),
+                         rotvec_slices=((3, 6),), meta={"anchor": support, "end": s.get(f"foot_{r}")})
+            self._vars[key] = self.nlp.add_variable(v)
+        return key
+
     def _pose_init(self, x, parent, obj):
         """(centre, scale) of the random initial relative pose of x under ``parent``: its
         initial pose; held: at the gripper in a valid grasp orientation; pushed: along the

@@ -28,6 +28,18 @@ class RobotEntity:
     hand_bodies: tuple[str, ...] = ("panda_leftfinger", "panda_rightfinger")
     #: collision body names that never collide with the surface the robot is mounted on
     mount_bodies: tuple[str, ...] = ("panda_link0", "panda_link1")
+    #: a two-ended robot (:class:`~ftamp.robots.two_ended.TwoEndedRobot`): ``model`` is then the
+    #: chain rooted at ``anchor_end`` standing at ``anchor_pose`` (its start), and after a climb
+    #: the chains root ``two_ended.models[end]`` at the end's new support
+    two_ended: object | None = None
+    anchor_end: str | None = None
+    #: world 4×4 of the initial anchor (the standing end's frame at the start)
+    anchor_pose: np.ndarray | None = None
+
+    @property
+    def ends(self) -> tuple[str, ...]:
+        """The two end frames of a two-ended robot (empty for the others)."""
+        return () if self.two_ended is None else tuple(self.two_ended.ends)
 
     @property
     def nq(self) -> int:

@@ -36,15 +36,19 @@ where ``<rotation>`` is at most one of ``yaw: θ``, ``yaw_deg: θ°`` (about z),
 ``<robot>``::
 
     name: <name>
-    kind?: panda | mobile_panda | urdf = panda
+    kind?: panda | mobile_panda | urdf | two_ended = panda
     base?: <pose> = identity     # world pose of the base frame; for mobile_panda the initial
-                                 # x, y, yaw of the planar base (z: base height)
+                                 # x, y, yaw of the planar base (z: base height); for
+                                 # two_ended the world pose of the standing end's frame
     q_init?: [q1, ...]           # arm joints; 7 for the Panda kinds; default: the Panda home
                                  # [0, -0.5, 0, -2.0, 0, 1.6, 0.78]
     urdf?: <path>                # kind urdf only, required there; relative to the file's folder;
                                  # the file must exist
     gripper_frame?: <frame name> # default: the robot model's end effector
     base_limits?: [[xmin, xmax], [ymin, ymax]]   # mobile_panda only; default: unbounded
+    ends?: [<frame>, <frame>]    # two_ended only: its two end frames, root side first;
+                                 # default (no urdf): the built-in climber's [foot_a, foot_b]
+    anchor_end?: <frame>         # two_ended only: the end standing at the start = ends[0]
 
 ``<surface>`` (a static box objects may be placed on) and ``<obstacle>`` (a static box, never a
 support)::
@@ -159,7 +163,8 @@ MAX_NODES = 1_000_000
 
 _TOP = ("format", "name", "description", "robots", "surfaces", "obstacles", "objects", "goal",
         "actions", "plan", "settings")
-_ROBOT = ("name", "kind", "base", "q_init", "urdf", "gripper_frame", "base_limits")
+_ROBOT = ("name", "kind", "base", "q_init", "urdf", "gripper_frame", "base_limits", "ends",
+          "anchor_end")
 _SURFACE = ("name", "size", "pose", "placeable", "color")
 _OBSTACLE = ("name", "size", "pose", "color")
 _OBJECT = ("name", "kind", "size", "init_parent", "init_pose", "color")
@@ -554,7 +559,8 @@ class _Parser:
 
     def robot(self, v: Any, path: str) -> RobotSpec:
         m = self.mapping(v, path, _ROBOT, required=("name",))
-        kw = {k: m[k] for k in ("name", "kind", "q_init", "gripper_frame", "base_limits") if k in m}
+        kw = {k: m[k] for k in ("name", "kind", "q_init", "gripper_frame", "base_limits", "ends",
+                                "anchor_end") if k in m}
         if "base" in m:
             kw["base"] = self.pose(m["base"], f"{path}.base")
         if "urdf" in m:

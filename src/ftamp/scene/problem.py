@@ -53,13 +53,17 @@ __all__ = [
     "pose_to_data", "problem_to_dict", "spec_error", "suggest",
 ]
 
-ROBOT_KINDS = ("panda", "mobile_panda", "urdf")
+ROBOT_KINDS = ("panda", "mobile_panda", "urdf", "two_ended")
+#: the end frames of the built-in two-ended robot (``kind: two_ended`` without ``urdf``)
+CLIMBER_ENDS = ("foot_a", "foot_b")
+#: its joint count
+CLIMBER_DOF = 8
 OBJECT_KINDS = ("block", "ball", "stick")
-ACTION_NAMES = ("pick", "place", "handover", "push", "move")
+ACTION_NAMES = ("pick", "place", "handover", "push", "move", "climb")
 DEFAULT_ACTIONS = ("pick", "place")
 #: the PNTC operators a fixed ``plan`` may name (``ftamp.pntc.domain``)
 PLAN_OPERATORS = ("pick", "place", "handover", "pick_stack", "place_stack", "push_start", "push_end",
-                  "start_move", "end_move")
+                  "start_move", "end_move", "climb")
 GRASP_MODELS = ("top", "two_finger", "touch")
 #: grasp models of an object that ``settings.grasps`` does not list, by object kind
 DEFAULT_GRASPS = {"block": ("top", "two_finger"), "stick": ("two_finger",), "ball": ("touch",)}
@@ -74,6 +78,7 @@ ACTION_FIELDS = {
     "handover": ("robots", "objects", "pairs"),
     "push": ("robots", "objects", "pairs", "tools"),
     "move": ("robots",),
+    "climb": ("robots", "targets"),
 }
 GOAL_ROBOT_VALUES = ("free", "full")
 
@@ -353,6 +358,12 @@ class RobotSpec:
     (absolute, existing) path of the URDF of a ``urdf`` robot; ``gripper_frame`` the name of the
     end-effector frame (None = the robot model's default). ``base_limits`` are
     ``((xmin, xmax), (ymin, ymax))`` of a mobile base (None = unbounded).
+
+    ``two_ended``: a serial chain either end of which can stand while the other acts
+    (:mod:`ftamp.robots.two_ended`); ``urdf`` None is the built-in 8-DOF climber. ``ends`` are
+    the two end frames (root side first; default the climber's ``foot_a``, ``foot_b``),
+    ``anchor_end`` the end that stands at the start (default the first), and ``base`` the
+    world pose of that end's frame. The gripper is always the other end (no ``gripper_frame``).
     """
 
     name: str
@@ -362,6 +373,8 @@ class RobotSpec:
     urdf: str | None = None
     gripper_frame: str | None = None
     base_limits: tuple[tuple[float, float], tuple[float, float]] | None = None
+    ends: tuple[str, str] | None = None
+    anchor_end: str | None = None
 
     def __post_init__(self) -> None:
         check_name(self.name)
@@ -371,11 +384,20 @@ class RobotSpec:
         _pose(self.base, "base")
         if self.q_init is not None:
             n = 7 if self.kind in ("panda", "mobile_panda") else None
+            if self.kind == "two_ended" and self.urdf is None:
+                n = CLIMBER_DOF
             q = _vec(self.q_init, n, "q_init")
             if not q:
                 raise spec_error("must not be empty", "q_init", self.q_init)
             object.__setattr__(self, "q_init", q)
-        if self.kind == "urdf":
+        if self.kind == "two_ended":
+            self._check_two_ended()
+        elif self.ends is not None:
+            raise spec_error("'ends' is only for robots of kind 'two_ended'", "ends", self.ends)
+        elif self.anchor_end is not None:
+            raise spec_error("'anchor_end' is only for robots of kind 'two_ended'", "anchor_end",
+                             self.anchor_end)
+        if self.kind == "urdf" or (self.kind == "two_ended" and self.urdf is not None):
             if self.urdf is None:
                 raise spec_error("a robot of kind 'urdf' needs a 'urdf' path", "urdf")
             path = _opt_str(self.urdf, "urdf")
@@ -384,7 +406,7 @@ class RobotSpec:
                 raise spec_error("URDF file not found", "urdf", self.urdf)
             object.__setattr__(self, "urdf", path)
         elif self.urdf is not None:
-            raise spec_error("'urdf' is only for robots of kind 'urdf'", "urdf", self.urdf)
+            raise spec_error("'urdf' is only for robots of kind 'urdf' or 'two_ended'", "urdf", self.urdf)
         _opt_str(self.gripper_frame, "gripper_frame")
         if self.base_limits is not None:
             if self.kind != "mobile_panda":
@@ -403,6 +425,30 @@ class RobotSpec:
                     raise spec_error("the initial base position is outside base_limits",
                                      f"base_limits[{i}]", list(lim[i]))
             object.__setattr__(self, "base_limits", lim)
+
+    def _check_two_ended(self) -> None:
+        if self.gripper_frame is not None:
+            raise spec_error("a two-ended robot's gripper is the end that does not stand; "
+                             "it takes no 'gripper_frame'", "gripper_frame", self.gripper_frame)
+        if self.ends is None:
+            if self.urdf is not None:
+                raise spec_error("a two-ended robot with its own URDF needs 'ends' (two frame names)",
+                                 "ends")
+            object.__setattr__(self, "ends", CLIMBER_ENDS)
+        ends = self.ends
+        if (not isinstance(ends, (list, tuple)) or len(ends) != 2
+                or not all(isinstance(e, str) and _NAME_RE.match(e) for e in ends) or ends[0] == ends[1]):
+            raise spec_error("must be two distinct frame names [root-side end, other end]", "ends", ends)
+        object.__setattr__(self, "ends", tuple(ends))
+        if self.anchor_end is None:
+            object.__setattr__(self, "anchor_end", self.ends[0])
+        elif self.anchor_end not in self.ends:
+            raise spec_error(f"must be one of the robot's ends {list(self.ends)}"
+                             f"{suggest(self.anchor_end, self.ends)}", "anchor_end", self.anchor_end)
+
+    @property
+    def is_two_ended(self) -> bool:
+        return self.kind == "two_ended"
 
     @property
     def is_mobile(self) -> bool:
@@ -862,6 +908,9 @@ class Problem:
             raise spec_error("must be a list of actions", "plan", self.plan)
         steps = []
         known = set(self._by_name) | {f"{o}_init" for o in self.object_names}
+        for r in self.robots:
+            if r.is_two_ended:       # climb R E P S: an end frame, R_init (where R stood first)
+                known |= set(r.ends) | {f"{r.name}_init"}
         for i, a in enumerate(self.plan):
             if not isinstance(a, str) or not a.split():
                 raise spec_error("an action must be a non-empty string such as 'pick B Q B_init'",
@@ -897,6 +946,9 @@ class Problem:
             if a.name == "move":
                 need(a.robots, "robots", lambda n: is_robot(n) and self._by_name[n].is_mobile,
                      "mobile robot")
+            elif a.name == "climb":
+                need(a.robots, "robots", lambda n: is_robot(n) and self._by_name[n].is_two_ended,
+                     "two-ended robot")
             else:
                 need(a.robots, "robots", is_robot, "robot")
             need(a.objects, "objects", is_obj, "movable object")
@@ -1160,6 +1212,9 @@ def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, 
             rd["gripper_frame"] = r.gripper_frame
         if r.base_limits is not None:
             rd["base_limits"] = [list(b) for b in r.base_limits]
+        if r.is_two_ended:
+            rd["ends"] = list(r.ends)
+            rd["anchor_end"] = r.anchor_end
         robots.append(rd)
     d["robots"] = robots
     if problem.surfaces:
