@@ -21,11 +21,7 @@ from ftamp.pntc.site import Site
 
 __all__ = ["parent_kind", "ref_robot", "ref_init", "grasp", "pose", "stability", "objects_on",
            "stack_above", "base_fixed", "equal", "kin", "kin_variant", "anchor_pose",
-           "anchor_equal", "climb", "FOOT_PAD"]
-
-#: [m] the size of a two-ended robot's standing pad (its end frame at the centre of its bottom
-#: face): what must fit on the support's top face
-FOOT_PAD = (0.08, 0.08, 0.0)
+           "anchor_equal", "climb"]
 
 Emitted = Iterator[tuple[Factor, Facts]]
 
@@ -241,13 +237,14 @@ def _anchor_facts(r: str, k: int, a: tuple[str, str]) -> Facts:
 
 def anchor_pose(ctx: Context, site: Site, item: tuple[str, tuple[str, str]]) -> Emitted:
     """anchor_R = S (not R_init): R's standing end rests flat on S's top face (its frame
-    upright, origin on the face, the pad inside it)."""
+    upright, origin on the face, its contact pad inside it)."""
     r, a = item
     if a[0] == f"{r}_init":
         return
     k = site.k
-    yield (PlaceOn(ctx.vars.anchorvar(r, k), FOOT_PAD, ctx.w.support_shape(a[0]).size, entity=r,
-                   support=a[0], name=f"Stand({r}_anchor_{k} on {a[0]})"), _anchor_facts(r, k, a))
+    pad = ctx.w.robots[r].two_ended.pad
+    yield (PlaceOn(ctx.vars.anchorvar(r, k), (pad[0], pad[1], 0.0), ctx.w.support_shape(a[0]).size,
+                   inset=None, entity=r, support=a[0], name=f"Stand({r}_anchor_{k} on {a[0]})"), _anchor_facts(r, k, a))
 
 
 def anchor_equal(ctx: Context, site: Site, item: tuple[str, tuple[str, str], tuple[str, str]]) -> Emitted:

@@ -162,6 +162,9 @@ class TwoEndedRobot:
     source: str
     #: end -> (pinocchio model, geometry model, q_order) before the collision bodies' frames
     raw: dict
+    #: [m] side lengths (x, y) of each end's contact pad, centred on its frame: a standing end's
+    #: pad lies inside its support's top face
+    pad: tuple[float, float] = (0.08, 0.08)
 
     def __post_init__(self) -> None:
         if set(self.models) != set(self.ends) or set(self.raw) != set(self.ends):
@@ -196,9 +199,13 @@ class TwoEndedRobot:
 
 
 def two_ended(path: str | os.PathLike, name: str, ends: Sequence[str], *, home=None,
-              package_dirs: Sequence[str | os.PathLike] = ()) -> TwoEndedRobot:
+              package_dirs: Sequence[str | os.PathLike] = (), pad=(0.08, 0.08)) -> TwoEndedRobot:
     """Load a two-ended robot from a serial-chain URDF; ``ends = (frame on the root side, frame
-    on the last joint)``."""
+    on the last joint)``; ``pad``: the contact pads' side lengths."""
+    pad = tuple(float(v) for v in pad)
+    if len(pad) != 2 or min(pad) < 0:
+        raise RobotModelError("pad needs two side lengths >= 0", source=str(path), field="pad",
+                              value=list(pad))
     model, geom, src = load_urdf(path, package_dirs)
     ends = tuple(ends)
     if len(ends) != 2 or ends[0] == ends[1]:
@@ -224,7 +231,7 @@ def two_ended(path: str | os.PathLike, name: str, ends: Sequence[str], *, home=N
                    collision_bodies=bodies, home=a.home, package_dirs=[str(p) for p in package_dirs],
                    q_order=order)
     b.self_collision_pairs = a.self_collision_pairs
-    return TwoEndedRobot(name, ends, {ends[0]: a, ends[1]: b}, src, raw)
+    return TwoEndedRobot(name, ends, {ends[0]: a, ends[1]: b}, src, raw, pad)
 
 
 def _rebase(model: pin.Model, geom: pin.GeometryModel, M: pin.SE3) -> None:

@@ -12,8 +12,9 @@ solve (``ftamp check``, :func:`inspect_initial_state`).
 from ftamp.validate.initial_state import (Finding, InitialStateError, InitialStateReport,
                                           check_initial_state, inspect_initial_state)
 from ftamp.validate.validator import (DEFAULT_MAX_JOINT_STEP, KINDS, ValidationReport,
-                                      ValidationTolerances, Violation, validate_solution)
+                                      ValidationTolerances, Violation, stances,
+                                      validate_solution)
 
 __all__ = ["DEFAULT_MAX_JOINT_STEP", "KINDS", "Finding", "InitialStateError",
            "InitialStateReport", "ValidationReport", "ValidationTolerances", "Violation",
-           "check_initial_state", "inspect_initial_state", "validate_solution"]
+           "check_initial_state", "inspect_initial_state", "stances", "validate_solution"]

@@ -206,13 +206,19 @@ class RobotMeshes:
         self.geoms = geoms
         self.links = tuple(self.model.frames[go.parentFrame].name for go in self.gmodel.geometryObjects)
 
-    def transforms(self, q) -> "PosedMeshes":
-        """The geometries' coal transforms at ``q`` and their bounding spheres' world centres."""
-        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+    def transforms(self, q, world=None) -> "PosedMeshes":
+        """The geometries' coal transforms at ``q`` (the robot's public joint order) and their
+        bounding spheres' world centres; ``world``: a 4×4 the model's frame is placed at (a
+        two-ended robot's standing end), identity when None."""
+        pin.forwardKinematics(self.model, self.data, self.robot.pinocchio_q(q))
         pin.updateGeometryPlacements(self.model, self.data, self.gmodel, self.gdata)
         oMg = self.gdata.oMg
         R = np.array([M.rotation for M in oMg]).reshape(-1, 3, 3)
         t = np.array([M.translation for M in oMg]).reshape(-1, 3)
+        if world is not None:
+            W = np.asarray(world, dtype=float)
+            R = np.einsum("ij,njk->nik", W[:3, :3], R)
+            t = t @ W[:3, :3].T + W[:3, 3]
         c, _ = self.robot.mesh_bounding_spheres()
         return PosedMeshes(_Transforms(R, t), np.einsum("gij,gj->gi", R, c) + t)
 

@@ -53,6 +53,17 @@ Allowed contacts (not reported):
   2 cm of the mount link's origin and under it, at ``q_init``).
 Robot self-collision is not checked (the Panda meshes touch at the joints).
 
+Two-ended robots (``kind: two_ended``; ``climb``): the validator derives where each one stands
+from the replayed states and the keyframes alone — at the start its standing end is at the
+robot's initial pose; at a keyframe where ``anchor_R`` changes, the new standing end's world
+pose is the forward kinematics of the keyframe's configuration through the previous stance;
+afterwards it moves with its support (unchanged on a static one). At every keyframe after a
+climb the standing end must be flat on its support's top face (``stance``: its frame's z axis
+within ``placement_angle`` of the face normal, its origin within ``placement_height`` of the
+face and over it). Every pose, grasp and collision of the robot at a keyframe (and in the phase
+that follows it) is computed from that stance: the chain rooted at the standing end
+(``RobotModel`` of :mod:`ftamp.robots.two_ended`), placed at the stance's world pose.
+
 Distances are exact (coal on the convex hulls) below ``EXACT_BELOW``; a pair whose bounding
 spheres (for a box: the box itself against the mesh's sphere) are farther apart is not sent to
 coal, and the reported minimum distances are exact only when under that value.
@@ -78,7 +89,7 @@ from ftamp.validate.geometry_checks import (RobotMeshes, check_grasp, check_plac
                                             pose_error, shape_distance)
 from ftamp.validate.stability import stack_margins
 
-__all__ = ["DEFAULT_MAX_JOINT_STEP", "ValidationTolerances", "Violation", "ValidationReport",
+__all__ = ["stances", "DEFAULT_MAX_JOINT_STEP", "ValidationTolerances", "Violation", "ValidationReport",
            "validate_solution", "KINDS"]
 
 #: pairs the bounding spheres prove at least this far apart [m] are not measured exactly
@@ -111,7 +122,7 @@ def _distance_bounds(geometry, T: np.ndarray, ia: np.ndarray, ib: np.ndarray) ->
 #: every violation kind the validator reports
 KINDS = ("structure", "status", "plan", "goal", "states", "init_pose", "pose_continuity", "grasp",
          "placement", "stability", "push", "joint_limit", "start", "collision", "trajectory_boundary",
-         "joint_step", "check_error")
+         "joint_step", "stance", "check_error")
 
 
 @dataclass(frozen=True)
@@ -212,6 +223,49 @@ def validate_solution(domain, solution: Solution, tol: ValidationTolerances = Va
 
 
 # ----------------------------------------------------------------------------------------------
+def _support_pose(world, poses: dict, sup: str) -> np.ndarray:
+    """World 4×4 of a surface's or a block's centre frame (a block: from the keyframe's poses)."""
+    if sup in world.surfaces:
+        return world.surfaces[sup].pose
+    T = poses[sup]
+    off = world.objects[sup].shape_offset
+    return T if off is None else T @ off
+
+
+def stances(world, states, Q, P) -> list[dict[str, tuple[str, str, np.ndarray | None]]]:
+    """Where each two-ended robot stands at each keyframe, from the states and the keyframes
+    alone: ``{R: (standing end, support or R_init, world 4×4 of the end's frame)}``, the pose
+    None while R stands where it started (its model has that pose built in). At a keyframe
+    where ``anchor_R`` changes, the new end's pose is the forward kinematics of that keyframe's
+    configuration through the previous stance; afterwards it moves with its support.
+
+    ``states``: the replayed states; ``Q``, ``P``: per keyframe, ``{robot: q}`` and
+    ``{object: world 4×4}``."""
+    out: list[dict] = []
+    for k in range(len(Q)):
+        st = {}
+        for r, e in world.robots.items():
+            if e.two_ended is None:
+                continue
+            s = states[k]
+            sup, end = s.get(f"anchor_{r}", f"{r}_init"), s.get(f"foot_{r}", e.anchor_end)
+            if sup == f"{r}_init":
+                st[r] = (end, sup, None)
+                continue
+            pend, psup, pW = out[k - 1][r] if k > 0 else (e.anchor_end, f"{r}_init", None)
+            if (sup, end) != (psup, pend):      # a climb: the new end, through the old stance
+                model = e.model if pW is None else e.two_ended.models[pend]
+                T = model.fk(Q[k][r]).frame_matrix(end)
+                W = T if pW is None else pW @ T
+            elif sup in world.objects:           # moves with its support
+                W = _support_pose(world, P[k], sup) @ inv(_support_pose(world, P[k - 1], sup)) @ pW
+            else:
+                W = pW
+            st[r] = (end, sup, W)
+        out.append(st)
+    return out
+
+
 def _finite(a) -> bool:
     try:
         return bool(np.all(np.isfinite(np.asarray(a, dtype=float))))
@@ -272,6 +326,7 @@ class _Validator:
         if not self._section(self.parse_keyframes):
             return
         self._section(self.setup_geometry)
+        self._section(self.check_stances)
         self._section(self.check_objects)
         self._section(self.check_stability)
         self._section(self.check_keyframe_limits)
@@ -369,9 +424,10 @@ class _Validator:
         for r, e in w.robots.items():
             m = e.model
             links = {m.model.frames[go.parentFrame].name for go in m.collision_model.geometryObjects}
-            gj = m.model.frames[m.frame_id(e.gripper_frame)].parentJoint if e.gripper_frame else None
+            ends = list(e.ends) or ([e.gripper_frame] if e.gripper_frame else [])
+            gjs = {m.model.frames[m.frame_id(f)].parentJoint for f in ends}
             wrist = {ln for ln in links if m.model.existFrame(ln)
-                     and m.model.frames[m.model.getFrameId(ln)].parentJoint == gj}
+                     and m.model.frames[m.model.getFrameId(ln)].parentJoint in gjs}
             self.hand[r] = set(e.hand_bodies)
             self.wrist[r] = wrist | set(e.hand_bodies)
         self.mount = {}
@@ -388,6 +444,9 @@ class _Validator:
                 if abs(lo[2] - h[2]) <= 0.02 and abs(lo[0]) <= h[0] + 1e-3 and abs(lo[1]) <= h[1] + 1e-3:
                     self.mount[r].add(s)
         self.meshes = {r: RobotMeshes(e.model) for r, e in w.robots.items()} if len(w.robots) > 1 else {}
+        self._stance_meshes: dict = {}
+        # until check_stances runs: every robot as it starts
+        self.stance = [{r: (e.model, None) for r, e in w.robots.items()} for _ in self.Q]
         self.static = [(s, surf.shape, surf.pose) for s, surf in w.surfaces.items()]
         self.static += [(o, ob.shape, ob.pose) for o, ob in w.obstacles.items()]
         self._ent_geom = None
@@ -431,8 +490,38 @@ class _Validator:
         off = self.w.objects[x].shape_offset
         return T if off is None else T @ off
 
-    def gripper_pose(self, r: str, q) -> np.ndarray:
-        return self.w.robots[r].model.fk(q).frame_matrix(self.gripper[r])
+    def gripper_pose(self, r: str, q, k: int) -> np.ndarray:
+        """World pose of r's gripper at q, standing as at keyframe k (a two-ended robot: its
+        free end)."""
+        model, W = self.stance[k][r]
+        T = model.fk(q).frame_matrix(model.gripper_frame or self.gripper[r])
+        return T if W is None else W @ T
+
+    # -- two-ended robots: where they stand -----------------------------------------------------
+    def check_stances(self) -> None:
+        """For every two-ended robot and keyframe: the model rooted at its standing end and
+        that end's world pose (:func:`stances`); ``stance`` violations where it is not flat on
+        its support."""
+        tol = self.tol
+        for k, st in enumerate(stances(self.w, self.S, self.Q, self.P)):
+            for r, (end, sup, W) in st.items():
+                e = self.w.robots[r]
+                if W is None:
+                    continue
+                self.stance[k][r] = (e.two_ended.models[end], W)
+                self.checked["stances"] += 1
+                L = inv(_support_pose(self.w, self.P[k], sup)) @ W
+                half = 0.5 * np.asarray(self.w.support_shape(sup).size)
+                pad = 0.5 * max(e.two_ended.pad)     # the pad inside the face, however turned
+                tilt = float(np.arccos(np.clip(L[2, 2], -1.0, 1.0)))
+                dz = abs(L[2, 3] - half[2])
+                out = max(abs(L[0, 3]) - (half[0] - pad), abs(L[1, 3]) - (half[1] - pad), 0.0)
+                if tilt > tol.placement_angle or dz > tol.placement_height or out > tol.placement_com:
+                    self.add("stance", k, (r, sup), max(tilt - tol.placement_angle,
+                                                         dz - tol.placement_height, out, 0.0),
+                             f"{r} stands on {end} on {sup}: tilted {np.degrees(tilt):.2f} deg, "
+                             f"{dz * 1e3:.1f} mm off the top face, its pad {out * 1e3:.1f} mm "
+                             "outside it")
 
     def carried_poses(self, k0: int, qs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """World poses of all objects with the robots at ``qs``, every object keeping its pose
@@ -447,8 +536,8 @@ class _Validator:
             Tk = self.P[k0][x]
             if p in self.w.robots:
                 if p not in grip_k0:
-                    grip_k0[p] = self.gripper_pose(p, self.Q[k0][p])
-                T = self.gripper_pose(p, qs[p]) @ inv(grip_k0[p]) @ Tk
+                    grip_k0[p] = self.gripper_pose(p, self.Q[k0][p], k0)
+                T = self.gripper_pose(p, qs[p], k0) @ inv(grip_k0[p]) @ Tk
             elif p in self.w.objects and depth < len(self.w.objects):
                 T = pose(p, depth + 1) @ inv(self.P[k0][p]) @ Tk
             else:
@@ -476,7 +565,7 @@ class _Validator:
                                  f"{np.degrees(dr):.2f} deg away from its initial pose")
                 elif p in w.robots:
                     self.checked["grasps"] += 1
-                    G = self.gripper_pose(p, self.Q[k][p])
+                    G = self.gripper_pose(p, self.Q[k][p], k)
                     res, _ = check_grasp(obj.grasps, obj.shape, self.shape_pose(x, T), G,
                                          opening=tol.grasp_opening, axis_angle=tol.grasp_axis_angle,
                                          inside_margin=tol.grasp_inside_margin, center=tol.grasp_center,
@@ -611,14 +700,17 @@ class _Validator:
         return [(x, self.parent(k - 1, x), self.parent(k, x)) for x in self.w.objects
                 if self.parent(k - 1, x) != self.parent(k, x)]
 
-    def _collide(self, qs, poses, links, pairs, record) -> None:
-        """Distances of one configuration; ``record(entities, distance, detail)`` per checked pair."""
+    def _collide(self, qs, poses, links, pairs, record, k_stance: int = 0) -> None:
+        """Distances of one configuration, the robots standing as at keyframe ``k_stance``;
+        ``record(entities, distance, detail)`` per checked pair."""
         w = self.w
         objs = [(x, w.objects[x].shape, self.shape_pose(x, poses[x])) for x in w.objects]
         others = objs + self.static
         for r, q in qs.items():
-            md = w.robots[r].model.mesh_distances(q, [(s, T) for _, s, T in others],
-                                                  exact_below=EXACT_BELOW)
+            model, Wr = self.stance[k_stance][r]
+            Wi = None if Wr is None else inv(Wr)    # the others in the standing end's frame
+            md = model.mesh_distances(q, [(s, T if Wi is None else Wi @ T) for _, s, T in others],
+                                      exact_below=EXACT_BELOW)
             for j, (name, _, _) in enumerate(others):
                 ex = links.get((r, name), set())
                 col = [i for i, ln in enumerate(md.links) if ln not in ex]
@@ -629,15 +721,16 @@ class _Validator:
                 record((r, name), md.d[i, j], md.links[i])
         rs = list(qs)
         if len(rs) > 1:
-            tfs = {r: self.meshes[r].transforms(qs[r]) for r in rs}  # PosedMeshes
+            meshes = {r: self._meshes(r, k_stance) for r in rs}
+            tfs = {r: meshes[r].transforms(qs[r], self.stance[k_stance][r][1]) for r in rs}  # PosedMeshes
             for a in range(len(rs)):
                 for b in range(a + 1, len(rs)):
                     ra, rb = rs[a], rs[b]
-                    d = self.meshes[ra].distances_to(tfs[ra], self.meshes[rb], tfs[rb],
-                                                     exact_below=EXACT_BELOW)
+                    d = meshes[ra].distances_to(tfs[ra], meshes[rb], tfs[rb],
+                                                exact_below=EXACT_BELOW)
                     i, j = np.unravel_index(np.argmin(d), d.shape)
                     self.checked["collision_pairs"] += 1
-                    record((ra, rb), d[i, j], f"{self.meshes[ra].links[i]}/{self.meshes[rb].links[j]}")
+                    record((ra, rb), d[i, j], f"{meshes[ra].links[i]}/{meshes[rb].links[j]}")
         cand = [(a, b) for a, (xa, _, _) in enumerate(objs) for b in range(a + 1, len(others))
                 if frozenset((xa, others[b][0])) not in pairs]
         if not cand:
@@ -650,6 +743,16 @@ class _Validator:
             self.checked["collision_pairs"] += 1
             far = lbs is not None and lbs[n] >= EXACT_BELOW
             record((xa, xb), float(lbs[n]) if far else shape_distance(sa, Ta, sb, Tb), "")
+
+    def _meshes(self, r: str, k: int) -> RobotMeshes:
+        """The exact meshes of robot r standing as at keyframe k."""
+        model = self.stance[k][r][0]
+        if model is self.w.robots[r].model:
+            return self.meshes[r]
+        m = self._stance_meshes.get(id(model))
+        if m is None:
+            m = self._stance_meshes[id(model)] = RobotMeshes(model)
+        return m
 
     def _entity_geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(is a box, half extents, bounding radius) of the objects then the static bodies,
@@ -677,7 +780,7 @@ class _Validator:
                     found[ents] = (d, detail)
 
             self.checked["keyframe_collision_configs"] += 1
-            self._collide(self.Q[k], self.P[k], links, pairs, record)
+            self._collide(self.Q[k], self.P[k], links, pairs, record, k)
             for ents, (d, detail) in found.items():
                 self.add("collision", k, ents, -d, f"{' vs '.join(ents)} penetrate by {-d * 1e3:.1f} mm"
                          f" at keyframe {k}" + (f" ({detail})" if detail else ""))
@@ -825,7 +928,7 @@ class _Validator:
                     f[3], f[4] = min(f[3], t), max(f[4], t)
 
             self.checked["trajectory_collision_configs"] += 1
-            self._collide(qs, poses, links, pairs, record)
+            self._collide(qs, poses, links, pairs, record, k - 1)
         for ents, (d, t, detail, t0, t1) in found.items():
             self.add("collision", k, ents, -d,
                      f"{' vs '.join(ents)} penetrate by up to {-d * 1e3:.1f} mm in the phase to keyframe "

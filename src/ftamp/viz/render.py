@@ -237,7 +237,7 @@ def _parts_of(robot: RobotModel) -> tuple[tuple[_Part, ...], pin.Data]:
 def _robot_world_poses(robot: RobotModel, q: np.ndarray) -> list[np.ndarray]:
     """World 4×4 pose of every drawn geometry of ``robot`` at ``q`` (a private pinocchio Data)."""
     parts, data = _parts_of(robot)
-    pin.forwardKinematics(robot.model, data, q)
+    pin.forwardKinematics(robot.model, data, robot.pinocchio_q(q))
     return [(data.oMi[p.joint] * p.placement).homogeneous for p in parts]
 
 

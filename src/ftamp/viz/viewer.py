@@ -86,12 +86,38 @@ def as_domain(domain_or_problem):
                      value=type(domain_or_problem).__name__)
 
 
-def _gripper(ent, q) -> np.ndarray:
-    frame = ent.gripper_frame
+def _gripper(ent, q, model=None) -> np.ndarray:
+    """World pose of the gripper at q; ``model``: the robot as it stands (a two-ended robot
+    after a climb: rooted at its standing end, its free end the gripper)."""
+    model = ent.model if model is None else model
+    frame = model.gripper_frame
     if frame is None:
         raise InputError("robot has no gripper frame; cannot move held objects",
                          field=f"robots.{ent.name}.gripper_frame", value=None)
-    return np.asarray(ent.model.frame_pose(np.asarray(q, dtype=float), frame).homogeneous)
+    return np.asarray(model.frame_pose(np.asarray(q, dtype=float), frame).homogeneous)
+
+
+def _standing_models(w, sol: Solution) -> list[dict]:
+    """Per keyframe, the model each robot is drawn with: its own, or for a two-ended robot
+    after a climb the chain rooted at its standing end placed where it stands
+    (:func:`ftamp.validate.stances`)."""
+    K = len(sol.keyframes)
+    models = [{r: e.model for r, e in w.robots.items()} for _ in range(K)]
+    if not any(e.two_ended is not None for e in w.robots.values()) or len(sol.states) < K:
+        return models
+    from ftamp.validate import stances
+
+    Q = [{r: np.asarray(kf["robots"][r], dtype=float) for r in w.robots} for kf in sol.keyframes]
+    P = [{x: pose7_to_matrix(kf["objects"][x]) for x in w.objects} for kf in sol.keyframes]
+    cache: dict = {}
+    for k, st in enumerate(stances(w, sol.states, Q, P)):
+        for r, (end, _, W) in st.items():
+            if W is not None:
+                key = (r, end, np.round(W, 12).tobytes())
+                if key not in cache:
+                    cache[key] = w.robots[r].two_ended.anchored_at(end, W)
+                models[k][r] = cache[key]
+    return models
 
 
 def _check(domain, sol: Solution) -> None:
@@ -155,9 +181,10 @@ def solution_frames(domain_or_problem, solution: Solution, *, trajectory: bool =
         return []
     static = _static_bodies(w)
     K = len(sol.keyframes) - 1
+    standing = _standing_models(w, sol)
 
-    def snap(qs: dict, poses: dict, label: str) -> SceneSnapshot:
-        robots = tuple(RobotState(w.robots[r].model, qs[r], ROBOT_RGBA) for r in w.robots)
+    def snap(qs: dict, poses: dict, label: str, k: int) -> SceneSnapshot:
+        robots = tuple(RobotState(standing[k][r], qs[r], ROBOT_RGBA) for r in w.robots)
         bodies = tuple(static) + tuple(_object_body(w.objects[x], poses[x]) for x in w.objects)
         return SceneSnapshot(robots, bodies, label)
 
@@ -167,7 +194,7 @@ def solution_frames(domain_or_problem, solution: Solution, *, trajectory: bool =
         return qs, poses
 
     have_traj = trajectory and len(sol.trajectories) == K and K > 0
-    frames = [Frame(0.0, 0, 0, snap(*keyframe(0), _label(sol, 0, 0)))]
+    frames = [Frame(0.0, 0, 0, snap(*keyframe(0), _label(sol, 0, 0), 0))]
     for k in range(1, K + 1):
         q0, X0 = keyframe(k - 1)
         q1, _ = keyframe(k)
@@ -177,7 +204,7 @@ def solution_frames(domain_or_problem, solution: Solution, *, trajectory: bool =
             for x in w.objects:
                 p = sol.states[k - 1].get(f"parent_{x}")
                 if p in w.robots:
-                    rel = np.linalg.solve(_gripper(w.robots[p], q0[p]), X0[x])
+                    rel = np.linalg.solve(_gripper(w.robots[p], q0[p], standing[k - 1][p]), X0[x])
                     held[x] = (p, rel)
         inner: list[dict] = []
         if have_traj:
@@ -197,9 +224,9 @@ def solution_frames(domain_or_problem, solution: Solution, *, trajectory: bool =
         for t, qs in zip(times, inner):
             poses = dict(X0)
             for x, (r, rel) in held.items():
-                poses[x] = _gripper(w.robots[r], qs[r]) @ rel
-            frames.append(Frame(float(t), k, None, snap(qs, poses, _label(sol, k, None))))
-        frames.append(Frame(float(k), k, k, snap(*keyframe(k), _label(sol, k, k))))
+                poses[x] = _gripper(w.robots[r], qs[r], standing[k - 1][r]) @ rel
+            frames.append(Frame(float(t), k, None, snap(qs, poses, _label(sol, k, None), k - 1)))
+        frames.append(Frame(float(k), k, k, snap(*keyframe(k), _label(sol, k, k), k)))
     return frames
 
 
