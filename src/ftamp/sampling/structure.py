@@ -196,9 +196,23 @@ class AssignmentStructure:
     @classmethod
     def from_nlp(cls, nlp: FactoredNLP, name: str | None = None) -> "AssignmentStructure":
         """Variables (DOF = size) and factors (equality rows = ``n_eq``) of ``nlp``, which
-        should be the compacted one (fixed variables removed, equal ones merged)."""
+        should be the compacted one (fixed variables removed, equal ones merged).
+
+        A unary equality factor identical to an earlier one — same type, same label (its
+        parameters: support, grasp model, …) on the same variable — adds no rows (``n_eq`` 0):
+        merging equal variables leaves one copy per keyframe, e.g. an object's placement on
+        the floor at every keyframe it rests there, and the same rows twice are not two
+        constraints (the thesis' graphs keep one)."""
         vs = [VariableSpec(v.key, v.vtype, int(v.dim)) for v in nlp.variables]
-        fs = [FactorSpec(f.ftype, tuple(f.keys), int(f.n_eq), f.name) for f in nlp.factors]
+        fs, seen = [], set()
+        for f in nlp.factors:
+            n_eq = int(f.n_eq)
+            if n_eq and len(f.keys) == 1:
+                sig = (f.ftype, repr(f.label()), tuple(f.keys))
+                if sig in seen:
+                    n_eq = 0
+                seen.add(sig)
+            fs.append(FactorSpec(f.ftype, tuple(f.keys), n_eq, f.name))
         return cls(vs, fs, nlp.name if name is None else name)
 
     @classmethod
