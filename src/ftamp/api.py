@@ -252,6 +252,7 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
     within the budget is a result (no samples)."""
     from ftamp.pntc.builder import build_graph
     from ftamp.sampling import GenerateConfig, SamplingProblem, UCTPolicy, generate_solutions
+    from ftamp.sampling.transitions import SamplerConfig
     from ftamp.sampling.coverage import cell_sizes, projected_coverage
     from ftamp.solution import solution_from_values
     from ftamp.solvers.given_plan import check_plan
@@ -284,8 +285,12 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
         raise InputError(f"the problem's fixed plan: {e.message}", source=prob.source,
                          field=e.field, value=e.value) from None
     sp = SamplingProblem.from_plan(domain, list(plan), name=prob.name)
+    sampler = SamplerConfig()
+    if prob.settings.sampling_evaluations is not None:
+        sampler = SamplerConfig(nlp=dataclasses.replace(
+            sampler.nlp, max_evaluations=prob.settings.sampling_evaluations))
     res = generate_solutions(sp, UCTPolicy(), GenerateConfig(budget_s=float(time_limit),
-                                                              max_samples=n),
+                                                              max_samples=n, sampler=sampler),
                              seed=seed, progress=progress)
     graph = build_graph(domain, list(plan))
     sols, ok = [], 0

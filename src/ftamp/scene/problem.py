@@ -742,8 +742,14 @@ class Settings:
     #: over its direct support (the thesis' model, which the built-in benchmarks declare)
     placement: str = "stable"
     stability_margin: float = 0.005     #: [m] >= 0, for ``placement: stable``
+    #: the solver evaluations each conditional sampling operation of ``ftamp sample`` may use
+    #: (None: the sampler's default, ``ftamp.sampling.SamplerConfig``)
+    sampling_evaluations: int | None = None
 
     def __post_init__(self) -> None:
+        if self.sampling_evaluations is not None:
+            object.__setattr__(self, "sampling_evaluations",
+                               _int(self.sampling_evaluations, "sampling_evaluations", minimum=1))
         if not isinstance(self.placement, str) or self.placement not in PLACEMENTS:
             raise spec_error(f"unknown placement model{suggest(self.placement, PLACEMENTS)}; one of "
                              f"{list(PLACEMENTS)}", "placement", self.placement)
@@ -1256,4 +1262,6 @@ def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, 
                      "placement": st.placement, "stability_margin": st.stability_margin}
     if st.grasps:
         d["settings"]["grasps"] = {k: list(v) for k, v in st.grasps}
+    if st.sampling_evaluations is not None:
+        d["settings"]["sampling_evaluations"] = st.sampling_evaluations
     return d

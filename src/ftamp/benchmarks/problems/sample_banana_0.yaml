@@ -72,3 +72,4 @@ plan: [pick box W box_init, place box W floor, climb W foot_b W_init box,
 settings:
   placement: centre
   grasps: {box: [touch], banana: [touch]}
+  sampling_evaluations: 2000   # an 8-joint chain needs more than the default 600
