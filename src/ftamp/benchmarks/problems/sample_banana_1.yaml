@@ -13,7 +13,7 @@
 format: ftamp-problem/1
 name: sample_banana_1
 description: >-
-  Banana (sampling), instance 1: the box starts far out (1.3 m) and the post stands between it and the banana.
+  Banana (sampling), instance 1: the banana hangs farther out and the post stands at the robot's left.
 
 robots:
   - name: W
@@ -29,7 +29,7 @@ surfaces:
     color: [0.85, 0.85, 0.85]
   - name: hook
     size: [0.1, 0.1, 0.04]
-    pose: {xyz: [0.55, 0.45, 1.92]}
+    pose: {xyz: [0.75, 0.35, 1.92]}
     placeable: false
     color: [0.3, 0.3, 0.3]
   - name: stand
@@ -40,7 +40,7 @@ surfaces:
 obstacles:
   - name: post
     size: [0.2, 0.2, 0.6]
-    pose: {xyz: [0.95, 0.1, 0.3]}
+    pose: {xyz: [0.3, 0.8, 0.3]}
     color: [0.4, 0.26, 0.13]
 
 objects:
@@ -48,7 +48,7 @@ objects:
     kind: block
     size: [0.3, 0.3, 0.3]
     init_parent: floor
-    init_pose: {at: [1.3, -0.2]}
+    init_pose: {at: [0.9, -0.4]}
     color: [0.8, 0.65, 0.45]
   - name: banana
     kind: block

@@ -13,7 +13,7 @@
 format: ftamp-problem/1
 name: sample_banana_3
 description: >-
-  Banana (sampling), instance 3: the box starts behind the robot, a low wall beside it.
+  Banana (sampling), instance 3: the box starts nearer, a low wall behind the banana's hanging point.
 
 robots:
   - name: W
@@ -39,8 +39,8 @@ surfaces:
 
 obstacles:
   - name: post
-    size: [0.6, 0.08, 0.4]
-    pose: {xyz: [-0.55, -0.75, 0.2]}
+    size: [0.08, 0.6, 0.4]
+    pose: {xyz: [0.95, 0.4, 0.2]}
     color: [0.4, 0.26, 0.13]
 
 objects:
@@ -48,7 +48,7 @@ objects:
     kind: block
     size: [0.3, 0.3, 0.3]
     init_parent: floor
-    init_pose: {at: [-0.9, -0.4]}
+    init_pose: {at: [0.7, -0.6]}
     color: [0.8, 0.65, 0.45]
   - name: banana
     kind: block

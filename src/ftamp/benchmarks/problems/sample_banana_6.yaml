@@ -13,7 +13,7 @@
 format: ftamp-problem/1
 name: sample_banana_6
 description: >-
-  Banana (sampling), instance 6: the goal stand is low and far (0.8 m tall, 1 m from the banana).
+  Banana (sampling), instance 6: the goal stand is lower (0.9 m tall) and behind the banana.
 
 robots:
   - name: W
@@ -33,8 +33,8 @@ surfaces:
     placeable: false
     color: [0.3, 0.3, 0.3]
   - name: stand
-    size: [0.3, 0.3, 0.8]
-    pose: {xyz: [-0.5, -0.6, 0.4]}
+    size: [0.3, 0.3, 0.9]
+    pose: {xyz: [0.1, 0.95, 0.45]}
     color: [1.0, 0.0, 0.0]
 
 obstacles:

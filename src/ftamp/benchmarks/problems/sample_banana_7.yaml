@@ -13,7 +13,7 @@
 format: ftamp-problem/1
 name: sample_banana_7
 description: >-
-  Banana (sampling), instance 7: the box starts turned 45 degrees next to a tall post.
+  Banana (sampling), instance 7: the box starts turned 45 degrees.
 
 robots:
   - name: W
@@ -39,8 +39,8 @@ surfaces:
 
 obstacles:
   - name: post
-    size: [0.2, 0.2, 1.0]
-    pose: {xyz: [0.6, -0.75, 0.5]}
+    size: [0.2, 0.2, 0.6]
+    pose: {xyz: [0.9, 0.6, 0.3]}
     color: [0.4, 0.26, 0.13]
 
 objects:
