@@ -286,9 +286,12 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
                          field=e.field, value=e.value) from None
     sp = SamplingProblem.from_plan(domain, list(plan), name=prob.name)
     sampler = SamplerConfig()
-    if prob.settings.sampling_evaluations is not None:
-        sampler = SamplerConfig(nlp=dataclasses.replace(
-            sampler.nlp, max_evaluations=prob.settings.sampling_evaluations))
+    st = prob.settings
+    if st.sampling_evaluations is not None or st.sampling_init is not None:
+        sampler = SamplerConfig(
+            init=st.sampling_init or sampler.init,
+            nlp=dataclasses.replace(sampler.nlp, max_evaluations=st.sampling_evaluations
+                                    or sampler.nlp.max_evaluations))
     res = generate_solutions(sp, UCTPolicy(), GenerateConfig(budget_s=float(time_limit),
                                                               max_samples=n, sampler=sampler),
                              seed=seed, progress=progress)

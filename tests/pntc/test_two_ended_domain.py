@@ -46,6 +46,8 @@ def _load(d):
     (lambda d: d["actions"]["climb"].update(robots=["box"]), "actions.climb.robots[0]"),
     (lambda d: d["actions"]["climb"].update(targets=["hook"]), "actions.climb.targets[0]"),
     (lambda d: d.update(plan=["climb W foot_c W_init box"]), "plan[0]"),
+    (lambda d: d["settings"].update(sampling_evaluations=0), "settings.sampling_evaluations"),
+    (lambda d: d["settings"].update(sampling_init="random"), "settings.sampling_init"),
 ])
 def test_schema_errors_name_the_field(edit, field):
     d = _raw()
@@ -75,6 +77,7 @@ def test_round_trip(banana):
     r = again.robots[0]
     assert (r.kind, r.ends, r.anchor_end) == ("two_ended", ("foot_a", "foot_b"), "foot_a")
     assert again.plan == p.plan
+    assert (again.settings.sampling_evaluations, again.settings.sampling_init) == (2000, "center")
 
 
 def test_sas_task_climb(banana):

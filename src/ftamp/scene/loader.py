@@ -124,6 +124,8 @@ mapping ``name: {restrictions}`` (``name: {}`` or ``name: null`` for none). Name
     stability_margin?: 0.005     # [m] >= 0, for placement: stable
     sampling_evaluations?: <int> # >= 1: solver evaluations per conditional sampling operation
                                  # of ftamp sample; default: the sampler's (600)
+    sampling_init?: ambient | center  # where those operations start a new variable; default
+                                 # ambient (uniform within finite bounds)
 
 YAML notes: numbers like ``1e-3`` are read as floats (YAML 1.2 rule; PyYAML's 1.1 rule would make
 them strings); duplicate keys are errors; ``yes``/``no``/``on``/``off`` are booleans, so quote such
@@ -174,7 +176,7 @@ _POSE = ("xyz", "yaw", "yaw_deg", "rpy", "rpy_deg", "quat")
 _ROT = ("yaw", "yaw_deg", "rpy", "rpy_deg", "quat")
 _GOAL = ("parents", "robots")
 _SETTINGS = ("collision_margin", "waypoints_per_phase", "grasps", "placement", "stability_margin",
-             "sampling_evaluations")
+             "sampling_evaluations", "sampling_init")
 _NO = object()
 
 

@@ -745,8 +745,14 @@ class Settings:
     #: the solver evaluations each conditional sampling operation of ``ftamp sample`` may use
     #: (None: the sampler's default, ``ftamp.sampling.SamplerConfig``)
     sampling_evaluations: int | None = None
+    #: where a conditional sampling operation of ``ftamp sample`` starts a new variable:
+    #: ``ambient`` (uniform within finite bounds) or ``center`` (its initial centre ± scale,
+    #: e.g. near the robot's initial configuration); None: the sampler's default (ambient)
+    sampling_init: str | None = None
 
     def __post_init__(self) -> None:
+        if self.sampling_init is not None and self.sampling_init not in ("ambient", "center"):
+            raise spec_error("must be 'ambient' or 'center'", "sampling_init", self.sampling_init)
         if self.sampling_evaluations is not None:
             object.__setattr__(self, "sampling_evaluations",
                                _int(self.sampling_evaluations, "sampling_evaluations", minimum=1))
@@ -1264,4 +1270,6 @@ def problem_to_dict(problem: Problem, base_dir: str | None = None) -> dict[str, 
         d["settings"]["grasps"] = {k: list(v) for k, v in st.grasps}
     if st.sampling_evaluations is not None:
         d["settings"]["sampling_evaluations"] = st.sampling_evaluations
+    if st.sampling_init is not None:
+        d["settings"]["sampling_init"] = st.sampling_init
     return d

@@ -73,3 +73,4 @@ settings:
   placement: centre
   grasps: {box: [touch], banana: [touch]}
   sampling_evaluations: 2000   # an 8-joint chain needs more than the default 600
+  sampling_init: center        # near its initial configuration: random 8-joint starts tangle
