@@ -66,3 +66,35 @@ def test_counts_and_one_family():
     assert rows["Stand(W_anchor_3 on box)"] == 3 and rows["Stand(W_anchor_4 on box)"] == 0
     sig = s.signature()
     assert all(problem(i).structure.signature() == sig for i in range(1, 8))
+
+
+@pytest.mark.parametrize("i", range(8))
+def test_the_box_must_be_moved_under_the_banana(i):
+    """Out of reach twice: from where the robot stands at the start, and from the box's top
+    where the box starts. The robot's two ends are never farther apart than its straight
+    length (1.78 m, the sum of its joint offsets), so touching the banana with one end while
+    the other stands there is impossible: the plan must move the box."""
+    import numpy as np
+
+    from ftamp.geometry.distance import signed_distance
+    from ftamp.geometry.shapes import Box, Sphere
+
+    p = named_problem(f"sample_banana_{i}")
+    w = domain_from_problem(p).world
+    ent = w.robots["W"]
+    length = float(np.linalg.norm(ent.model.fk(np.zeros(8)).frame_matrix("foot_b")[:3, 3]
+                                  - ent.anchor_pose[:3, 3]))
+    assert length == pytest.approx(1.78)
+    banana = w.objects["banana"]
+    # from the start: a sphere of the robot's length around its standing end
+    d0 = signed_distance(Sphere(length), ent.anchor_pose, banana.shape, banana.init_pose).d
+    assert d0 > 0.05, d0
+    # from the box where it starts: any point of its top face where the pad fits
+    box = w.objects["box"]
+    half = np.asarray(box.size) / 2 - max(ent.two_ended.pad) / 2
+    top = box.init_pose.copy()
+    top[:3, 3] = box.init_pose[:3, :3] @ np.array([0, 0, box.size[2] / 2]) + box.init_pose[:3, 3]
+    face = Box((2 * half[0], 2 * half[1], 1e-6))
+    # the face swept by the robot's length: distance(face, banana) > length
+    d1 = signed_distance(face, top, banana.shape, banana.init_pose).d
+    assert d1 > length + 0.03, (d1, length)

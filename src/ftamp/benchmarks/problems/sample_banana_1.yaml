@@ -7,7 +7,8 @@
 # goal placement.
 # What this file chooses (the thesis gives no coordinates): the built-in two-ended `climber`
 # (8 joints, 1.78 m long straight; ends foot_a, foot_b), standing on foot_a at the origin of a
-# 4 x 4 m floor; a 30 cm box 0.9 m away; the banana (5 x 20 x 5 cm) hangs under a hook with its
+# 4 x 4 m floor; a 30 cm box 0.9-1.25 m away, so far from the banana that standing on it where it
+# starts does not reach it (the robot must move it); the banana (5 x 20 x 5 cm) hangs under a hook with its
 # underside 1.85 m over the floor (out of reach from the floor: the robot is 1.78 m long) and
 # 1.55 m over the box top; the goal pad on a 1.2 m stand.
 format: ftamp-problem/1
@@ -48,7 +49,7 @@ objects:
     kind: block
     size: [0.3, 0.3, 0.3]
     init_parent: floor
-    init_pose: {at: [0.9, -0.4]}
+    init_pose: {at: [0.5, -0.95]}
     color: [0.8, 0.65, 0.45]
   - name: banana
     kind: block
