@@ -54,17 +54,15 @@ has ``pruned`` and ``conflict_pruned``, one pushed again after a release ``resto
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
 
 from ftamp.errors import InputError
 from ftamp.nlp import FactoredNLP, Values
-from ftamp.pntc.relax import RELAXATION_ORDER
 from ftamp.solvers.conflicts import Oracle, extract_conflict
 from ftamp.solvers.context import ConflictRecord, RunContext
 from ftamp.solvers.fnpp import soften
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.meta import MetaOptions, MetaSearch, MetaSolver, _Node
-from ftamp.solvers.options import ExtractionConfig
+from ftamp.solvers.options import ConflictOptions
 from ftamp.symbolic import forbid_sequence
 
 #: the seed of round r's re-solve of kept conflict i: run seed + _RELEASE_STRIDE · r + i
@@ -77,10 +75,9 @@ DESCRIPTION = ("TAMP meta-solver with conflicts compiled into the task and numer
 
 
 @dataclass(frozen=True)
-class MetaConflictsOptions(MetaOptions):
-    """The meta-solver with conflicts and reuse (policy ``meta``)."""
-
-    internal: ClassVar[frozenset[str]] = frozenset({"relaxation_order"})
+class MetaConflictsOptions(MetaOptions, ConflictOptions):
+    """The meta-solver with conflicts and reuse (policy ``meta``); the extraction switches and
+    the conflict compilation are :class:`~ftamp.solvers.options.ConflictOptions`' (the FNPP's)."""
 
     #: extract a conflict from a prefix whose numeric expansion FAILED and compile it into
     #: the task (default on)
@@ -89,18 +86,6 @@ class MetaConflictsOptions(MetaOptions):
     conflict_after: int = 1
     #: answer a node's first numeric expansion from solved isomorphic sub-NLPs (default on)
     reuse: bool = True
-    #: the extraction's double binary search on the time index (default on)
-    time_search: bool = True
-    #: the extraction's relaxations, loose → tight (default on)
-    relaxations: bool = True
-    #: the extraction's convergence-point heuristic (default on)
-    convergence_heuristic: bool = True
-    #: the extraction asks the database of feasible/infeasible subgraphs (default on)
-    graph_database: bool = True
-    #: forbid a stutter-invariant conflict with unrelated actions interleaved too (default on)
-    repeat_conflicts: bool = True
-    #: ... with each run of a repeated partial state held once (default on)
-    merge_stutter: bool = True
     #: compile a conflict of one or two partial states as operator preconditions, so that
     #: discrete expansion never applies the step (default on)
     conflict_preconditions: bool = True
@@ -111,8 +96,6 @@ class MetaConflictsOptions(MetaOptions):
     release_rounds: int = 3
     #: when no round releases a conflict, release them all and go on as ``meta`` (default on)
     fallback: bool = True
-    #: the relaxations in the order they are tried (code only)
-    relaxation_order: tuple = RELAXATION_ORDER
 
     def check(self) -> None:
         super().check()
@@ -127,15 +110,6 @@ class MetaConflictsOptions(MetaOptions):
             raise InputError(f"release_rounds must be a non-negative integer, got "
                              f"{self.release_rounds}", field="options.release_rounds",
                              value=self.release_rounds)
-        if self.soft_conflicts < 0:
-            raise InputError(f"soft_conflicts must be a non-negative integer, got "
-                             f"{self.soft_conflicts}", field="options.soft_conflicts",
-                             value=self.soft_conflicts)
-
-    @property
-    def extraction(self) -> ExtractionConfig:
-        return ExtractionConfig(self.time_search, self.relaxations, self.convergence_heuristic,
-                                self.graph_database, tuple(self.relaxation_order))
 
 
 class _Counts:

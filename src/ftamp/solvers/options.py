@@ -13,9 +13,13 @@ Families::
     TrajectoryOptions            trajectory_attempts
       OneWayOptions              + k, topk_planner
       PlanningOptions            + the Fast Downward fields (planner_search, planner_fallback, …)
-        FNPPOptions              + the extraction switches, conflict compilation, soft conflicts
+        ConflictOptions          + the extraction switches, conflict compilation, soft conflicts
+          FNPPOptions            + gnn_model
         DiverseOptions           + n_plans, extraction, the Pose bound, metareasoning, patterns
         MBTSOptions              + max_depth
+        MetaOptions              + policy, max_depth, max_level (``ftamp.solvers.meta``)
+          MetaConflictsOptions   + ConflictOptions' fields, conflicts, reuse, release rounds
+                                   (``ftamp.solvers.meta_conflicts``)
 """
 
 from __future__ import annotations
@@ -33,7 +37,8 @@ from ftamp.errors import InputError
 from ftamp.pntc.relax import RELAXATION_ORDER, Relaxation
 from ftamp.symbolic.downward import SEARCH_CONFIGS
 
-__all__ = ["describe_options", "SolverOptions", "TrajectoryOptions", "PlanningOptions", "FNPPOptions",
+__all__ = ["describe_options", "SolverOptions", "TrajectoryOptions", "PlanningOptions",
+           "ConflictOptions", "FNPPOptions",
            "DiverseOptions", "MBTSOptions", "OneWayOptions", "ExtractionConfig",
            "DIVERSE_EXTRACTIONS", "TOPK_PLANNERS"]
 
@@ -253,8 +258,10 @@ class ExtractionConfig:
 
 
 @dataclass(frozen=True)
-class FNPPOptions(PlanningOptions):
-    """The Factored-NLP Planner. Its variants differ in the four extraction switches."""
+class ConflictOptions(PlanningOptions):
+    """The switches of the solvers that learn conflicts from infeasible NLPs and compile them
+    into the task (the Factored-NLP Planner, ``meta_conflicts``): how a conflict is extracted
+    (:class:`ExtractionConfig`) and how it is forbidden."""
 
     internal: ClassVar[frozenset[str]] = frozenset({"relaxation_order"})
 
@@ -276,9 +283,6 @@ class FNPPOptions(PlanningOptions):
     #: re-solves of a conflict's subgraph from other seeds before it is forbidden (0: hard
     #: conflicts, the thesis' model; default 0)
     soft_conflicts: int = 0
-    #: a conflict model file (``default``: the one shipped with ftamp) whose GNN proposes the
-    #: conflicts, each confirmed by the solver (thesis ch. 9; empty: none, the default)
-    gnn_model: str = ""
     #: the relaxations in the order they are tried (code only)
     relaxation_order: tuple = RELAXATION_ORDER
     #: attempts per NLP while the time search narrows a window (0: the run's restarts); the
@@ -299,6 +303,15 @@ class FNPPOptions(PlanningOptions):
         return ExtractionConfig(self.time_search, self.relaxations, self.convergence_heuristic,
                                 self.graph_database, tuple(self.relaxation_order),
                                 self.screen_restarts)
+
+
+@dataclass(frozen=True)
+class FNPPOptions(ConflictOptions):
+    """The Factored-NLP Planner. Its variants differ in the four extraction switches."""
+
+    #: a conflict model file (``default``: the one shipped with ftamp) whose GNN proposes the
+    #: conflicts, each confirmed by the solver (thesis ch. 9; empty: none, the default)
+    gnn_model: str = ""
 
 
 @dataclass(frozen=True)
