@@ -206,10 +206,10 @@ class PlanningOptions(TrajectoryOptions):
     #: depend on what else runs on the machine
     planner_primary_limit: float = 2.0
     #: the first search's budget grows to this many times the CPU time of the last call it
-    #: answered (default 3; 0: a fixed budget). A* calls on reformulated tasks grow by about 2×
-    #: per plan length (lab_5: 0.6, 1.7, 2.0, 4.3 s for lengths 15–17), and a fallback plan is
-    #: longer than A*'s; a search that timed out is not given more
-    planner_primary_growth: float = 3.0
+    #: answered (default 5; 0: a fixed budget). A* calls on reformulated tasks grow by 2–4× per
+    #: plan length (lab_5: 0.7 s for 16 actions, 2.5 s for 17, more when the cores are shared),
+    #: and a fallback plan is longer than A*'s; a search that timed out is not given more
+    planner_primary_growth: float = 5.0
     #: CPU seconds of each fallback stage but the last (default 4)
     planner_stage_limit: float = 4.0
     #: a stage (but the last) that timed out in this many planner calls in a row is skipped from
