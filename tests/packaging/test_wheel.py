@@ -164,7 +164,8 @@ def test_every_distribution_ftamp_imports_is_declared():
         dists = _distributions_of(module)
         where = f"{module} (imported by {', '.join(sorted(files)[:3])})"
         if module in OPTIONAL:
-            if not dists & extras.get(OPTIONAL[module], set()):
+            # an optional peer that could not install here is known by its own name
+            if not (dists or {_canon(module)}) & extras.get(OPTIONAL[module], set()):
                 missing.append(f"{where}: not in the extra [{OPTIONAL[module]}]")
             continue
         if not dists:
