@@ -1,11 +1,14 @@
 """Constraint factors on pose variables: Jacobians by finite differences and their meaning."""
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from ftamp.constraints import (Body, Collision, Const, JointLimits, Kin, PartialEqual, PlaceOn,
-                               PoseDiff, PoseVar, TopGrasp, TouchGrasp, TwoFingerGrasp)
+                               PoseDiff, PoseVar, TJoint, TopGrasp, TouchGrasp, TwoFingerGrasp)
+from ftamp.errors import InputError
 from ftamp.geometry.shapes import Box
 from ftamp.nlp import EvalContext, FactoredNLP, Ref, Variable, VarType, check_factor_jacobian, solve
 
@@ -34,6 +37,7 @@ TABLE = Const(np.eye(3), np.array([0.0, 0.0, 0.6]), "table")
     lambda: TouchGrasp("a", [0.06, 0.15, 0.09]),
     lambda: TouchGrasp("a", [0.08, 0.08, 0.08], radius=0.04),
     lambda: PlaceOn("a", [0.06, 0.15, 0.09], [1.0, 0.8, 0.05]),
+    lambda: TJoint("a", "b", [0.05, 0.13, 0.06], [0.04, 0.12, 0.08], 0.011),
 ])
 def test_pose_factor_jacobians(make):
     f = make()
@@ -132,6 +136,47 @@ def test_place_on_meaning():
     assert f.violation(ev(f, tilted)) > 0.2
     off_table = pose([0.7, 0.0, 0.07])
     assert f.violation(ev(f, off_table)) == pytest.approx(0.2)
+
+
+def _planar(x: float, y: float, yaw: float, z: float = 0.05) -> np.ndarray:
+    return np.array([x, y, z, 0.0, 0.0, yaw])
+
+
+BAR, STEM = (0.05, 0.13, 0.06), (0.04, 0.12, 0.08)
+
+
+def test_t_joint_is_zero_on_a_t_and_names_what_is_off():
+    f = TJoint("a", "b", BAR, STEM, 0.011)
+    assert np.isclose(f.distance, 0.025 + 0.011 + 0.06) and np.isclose(f.slide, 0.045)
+
+    def res(a, b):
+        return f.evaluate([a, b], False, EvalContext(False))[0]
+
+    for yaw in (0.0, 0.7, -2.5):
+        c, s = math.cos(yaw), math.sin(yaw)
+        a = _planar(0.1, -0.05, yaw)
+        # the stem's centre on the bar's +x side, turned a quarter (either way: a box is symmetric)
+        for turn in (math.pi / 2, -math.pi / 2):
+            for slide in (0.0, 0.03):
+                b = _planar(0.1 + c * f.distance - s * slide, -0.05 + s * f.distance + c * slide,
+                          yaw + turn)
+                r = res(a, b)
+                assert np.allclose(r[:2], 0, atol=1e-12) and np.all(r[2:] <= 1e-12)
+        # parallel instead of perpendicular, too far, slid off the side face, on the -x side
+        b0 = [0.1 + c * f.distance, -0.05 + s * f.distance]
+        assert abs(res(a, _planar(*b0, yaw))[0]) > 0.99
+        assert np.isclose(res(a, _planar(b0[0] + 0.02 * c, b0[1] + 0.02 * s, yaw + 1.5708))[1], 0.02)
+        assert res(a, _planar(b0[0] - 0.06 * s, b0[1] + 0.06 * c, yaw + 1.5708))[2] > 0.01
+        assert res(a, _planar(0.1 - c * f.distance, -0.05 - s * f.distance, yaw + 1.5708))[1] < -0.1
+
+
+def test_t_joint_refuses_bad_sizes_naming_the_field():
+    with pytest.raises(InputError, match="positive") as exc:
+        TJoint("a", "b", (0.05, 0.0, 0.06), STEM, 0.01)
+    assert exc.value.field == "bar_size" and "0.0" in str(exc.value)
+    with pytest.raises(InputError, match="gap") as exc:
+        TJoint("a", "b", BAR, STEM, -0.01)
+    assert exc.value.field == "gap" and "-0.01" in str(exc.value)
 
 
 def test_limits_and_partial_equal():
