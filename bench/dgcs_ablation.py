@@ -1,12 +1,13 @@
-"""DGCS ablation (thesis ch. 8, table "ablation", on Pick and Place): seeds' coverage, precision
-and error, solutions' coverage, precision and success, for Rand, Rand Data and trained models,
-on held-back instances; plus the network's sampling time against one NLP attempt.
+"""DGCS ablation (thesis ch. 8, table "ablation", on Pick and Place) and warm-start benchmark
+(Handover, Assembly: trials to solve): seeds' coverage, precision and error, solutions'
+coverage, precision and success, trials, for Rand, Rand Data and trained models, on held-back
+instances; plus the network's sampling time against one NLP attempt.
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/dgcs_ablation.py --train DIR --test DIR \\
         --models DIR [--n 10] [--seed 0] [--table FILE]
 
-DIR (train, test): dataset folders of one scenario (``ftamp dataset dgcs_pick_place`` or
-``dgcs_handover``, different seeds);
+DIR (train, test): dataset folders of one scenario (``ftamp dataset dgcs_pick_place``,
+``dgcs_handover`` or ``dgcs_assembly``, different seeds);
 ``--models``: a folder with ``big.npz``, ``big_analytic.npz``, ``structured.npz``,
 ``structured_analytic.npz`` (``ftamp train``); the ones present are scored.
 """
@@ -20,6 +21,11 @@ import time
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+#: the thesis' warm-start figures (ch. 8, "Benchmark": trials to solve, mean ± sd over 200 test
+#: instances x 10 repeats, at most 10 trials; its Rand solves about 10 % within 10 trials)
+THESIS_TRIALS = {"dgcs_handover": "Rand Data 3.86 ± 1.29, Deep 2.77 ± 1.79",
+                 "dgcs_assembly": "Rand Data 3.99 ± 1.44, Deep 2.07 ± 1.38"}
 
 
 def main(argv=None) -> int:
@@ -58,6 +64,10 @@ def main(argv=None) -> int:
                         f"\r{p['method']}: {p['instance']}/{p['of']}   "))
     sys.stderr.write("\n")
     lines = [TABLE_HEADER] + [r.row() for r in rows]
+    if scenario.name in THESIS_TRIALS:
+        lines.append("")
+        lines.append(f"thesis, trials to solve: {THESIS_TRIALS[scenario.name]} (at most 10 "
+                     f"trials; here at most --n = {args.n})")
 
     # sampling time of the network (10 samples, one instance) against one NLP attempt
     timing = []

@@ -92,6 +92,12 @@ DATASETS: dict[str, DatasetSpec] = {
         "DGCS Handover: Q picks a block, hands it to W, W places it; 3-5 obstacles",
         {"attempts": 4, "n_solutions": 4, "obstacles_min": 3, "obstacles_max": 5, "tol": 1e-3,
          "distinct": 0.05}, "dgcs_handover/v1"),
+    "dgcs_assembly": DatasetSpec(
+        "dgcs_assembly", "ftamp.learning.dgcs.generators:assembly_item",
+        "DGCS Assembly: two mobile Pandas pick a block each and join them into a T; 3-5 "
+        "obstacles",
+        {"attempts": 4, "n_solutions": 4, "obstacles_min": 3, "obstacles_max": 5, "tol": 1e-3,
+         "distinct": 0.05}, "dgcs_assembly/v1"),
     # conflict learning (thesis ch. 9): one generator, the four sets as its parameters
     "gnn_train": DatasetSpec(
         "gnn_train", "ftamp.learning.conflicts.data:conflict_item",
@@ -112,22 +118,25 @@ DATASETS: dict[str, DatasetSpec] = {
         {**_GNN_PARAMS, "min_actions": 8, "max_actions": 10}, "gnn_conflicts/v1"),
 }
 
+#: the datasets the DGCS models train on
+_DGCS = ("dgcs_pick_place", "dgcs_handover", "dgcs_assembly")
+
 #: model name -> spec (one entry per model; the functions are imported only when used)
 MODELS: dict[str, ModelSpec] = {
     # deep generative constraint sampling (thesis ch. 8): WGAN-GP warm starts, +analytic term
     "big": ModelSpec("big", "ftamp.learning.dgcs.train:train_big",
                      "DGCS Big NN: one WGAN-GP generator for all keyframe variables",
-                     ("dgcs_pick_place", "dgcs_handover")),
+                     _DGCS),
     "big_analytic": ModelSpec("big_analytic", "ftamp.learning.dgcs.train:train_big_analytic",
                               "DGCS Big NN + the analytic constraint term",
-                              ("dgcs_pick_place", "dgcs_handover")),
+                              _DGCS),
     "structured": ModelSpec("structured", "ftamp.learning.dgcs.train:train_structured",
                             "DGCS Structured NN: conditional generators p -> t -> q",
-                            ("dgcs_pick_place", "dgcs_handover")),
+                            _DGCS),
     "structured_analytic": ModelSpec(
         "structured_analytic", "ftamp.learning.dgcs.train:train_structured_analytic",
         "DGCS Structured NN + the analytic constraint term",
-        ("dgcs_pick_place", "dgcs_handover")),
+        _DGCS),
     # conflict learning (thesis ch. 9): P(variable in a minimal infeasible subgraph)
     "gnn": ModelSpec("gnn", "ftamp.learning.conflicts.train:train_gnn",
                      "conflict GNN: message passing over the factored NLP's typed hyperedges",

@@ -87,3 +87,35 @@ def test_violation_feature_is_zero_on_solutions_and_differentiable(problems):
     # each structured module sees only its own factors (Pose, Grasp, pick Kin, place Kin)
     names = [T.terms[i].name for i in T.terms_on(("B_2",))]
     assert len(names) == 1 and names[0].startswith("Pose")
+
+
+def test_assembly_factors_match_numpy_on_random_inputs():
+    """Assembly's new factor types, the T joint (RelPose) and the parked bases' PartialEqual,
+    and its mobile-base kinematics, against numpy on random inputs."""
+    from ftamp.learning.dgcs.generators import assembly_sampling_problem
+    from ftamp.learning.dgcs.scenes import sample_assembly_scene
+
+    sps = [assembly_sampling_problem(sample_assembly_scene(np.random.default_rng(s)))
+           for s in range(2)]
+    T = TorchNLP([sp.nlp for sp in sps])
+    types = {sps[0].nlp.factors[t.index].ftype for t in T.terms}
+    assert {"RelPose", "PartialEqual", "Kin", "Grasp", "Pose"} <= types
+    assert all("Collision" in s for s in T.skipped)
+    rng = np.random.default_rng(3)
+    worst, seen = 0.0, set()
+    for trial in range(40):
+        i = trial % 2
+        sp = sps[i]
+        scale = (0.1, 1.0, 3.0)[trial % 3]
+        vals = {v.key: v.sample(rng) + rng.normal(size=v.dim) * scale for v in sp.nlp.variables}
+        x = torch.tensor(np.concatenate([vals[k] for k in T.keys])[None])
+        for t, r in zip(T.terms, T.residuals(x, torch.tensor([i]))):
+            f = sp.nlp.factors[t.index]
+            rn, _ = f.evaluate([vals[k] for k in f.keys], False, EvalContext(False))
+            worst = max(worst, float(np.max(np.abs(np.asarray(rn) - r[0].numpy()))))
+            seen.add(f.ftype)
+    assert worst < 1e-6 and {"RelPose", "PartialEqual"} <= seen
+    # the stem's module sees its placement and the T joint with the bar (its conditioning)
+    names = sorted(T.terms[j].name.split("(")[0] for j in T.terms_on(("A_3", "B_4"))
+                   if any(o == T.offsets["B_4"] for o, _ in T.terms[j].cols))
+    assert names == ["Pose", "RelPose"]

@@ -92,12 +92,12 @@ def test_signatures_are_checked(pp_data, tmp_path, capsys):
     other = tmp_path / "other_set"
     shutil.copytree(pp_data.root, other)
     man = json.loads((other / "manifest.json").read_text())
-    man["dataset"], man["signature"] = "dgcs_assembly", "dgcs_assembly/v1"
+    man["dataset"], man["signature"] = "gnn_train", "gnn_conflicts/v1"
     (other / "manifest.json").write_text(json.dumps(man))
     assert main(["train", "structured", "--data", str(other), "--out",
                  str(tmp_path / "s.npz")]) == 2
     err = capsys.readouterr().err
-    assert "'dgcs_assembly/v1'" in err and "'dgcs_pick_place/v1'" in err
+    assert "'gnn_conflicts/v1'" in err and "'dgcs_pick_place/v1'" in err
     assert not (tmp_path / "s.npz").exists()
     # a folder whose items do not have its scenario's layout
     man["dataset"], man["signature"] = "dgcs_handover", "dgcs_handover/v1"
@@ -144,6 +144,24 @@ def test_handover_models_train_and_sample(tmp_path):
         x = net.sample(torch.tensor(item["tau"][None]), 3)
         assert x.shape == (1, 3, 60) and torch.isfinite(x).all()
     assert len(net.parts) == 1 and len(load_net(tmp_path / "structured_analytic.npz")[0].parts) == 8
+
+
+@pytest.mark.slow
+def test_assembly_models_train_and_sample(tmp_path):
+    """The Assembly network (14 variables, eleven structured modules) trains with the analytic
+    term (the T joint among its factors) and samples 124 values per seed."""
+    out = tmp_path / "as"
+    generate("dgcs_assembly", 2, out, seed=0, chunk=2, workers=1,
+             params={"attempts": 1, "n_solutions": 1})
+    data = open_dataset(out)
+    for name in ("structured_analytic", "big_analytic"):
+        metrics = train(name, data, tmp_path / f"{name}.npz", seed=0, config=TINY)
+        assert np.isfinite(metrics["analytic"])
+        net, man = load_net(tmp_path / f"{name}.npz", expect_signature="dgcs_assembly/v1")
+        _, item = next(iter(data))
+        x = net.sample(torch.tensor(item["tau"][None]), 3)
+        assert x.shape == (1, 3, 124) and torch.isfinite(x).all()
+    assert len(net.parts) == 1 and len(load_net(tmp_path / "structured_analytic.npz")[0].parts) == 11
 
 
 def test_the_metrics_on_rand_and_rand_data(pp_data):

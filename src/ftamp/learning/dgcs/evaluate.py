@@ -1,5 +1,5 @@
 """The thesis' metrics for DGCS samplers on held-back instances (ch. 8, "Ablation Study"), for
-either scenario (the test folder's dataset names it).
+any scenario (the test folder's dataset names it).
 
 For every test instance (an item of a dataset generated with another seed than the training
 set), each method draws ``n`` seeds; each seed is projected with the existing AL solver

@@ -1,6 +1,7 @@
 """Dataset generators of the DGCS scenarios (torch-free; registered in
 :data:`ftamp.learning.registry.DATASETS`): ``dgcs_pick_place`` (:func:`pick_place_item`) and
-``dgcs_handover`` (:func:`handover_item`, the same with the Handover scene and its 9 variables).
+``dgcs_handover`` (:func:`handover_item`, the same with the Handover scene and its 9 variables)
+and ``dgcs_assembly`` (:func:`assembly_item`: the Assembly scene, its 14 variables).
 
 ``pick_place_item(index, seed, **params)``: the scene of ``seed``
 (:func:`~ftamp.learning.dgcs.scenes.sample_pick_place_scene`), refused (``None``) when its
@@ -36,9 +37,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ftamp.errors import InputError
-from ftamp.learning.dgcs.scenes import (Box2, TableScene, handover_problem_dict,
-                                        pick_place_problem_dict, sample_handover_scene,
-                                        sample_pick_place_scene)
+from ftamp.learning.dgcs.scenes import (TableScene, assembly_problem_dict,
+                                        handover_problem_dict, pick_place_problem_dict,
+                                        sample_assembly_scene, sample_handover_scene,
+                                        sample_pick_place_scene, scene_from_vector)
+
+__all__ = ["ASSEMBLY_DIMS", "ASSEMBLY_KEYS", "HANDOVER_DIMS", "HANDOVER_KEYS", "PICK_PLACE_DIMS",
+           "PICK_PLACE_KEYS", "SCENARIOS", "Scenario", "assembly_item",
+           "assembly_sampling_problem", "flatten", "handover_item", "handover_sampling_problem",
+           "pick_place_item", "pick_place_sampling_problem", "scenario_of", "scene_from_vector",
+           "solve_from", "unflatten"]
 
 #: the variables of the Pick and Place keyframe NLP (compacted), in the order of ``x``
 PICK_PLACE_KEYS = ("B_1", "Q_1", "B_2", "Q_2")
@@ -49,16 +57,21 @@ PICK_PLACE_SIGNATURE = "dgcs_pick_place/v1"
 HANDOVER_KEYS = ("B_1", "Q_1", "W_1", "B_2", "Q_2", "W_2", "B_3", "Q_3", "W_3")
 HANDOVER_DIMS = (6, 7, 7, 6, 7, 7, 6, 7, 7)
 HANDOVER_SIGNATURE = "dgcs_handover/v1"
+#: the variables of the Assembly keyframe NLP (compacted), in the order of ``x`` (124 values):
+#: the mobile Pandas at step 0 (base and arm; the base is each robot's base at every step), then
+#: per keyframe the object variable that step introduces and both configurations
+ASSEMBLY_KEYS = ("Q_0", "W_0", "A_1", "Q_1", "W_1", "B_2", "Q_2", "W_2", "A_3", "Q_3", "W_3",
+                 "B_4", "Q_4", "W_4")
+ASSEMBLY_DIMS = (10, 10, 6, 10, 10, 6, 10, 10, 6, 10, 10, 6, 10, 10)
+ASSEMBLY_SIGNATURE = "dgcs_assembly/v1"
 
 
-def scene_from_vector(v: np.ndarray) -> TableScene:
-    """Inverse of :meth:`TableScene.to_vector`."""
-    rows = np.asarray(v, dtype=float).reshape(7, 7)
-    boxes = [Box2(*map(float, r[:6])) for r in rows if r[6] > 0.5]
-    return TableScene(boxes[0], boxes[1], tuple(boxes[2:]))
-
-
-def _sampling_problem(problem: dict, name: str, keys: tuple[str, ...]):
+def _sampling_problem(problem: dict, name: str, keys: tuple[str, ...], extend=None):
+    """The compacted keyframe NLP of ``problem``'s fixed plan (``None`` when its initial state
+    fails :func:`ftamp.api.check`). Without ``extend``: PNTC's graph of the plan. With it:
+    PNTC's graph of the plan's state sequence built unanchored (the robots' configurations at
+    step 0 free: no Ref to ``q_init``), its keyframes, and ``extend(nlp, prob)``'s factors
+    added before compaction."""
     from ftamp import api
     from ftamp.sampling.problem import SamplingProblem
     from ftamp.scene import problem_from_dict
@@ -66,7 +79,17 @@ def _sampling_problem(problem: dict, name: str, keys: tuple[str, ...]):
     prob = problem_from_dict(problem, source=f"<{name}>")
     if not api.check(prob).ok:
         return None
-    sp = SamplingProblem.from_plan(api._domain(prob), prob.plan, name=name)
+    domain = api._domain(prob)
+    if extend is None:
+        sp = SamplingProblem.from_plan(domain, prob.plan, name=name)
+    else:
+        from ftamp.pntc import build_partial_graph
+        from ftamp.pntc.relax import keyframes_nlp
+
+        nlp = keyframes_nlp(build_partial_graph(domain, domain.state_sequence(list(prob.plan))))
+        for f in extend(nlp, prob):
+            nlp.add_factor(f)
+        sp = SamplingProblem.from_nlp(nlp, name=name)
     if tuple(sp.nlp.keys) != keys:   # the layout every model of the scenario uses
         raise AssertionError(f"unexpected keyframe variables {sp.nlp.keys}")
     return sp
@@ -81,6 +104,32 @@ def pick_place_sampling_problem(scene: TableScene):
 def handover_sampling_problem(scene: TableScene):
     """As :func:`pick_place_sampling_problem` for a Handover scene."""
     return _sampling_problem(handover_problem_dict(scene), "dgcs_handover", HANDOVER_KEYS)
+
+
+#: the T joint's gap: the stem's end face this far from the bar's side face, 1 mm beyond the
+#: problem's collision margin (the Collision factor between the two blocks keeps that margin)
+ASSEMBLY_GAP_EXTRA = 0.001
+
+
+def _t_joint(nlp, prob):
+    """Assembly's T joint: A (the bar) and B (the stem) on the goal pad at the last keyframe."""
+    from ftamp.constraints.relpose import TJoint
+
+    size = {o.name: o.size for o in prob.objects}
+    k = len(prob.plan)
+    gap = prob.settings.collision_margin + ASSEMBLY_GAP_EXTRA
+    return [TJoint(f"A_{k}", f"B_{k}", size["A"], size["B"], gap, ("A", "B"),
+                   name=f"RelPose(T: A_{k}, B_{k})")]
+
+
+def assembly_sampling_problem(scene: TableScene):
+    """The :class:`~ftamp.sampling.problem.SamplingProblem` of an Assembly scene: PNTC's
+    keyframe graph of its plan with the mobile bases' start free (so each base is one free
+    3-DOF variable, tied across the keyframes by BaseFixed: the thesis' r_q, r_w) and the T
+    joint between A and B at the last keyframe; ``None`` when the initial state fails
+    :func:`ftamp.api.check`."""
+    return _sampling_problem(assembly_problem_dict(scene), "dgcs_assembly", ASSEMBLY_KEYS,
+                             extend=_t_joint)
 
 
 @dataclass(frozen=True)
@@ -107,6 +156,8 @@ SCENARIOS = {
                                 PICK_PLACE_DIMS, pick_place_sampling_problem),
     "dgcs_handover": Scenario("dgcs_handover", HANDOVER_SIGNATURE, HANDOVER_KEYS, HANDOVER_DIMS,
                               handover_sampling_problem),
+    "dgcs_assembly": Scenario("dgcs_assembly", ASSEMBLY_SIGNATURE, ASSEMBLY_KEYS, ASSEMBLY_DIMS,
+                              assembly_sampling_problem),
 }
 
 
@@ -188,4 +239,13 @@ def handover_item(index: int, seed: int, *, attempts: int = 4, n_solutions: int 
     """One item of ``dgcs_handover``: as :func:`pick_place_item`, ``x`` of 60 values in
     :data:`HANDOVER_KEYS` order."""
     return _item(seed, sample_handover_scene, handover_sampling_problem, HANDOVER_KEYS,
+                 attempts, n_solutions, obstacles_min, obstacles_max, tol, distinct)
+
+
+def assembly_item(index: int, seed: int, *, attempts: int = 4, n_solutions: int = 4,
+                  obstacles_min: int = 3, obstacles_max: int = 5, tol: float = 1e-3,
+                  distinct: float = 0.05) -> dict[str, np.ndarray] | None:
+    """One item of ``dgcs_assembly``: as :func:`pick_place_item`, ``x`` of 124 values in
+    :data:`ASSEMBLY_KEYS` order, ``scene`` of 56 numbers (the stem B in the eighth row)."""
+    return _item(seed, sample_assembly_scene, assembly_sampling_problem, ASSEMBLY_KEYS,
                  attempts, n_solutions, obstacles_min, obstacles_max, tol, distinct)

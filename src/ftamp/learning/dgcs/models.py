@@ -10,7 +10,8 @@ standardised with the training data's mean and standard deviation (buffers of th
 they travel in the model file).
 
 * **Big NN** (:data:`BIG`): one module for all variables, all four channels of τ.
-* **Structured NN** (:data:`STRUCTURED`, :data:`STRUCTURED_HANDOVER`): the chain of the thesis'
+* **Structured NN** (:data:`STRUCTURED`, :data:`STRUCTURED_HANDOVER`,
+  :data:`STRUCTURED_ASSEMBLY`): the chain of the thesis'
   sampling network; for Pick and Place p → t → (q₁, q₂): ``B_2`` (the placement on the goal pad) from depth, goal and
   obstacles; ``B_1`` (the grasp) from depth and the object given ``B_2``; ``Q_1`` (pick) from
   depth, object and obstacles given ``B_1``; ``Q_2`` (place) from depth, goal and obstacles given
@@ -60,12 +61,35 @@ STRUCTURED_HANDOVER = (
     ModuleSpec(("W_1",), (), ("depth", "obstacles")),
     ModuleSpec(("Q_3",), (), ("depth", "obstacles")),
 )
+#: Assembly (thesis fig. "sampling networks", p -> p̃ -> r -> t -> q): the bar's placement A_3
+#: (p), the stem's B_4 (p̃) given it (the T joint), each mobile robot at step 0 (its base r with
+#: the start arm) given its block's placement, the grasps A_1 (t_q), B_2 (t_w), then the pick
+#: and place configurations given grasp, placement and base, and the idle arms (W_1, Q_2, W_3,
+#: Q_4: their bases are the robots') together
+STRUCTURED_ASSEMBLY = (
+    ModuleSpec(("A_3",), (), ("depth", "goal", "obstacles")),
+    ModuleSpec(("B_4",), ("A_3",), ("depth", "goal", "obstacles")),
+    ModuleSpec(("Q_0",), ("A_3",), TAU_CHANNELS),
+    ModuleSpec(("W_0",), ("B_4",), TAU_CHANNELS),
+    ModuleSpec(("A_1",), ("A_3", "Q_0"), ("depth", "object")),
+    ModuleSpec(("B_2",), ("B_4", "W_0"), ("depth", "object")),
+    ModuleSpec(("Q_1",), ("A_1", "Q_0"), ("depth", "object", "obstacles")),
+    ModuleSpec(("Q_3",), ("A_1", "A_3", "Q_0"), ("depth", "goal", "obstacles")),
+    ModuleSpec(("W_2",), ("B_2", "W_0"), ("depth", "object", "obstacles")),
+    ModuleSpec(("W_4",), ("B_2", "B_4", "W_0"), ("depth", "goal", "obstacles")),
+    ModuleSpec(("W_1", "Q_2", "W_3", "Q_4"), ("Q_0", "W_0", "Q_1", "W_2", "Q_3", "W_4"),
+               ("depth", "obstacles")),
+)
 #: scenario -> network kind -> modules
 NETWORKS = {
     "dgcs_pick_place": {"big": BIG, "structured": STRUCTURED},
     "dgcs_handover": {"big": (ModuleSpec(("B_1", "Q_1", "W_1", "B_2", "Q_2", "W_2", "B_3", "Q_3",
                                           "W_3"), (), TAU_CHANNELS),),
                       "structured": STRUCTURED_HANDOVER},
+    "dgcs_assembly": {"big": (ModuleSpec(("Q_0", "W_0", "A_1", "Q_1", "W_1", "B_2", "Q_2", "W_2",
+                                          "A_3", "Q_3", "W_3", "B_4", "Q_4", "W_4"), (),
+                                         TAU_CHANNELS),),
+                      "structured": STRUCTURED_ASSEMBLY},
 }
 
 #: network sizes: small (the tests, CPU seconds to minutes) and full (the thesis' budget)

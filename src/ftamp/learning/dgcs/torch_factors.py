@@ -9,7 +9,8 @@ its numpy ``evaluate`` (``tests/learning/dgcs/test_torch_factors.py`` checks the
 inputs), and :meth:`TorchNLP.violation_sq` the feature ``‖[h, max(0, g)]‖²`` per sample plus the
 variables' box bounds (the joint limits).
 
-Translated: the two-finger grasp (``TwoFingerGrasp``, the DGCS scenarios' grasp), ``PlaceOn`` and the chain
+Translated: the two-finger grasp (``TwoFingerGrasp``, the DGCS scenarios' grasp), ``PlaceOn``,
+Assembly's T joint (``TJoint``), the mobile bases' ``PartialEqual`` (BaseFixed) and the chain
 factors (``Kin``, ``PoseDiff``: products of constants, pose variables and robot frames, whose
 forward kinematics are the pinocchio model's joint placements and joint motions composed in
 torch), also inside the compaction's ``BoundFactor`` (constant and merged arguments). Not
@@ -29,7 +30,9 @@ import torch
 from ftamp.constraints.chain import Const, PoseVar, RobotFrame
 from ftamp.constraints.grasp import TwoFingerGrasp
 from ftamp.constraints.kin import ChainPoseEqual
+from ftamp.constraints.limits import PartialEqual
 from ftamp.constraints.placement import PlaceOn
+from ftamp.constraints.relpose import TJoint
 from ftamp.nlp.compact import BoundFactor
 from ftamp.nlp.factor import Kind
 
@@ -219,6 +222,31 @@ class _PlaceOn:
                             -t[:, 1] - lim[:, 1]], -1)
 
 
+class _TJoint:
+    def __init__(self, fs):
+        self.dist = _stack([f.distance for f in fs])
+        self.slide = _stack([f.slide for f in fs])
+
+    def __call__(self, args, inst):
+        a, b = args
+        Ra, ta = _pose_of(a)
+        Rb, tb = _pose_of(b)
+        p = (Ra.transpose(-1, -2) @ (tb - ta)[..., None])[..., 0]
+        w = self.slide[inst]
+        return torch.stack([(Ra[..., :, 1] * Rb[..., :, 1]).sum(-1), p[:, 0] - self.dist[inst],
+                            p[:, 1] - w, -p[:, 1] - w], -1)
+
+
+class _PartialEqual:
+    def __init__(self, fs):
+        self.idx = [int(i) for i in fs[0].idx]
+        if any([int(i) for i in f.idx] != self.idx for f in fs):
+            raise ValueError("PartialEqual indices differ between instances")
+
+    def __call__(self, args, inst):
+        return args[0][:, self.idx] - args[1][:, self.idx]
+
+
 class _Chain:
     """One chain of a ChainPoseEqual: elements left to right, per instance constants."""
 
@@ -305,6 +333,10 @@ def translate_type(f):
         return _PlaceOn
     if isinstance(f, ChainPoseEqual):
         return _ChainPoseEqual
+    if isinstance(f, TJoint):
+        return _TJoint
+    if isinstance(f, PartialEqual):
+        return _PartialEqual
     if isinstance(f, BoundFactor):
         return translate_type(f.inner)
     return None

@@ -7,7 +7,8 @@ The objective of the thesis (ch. 8, eq. "wgan-train"), per module of the network
 with ``x̂`` drawn between real and generated samples (the gradient penalty, λ = 10) and ``φ`` the
 constraint features of :class:`~ftamp.learning.dgcs.torch_factors.TorchNLP` (only in the
 ``*_analytic`` models; a structured module's term has the factors on its own variables and its
-conditioning: Pose for B_2, Grasp for B_1, pick Kin for Q_1, place Kin for Q_2). Every
+conditioning: in Pick and Place, Pose for B_2, Grasp for B_1, pick Kin for Q_1, place Kin for
+Q_2; in Assembly, the stem's module B_4 | A_3 also the T joint). Every
 (instance, solution) pair of the dataset is a training sample; Adam (β = 0.5, 0.9), ``n_critic``
 critic steps per generator step.
 
