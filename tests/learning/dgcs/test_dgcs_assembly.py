@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from ftamp.errors import InputError
 from ftamp.learning.dgcs.generators import (ASSEMBLY_DIMS, ASSEMBLY_KEYS, assembly_item,
                                             assembly_sampling_problem, scene_from_vector,
                                             unflatten)
@@ -47,8 +48,14 @@ def test_assembly_scenes_are_seeded_and_give_mobile_pandas_and_the_t_joint():
     q0 = sp.nlp.variable("Q_0")
     (x0, x1), (y0, y1) = ASSEMBLY_BASE_LIMITS[0]
     assert np.allclose(q0.lower[:2], [x0, y0]) and np.allclose(q0.upper[:2], [x1, y1])
-    with pytest.raises(ValueError, match="two blocks"):
+    with pytest.raises(InputError, match="two blocks"):
         assembly_problem_dict(TableScene(sc.obj, sc.goal, sc.obstacles))
+    with pytest.raises(InputError, match="49 or 56") as exc:
+        scene_from_vector(v[:50])
+    assert exc.value.field == "scene"
+    with pytest.raises(InputError, match="obstacles_max <= 5") as exc:
+        assembly_item(0, 1, obstacles_max=6)
+    assert exc.value.field == "obstacles_max" and "6" in str(exc.value)
 
 
 def _world(goal, x):

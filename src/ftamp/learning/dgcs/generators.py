@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ftamp.errors import InputError
-from ftamp.learning.dgcs.scenes import (TableScene, assembly_problem_dict,
+from ftamp.learning.dgcs.scenes import (MAX_OBSTACLES, TableScene, assembly_problem_dict,
                                         handover_problem_dict, pick_place_problem_dict,
                                         sample_assembly_scene, sample_handover_scene,
                                         sample_pick_place_scene, scene_from_vector)
@@ -203,8 +203,13 @@ def _item(seed, sample_scene, sampling_problem, keys, attempts, n_solutions, obs
     """The scene of ``seed`` solved by AL from random starts, as an item (module docstring)."""
     from ftamp.nlp.solver import ALConfig
 
+    lo, hi = int(obstacles_min), int(obstacles_max)
+    if not 0 <= lo <= hi <= MAX_OBSTACLES:
+        raise InputError(f"the obstacles must satisfy 0 <= obstacles_min <= obstacles_max <= "
+                         f"{MAX_OBSTACLES}", field="obstacles_min" if lo < 0 or lo > hi
+                         else "obstacles_max", value=[lo, hi])
     rng = np.random.default_rng(seed)
-    scene = sample_scene(rng, (int(obstacles_min), int(obstacles_max)))
+    scene = sample_scene(rng, (lo, hi))
     sp = None if scene is None else sampling_problem(scene)
     if sp is None:
         return None

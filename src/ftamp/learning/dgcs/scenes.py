@@ -38,11 +38,13 @@ footprint mask (Assembly: both blocks), 2 the goal region's mask, 3 the obstacle
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from ftamp.errors import InputError
 
 #: the table top height [m] of every scenario
 TABLE_TOP = 0.6
@@ -152,8 +154,8 @@ class TableScene:
         with ``obj2`` an eighth row for it): 7 values per box (x, y, yaw, sx, sy, sz, present),
         49 or 56 numbers."""
         if len(self.obstacles) > MAX_OBSTACLES:
-            raise ValueError(f"a scene holds at most {MAX_OBSTACLES} obstacles, "
-                             f"got {len(self.obstacles)}")
+            raise InputError(f"a scene holds at most {MAX_OBSTACLES} obstacles",
+                             field="obstacles", value=len(self.obstacles))
         rows = [self.obj, self.goal] + list(self.obstacles)
         out = np.zeros((7 if self.obj2 is None else 8, 7))
         for i, b in enumerate(rows):
@@ -168,7 +170,7 @@ def scene_from_vector(v: np.ndarray) -> TableScene:
     """Inverse of :meth:`TableScene.to_vector` (49 or 56 numbers)."""
     v = np.asarray(v, dtype=float).reshape(-1)
     if v.size not in (49, 56):
-        raise ValueError(f"a scene vector has 49 or 56 numbers, got {v.size}")
+        raise InputError("a scene vector has 49 or 56 numbers", field="scene", value=v.size)
     rows = v.reshape(-1, 7)
     boxes = [Box2(*map(float, r[:6])) for r in rows[:7] if r[6] > 0.5]
     obj2 = Box2(*map(float, rows[7][:6])) if len(rows) == 8 else None
@@ -352,7 +354,8 @@ def assembly_problem_dict(scene: TableScene) -> dict[str, Any]:
     scenario's NLP adds it). The robots may ``move``, so each base is *parked* along the plan
     (no start_move in it): PNTC ties it across consecutive keyframes (BaseFixed)."""
     if scene.obj2 is None:
-        raise ValueError("an Assembly scene has two blocks (obj2 is None)")
+        raise InputError("an Assembly scene has two blocks", field="obj2", value=None,
+                         has_value=True)
     robots = [_mobile_panda(n, b, lim) for n, b, lim in zip("QW", ASSEMBLY_BASES,
                                                             ASSEMBLY_BASE_LIMITS)]
     return _table_problem(
