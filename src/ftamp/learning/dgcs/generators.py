@@ -22,7 +22,8 @@ Arrays of an item:
 ``solutions`` (k, 26)
     every kept solution (k ≤ ``n_solutions``; the reference set of the coverage metrics);
 ``scene`` (49,)
-    the scene as numbers (:meth:`TableScene.to_vector`), from which
+    the scene as numbers (:meth:`TableScene.to_vector`; Assembly: 56, the stem in an eighth
+    row), from which
     :func:`pick_place_sampling_problem` rebuilds the NLP (training's analytic term, evaluation);
 ``rand`` (2,)
     feasible solutions among the random starts, and the starts made: *Rand*'s single-start
@@ -66,12 +67,13 @@ ASSEMBLY_DIMS = (10, 10, 6, 10, 10, 6, 10, 10, 6, 10, 10, 6, 10, 10)
 ASSEMBLY_SIGNATURE = "dgcs_assembly/v1"
 
 
-def _sampling_problem(problem: dict, name: str, keys: tuple[str, ...], extend=None):
+def _sampling_problem(problem: dict, name: str, keys: tuple[str, ...], *,
+                      free_start: bool = False, extra=None):
     """The compacted keyframe NLP of ``problem``'s fixed plan (``None`` when its initial state
-    fails :func:`ftamp.api.check`). Without ``extend``: PNTC's graph of the plan. With it:
-    PNTC's graph of the plan's state sequence built unanchored (the robots' configurations at
-    step 0 free: no Ref to ``q_init``), its keyframes, and ``extend(nlp, prob)``'s factors
-    added before compaction."""
+    fails :func:`ftamp.api.check`): PNTC's graph of the plan, or with ``free_start`` of the
+    plan's state sequence built unanchored (the robots' configurations at step 0 free: no Ref
+    to ``q_init``); its keyframes, with ``extra(nlp, prob)``'s factors added before
+    compaction."""
     from ftamp import api
     from ftamp.sampling.problem import SamplingProblem
     from ftamp.scene import problem_from_dict
@@ -80,14 +82,16 @@ def _sampling_problem(problem: dict, name: str, keys: tuple[str, ...], extend=No
     if not api.check(prob).ok:
         return None
     domain = api._domain(prob)
-    if extend is None:
+    if not free_start and extra is None:
         sp = SamplingProblem.from_plan(domain, prob.plan, name=name)
     else:
-        from ftamp.pntc import build_partial_graph
+        from ftamp.pntc import build_graph, build_partial_graph
         from ftamp.pntc.relax import keyframes_nlp
 
-        nlp = keyframes_nlp(build_partial_graph(domain, domain.state_sequence(list(prob.plan))))
-        for f in extend(nlp, prob):
+        states = domain.state_sequence(list(prob.plan))
+        graph = build_partial_graph(domain, states) if free_start else build_graph(domain, states)
+        nlp = keyframes_nlp(graph)
+        for f in (extra(nlp, prob) if extra is not None else ()):
             nlp.add_factor(f)
         sp = SamplingProblem.from_nlp(nlp, name=name)
     if tuple(sp.nlp.keys) != keys:   # the layout every model of the scenario uses
@@ -129,7 +133,7 @@ def assembly_sampling_problem(scene: TableScene):
     joint between A and B at the last keyframe; ``None`` when the initial state fails
     :func:`ftamp.api.check`."""
     return _sampling_problem(assembly_problem_dict(scene), "dgcs_assembly", ASSEMBLY_KEYS,
-                             extend=_t_joint)
+                             free_start=True, extra=_t_joint)
 
 
 @dataclass(frozen=True)
