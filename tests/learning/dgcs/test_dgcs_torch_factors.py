@@ -21,6 +21,24 @@ def problems():
             for s in range(3)]
 
 
+
+def _worst_difference(T, problems, rng, trials):
+    """The largest |numpy residual - torch residual| over ``trials`` random points of the
+    problems in turn (near the start values and far from them), and the factor types seen."""
+    worst, seen = 0.0, set()
+    for trial in range(trials):
+        i = trial % len(problems)
+        sp = problems[i]
+        scale = (0.1, 1.0, 3.0)[trial % 3]
+        vals = {v.key: v.sample(rng) + rng.normal(size=v.dim) * scale for v in sp.nlp.variables}
+        x = torch.tensor(np.concatenate([vals[k] for k in T.keys])[None])
+        for t, r in zip(T.terms, T.residuals(x, torch.tensor([i]))):
+            f = sp.nlp.factors[t.index]
+            rn, _ = f.evaluate([vals[k] for k in f.keys], False, EvalContext(False))
+            worst = max(worst, float(np.max(np.abs(np.asarray(rn) - r[0].numpy()))))
+            seen.add(f.ftype)
+    return worst, seen
+
 def test_exp3_log3_match_pinocchio():
     rng = np.random.default_rng(0)
     ws = [rng.normal(size=3) * s for s in (1e-7, 1e-3, 0.5, 2.0, 3.0) for _ in range(4)]
@@ -53,18 +71,7 @@ def test_translated_factors_match_numpy_on_random_inputs(problems):
     T = TorchNLP([sp.nlp for sp in problems])
     assert sorted({problems[0].nlp.factors[t.index].ftype for t in T.terms}) == ["Grasp", "Kin", "Pose"]
     assert T.skipped and all("Collision" in s for s in T.skipped)
-    rng = np.random.default_rng(2)
-    worst = 0.0
-    for trial in range(60):
-        i = trial % len(problems)
-        sp = problems[i]
-        scale = (0.1, 1.0, 3.0)[trial % 3]    # near the start values and far from them
-        vals = {v.key: v.sample(rng) + rng.normal(size=v.dim) * scale for v in sp.nlp.variables}
-        x = torch.tensor(np.concatenate([vals[k] for k in T.keys])[None])
-        for t, r in zip(T.terms, T.residuals(x, torch.tensor([i]))):
-            f = sp.nlp.factors[t.index]
-            rn, _ = f.evaluate([vals[k] for k in f.keys], False, EvalContext(False))
-            worst = max(worst, float(np.max(np.abs(np.asarray(rn) - r[0].numpy()))))
+    worst, _ = _worst_difference(T, problems, np.random.default_rng(2), 60)
     assert worst < 1e-6
 
 
@@ -102,18 +109,7 @@ def test_assembly_factors_match_numpy_on_random_inputs():
     assert {"RelPose", "PartialEqual", "Kin", "Grasp", "Pose"} <= types
     assert all("Collision" in s for s in T.skipped)
     rng = np.random.default_rng(3)
-    worst, seen = 0.0, set()
-    for trial in range(40):
-        i = trial % 2
-        sp = sps[i]
-        scale = (0.1, 1.0, 3.0)[trial % 3]
-        vals = {v.key: v.sample(rng) + rng.normal(size=v.dim) * scale for v in sp.nlp.variables}
-        x = torch.tensor(np.concatenate([vals[k] for k in T.keys])[None])
-        for t, r in zip(T.terms, T.residuals(x, torch.tensor([i]))):
-            f = sp.nlp.factors[t.index]
-            rn, _ = f.evaluate([vals[k] for k in f.keys], False, EvalContext(False))
-            worst = max(worst, float(np.max(np.abs(np.asarray(rn) - r[0].numpy()))))
-            seen.add(f.ftype)
+    worst, seen = _worst_difference(T, sps, rng, 40)
     assert worst < 1e-6 and {"RelPose", "PartialEqual"} <= seen
     # the stem's module sees its placement and the T joint with the bar (its conditioning)
     names = sorted(T.terms[j].name.split("(")[0] for j in T.terms_on(("A_3", "B_4"))
