@@ -33,7 +33,7 @@ import pinocchio as pin
 from ftamp.errors import RobotModelError
 from ftamp.geometry.shapes import Box, Sphere
 from ftamp.robots.collision_model import CollisionBody, capsule_between
-from ftamp.robots.model import RobotModel, load_urdf
+from ftamp.robots.model import RobotModel, _bake_base_pose, load_urdf
 
 __all__ = ["CLIMBER_ENDS", "TwoEndedRobot", "bodies_from_geometry", "climber", "climber_urdf_path",
            "reversed_chain", "two_ended"]
@@ -221,7 +221,7 @@ def two_ended(path: str | os.PathLike, name: str, ends: Sequence[str], *, home=N
     # model a: the URDF as it is, re-based so that its universe is end a's frame
     ma = pin.Model(model)
     geom_a = geom.copy()
-    _rebase(ma, geom_a, fa.placement.inverse())
+    _bake_base_pose(ma, [geom_a], fa.placement.inverse())
     raw = {ends[0]: (pin.Model(ma), geom_a.copy(), None)}
     a = RobotModel(name, ma, geom_a, source=src, base_pose=pin.SE3.Identity(), gripper_frame=ends[1],
                    collision_bodies=bodies, home=home, package_dirs=[str(p) for p in package_dirs])
@@ -232,25 +232,6 @@ def two_ended(path: str | os.PathLike, name: str, ends: Sequence[str], *, home=N
                    q_order=order)
     b.self_collision_pairs = a.self_collision_pairs
     return TwoEndedRobot(name, ends, {ends[0]: a, ends[1]: b}, src, raw, pad)
-
-
-def _rebase(model: pin.Model, geom: pin.GeometryModel, M: pin.SE3) -> None:
-    """Pre-multiply everything on the universe by M (in place)."""
-    if np.allclose(M.homogeneous, np.eye(4)):
-        return
-    for j in range(1, model.njoints):
-        if model.parents[j] == 0:
-            model.jointPlacements[j] = M * model.jointPlacements[j]
-    for f in range(1, model.nframes):
-        fr = model.frames[f]
-        if fr.parentJoint == 0:
-            fr.placement = M * fr.placement
-            model.frames[f] = fr
-    for g in range(geom.ngeoms):
-        go = geom.geometryObjects[g]
-        if go.parentJoint == 0:
-            go.placement = M * go.placement
-            geom.geometryObjects[g] = go
 
 
 def climber(name: str = "climber", home=None) -> TwoEndedRobot:

@@ -92,7 +92,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 
@@ -171,20 +171,20 @@ class _Node:
         return len(self.plan) - self.fixed
 
 
+@dataclass
 class _Counters:
-    def __init__(self):
-        self.numeric_expansions = 0
-        self.numeric_inner = 0
-        self.numeric_goal = 0
-        self.numeric_failures = 0
-        self.numeric_time = 0.0
-        self.discrete_expansions = 0
-        self.nodes = 0
-        self.max_level = 0
-        self.task_heuristic_calls = 0
+    numeric_expansions: int = 0
+    numeric_inner: int = 0
+    numeric_goal: int = 0
+    numeric_failures: int = 0
+    numeric_time: float = 0.0
+    discrete_expansions: int = 0
+    nodes: int = 0
+    max_level: int = 0
+    task_heuristic_calls: int = 0
 
     def to_dict(self) -> dict:
-        return dict(vars(self))
+        return asdict(self)
 
 
 TREE_FORMAT = "ftamp-meta-tree/1"

@@ -53,7 +53,7 @@ has ``pruned`` and ``conflict_pruned``, one pushed again after a release ``resto
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 
 from ftamp.errors import InputError
 from ftamp.nlp import FactoredNLP, Values
@@ -112,20 +112,20 @@ class MetaConflictsOptions(MetaOptions, ConflictOptions):
                              value=self.release_rounds)
 
 
+@dataclass
 class _Counts:
-    def __init__(self):
-        self.conflict_checks = 0
-        self.prefixes_feasible = 0
-        self.conflict_pruned = 0
-        self.reuse_lookups = 0
-        self.reuse_hits = 0
-        self.reuse_refuted = 0
-        self.task_versions = 0
-        self.conflicts_released = 0
-        self.fallbacks = 0
+    conflict_checks: int = 0
+    prefixes_feasible: int = 0
+    conflict_pruned: int = 0
+    reuse_lookups: int = 0
+    reuse_hits: int = 0
+    reuse_refuted: int = 0
+    task_versions: int = 0
+    conflicts_released: int = 0
+    fallbacks: int = 0
 
     def to_dict(self) -> dict:
-        return dict(vars(self))
+        return asdict(self)
 
 
 class MetaConflictsSearch(MetaSearch):
