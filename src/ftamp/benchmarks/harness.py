@@ -89,6 +89,7 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
             "nlp_time": st.get("nlp_time", 0.0), "planner_time": st.get("planner_time", 0.0),
             "extraction_time": st.get("extraction_time", 0.0),
             "planner_fallbacks": st.get("planner_fallbacks", 0),
+            "soft_retries": st.get("soft_retries", 0), "soft_released": st.get("soft_released", 0),
             "pose_nlp_calls": st.get("pose_nlp_calls"), "keyframe_nlp_calls": st.get("keyframe_nlp_calls")}
 
 

@@ -117,6 +117,8 @@ class Stats:
     nlp_by_size: dict[str, int] = field(default_factory=dict)
     extraction_time: float = 0.0
     conflicts: int = 0
+    soft_retries: int = 0                 #: re-solves of a conflict from other seeds (soft conflicts)
+    soft_released: int = 0                #: ... that found it feasible: conflicts not forbidden
     plans_tried: int = 0
     trajectory_rejected: int = 0          #: optimised trajectories the validator refused
     trajectory_validation_time: float = 0.0

@@ -45,7 +45,7 @@ from ftamp.solvers.planning import plan_once
 from ftamp.solvers.trajectory import finish_with_trajectory
 from ftamp.symbolic import PlannerStatus, forbid_sequence, forbid_transition
 
-__all__ = ["FactoredNLPPlanner", "VARIANTS", "soften"]
+__all__ = ["FactoredNLPPlanner", "VARIANTS", "soften", "is_large"]
 
 #: the thesis' ablation: time search, + relaxations, + convergence heuristic, + graph database
 VARIANTS = {
@@ -133,7 +133,7 @@ class FactoredNLPPlanner(Solver):
                                    merge=opts.merge_stutter)
 
             conflict = extract(graph, kf)
-            if opts.soft_conflicts:
+            if opts.soft_conflicts or opts.soft_large_conflicts:
                 conflict = self._soften(conflict, graph, kf, oracle,
                                         lambda c: _seq_key(trace(c).partial_states), seen_soft, ctx,
                                         extract=extract)
@@ -190,28 +190,49 @@ class FactoredNLPPlanner(Solver):
         if extract is None:
             extract = self._extractor(ctx, oracle)
         return soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract,
-                      ctx.options.soft_conflicts)
+                      ctx.options.soft_conflicts, large=ctx.options.soft_large_conflicts)
 
 
-def soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract, soft: int):
+#: a conflict of this many factors (or of half the keyframe NLP's) is *large*: the extraction
+#: could not narrow it down to the few factors of a real conflict (3–10 on the Field problems'
+#: reach and grasp conflicts), and a feasible NLP of that size fails all its starts now and
+#: then (field_5 seed 9: windows of 136 and 168 factors that 3 of 4 other seeds solve)
+LARGE_CONFLICT = 50
+
+
+def is_large(conflict, kf) -> bool:
+    """Whether ``conflict`` holds at least :data:`LARGE_CONFLICT` factors or half of the
+    factors of the keyframe NLP ``kf`` (``soft_large_conflicts``)."""
+    n = len(conflict.factors)
+    return n >= LARGE_CONFLICT or 2 * n >= len(kf)
+
+
+def soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract, soft: int, *,
+           large: int = 0):
     """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to
-    ``soft`` other seeds (over the whole run, per partial-state sequence). A solution certifies
-    the subgraph feasible in the oracle and the database (its refutations are dropped there)
-    and the extraction runs again on the same plan; the conflict it returns then, or None, is
-    the answer. ``key_of(conflict)``: what the retries are counted by (its partial-state
-    sequence); ``extract(graph, kf)``: the run's extraction; ``seen``: the retries so far."""
+    ``soft`` other seeds — ``max(soft, large)`` for a conflict that :func:`is_large` — over the
+    whole run, per partial-state sequence. A solution certifies the subgraph feasible in the
+    oracle and the database (its refutations are dropped there) and the extraction runs again
+    on the same plan; the conflict it returns then, or None, is the answer.
+    ``key_of(conflict)``: what the retries are counted by (its partial-state sequence);
+    ``extract(graph, kf)``: the run's extraction; ``seen``: the retries so far. The run's
+    stats count the retries (``soft_retries``) and the conflicts released
+    (``soft_released``)."""
     while conflict is not None and not ctx.deadline.expired:
         key = key_of(conflict)
+        limit = max(soft, large) if large and is_large(conflict, kf) else soft
         sub = graph.nlp.subgraph(conflict.factors)
         found = None
-        while found is None and seen.get(key, 0) < soft and not ctx.deadline.expired:
+        while found is None and seen.get(key, 0) < limit and not ctx.deadline.expired:
             seen[key] = seen.get(key, 0) + 1
+            ctx.stats.soft_retries += 1
             retry = Oracle(ctx, seed=ctx.seed + 1000 * seen[key])
             if retry.feasible(sub):
                 found = retry.last
         if found is None:
             return conflict
         oracle.certify(sub, found)
+        ctx.stats.soft_released += 1
         ctx.report("soft_conflict_released", window=conflict.window)
         conflict = extract(graph, kf)
     return conflict

@@ -255,10 +255,11 @@ class MetaConflictsSearch(MetaSearch):
             return extract_conflict(g, self.oracle, cfg, k)
 
         conflict = extract(graph, kf)
-        if conflict is not None and opts.soft_conflicts:
+        if conflict is not None and (opts.soft_conflicts or opts.soft_large_conflicts):
             conflict = soften(conflict, graph, kf, self.oracle,
                               lambda c: _seq_key(self._trace(graph, c).partial_states),
-                              self.seen_soft, ctx, extract, opts.soft_conflicts)
+                              self.seen_soft, ctx, extract, opts.soft_conflicts,
+                              large=opts.soft_large_conflicts)
         if ctx.deadline.expired:
             return              # an extraction cut short proves nothing; the loop times out
         self.checked.add(plan)

@@ -283,6 +283,11 @@ class ConflictOptions(PlanningOptions):
     #: re-solves of a conflict's subgraph from other seeds before it is forbidden (0: hard
     #: conflicts, the thesis' model; default 0)
     soft_conflicts: int = 0
+    #: re-solves from other seeds of a *large* conflict, one of at least 50 factors or half of
+    #: the keyframe NLP's (``fnpp.is_large``), before it is forbidden (default 2; 0: as any
+    #: other conflict). The extraction could not narrow such a failure down, which is what a
+    #: local optimum of a long plan looks like, and forbidding it forbids much of the plan
+    soft_large_conflicts: int = 2
     #: the relaxations in the order they are tried (code only)
     relaxation_order: tuple = RELAXATION_ORDER
     #: attempts per NLP while the time search narrows a window (0: the run's restarts); the
@@ -291,9 +296,10 @@ class ConflictOptions(PlanningOptions):
 
     def check(self) -> None:
         super().check()
-        if self.soft_conflicts < 0:
-            raise InputError("soft_conflicts must be a non-negative integer",
-                             field="options.soft_conflicts", value=self.soft_conflicts)
+        for key in ("soft_conflicts", "soft_large_conflicts"):
+            if getattr(self, key) < 0:
+                raise InputError(f"{key} must be a non-negative integer",
+                                 field=f"options.{key}", value=getattr(self, key))
         if self.screen_restarts < 0:
             raise InputError("screen_restarts must be a non-negative integer",
                              field="options.screen_restarts", value=self.screen_restarts)
