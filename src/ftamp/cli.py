@@ -288,6 +288,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="comma-separated built-in names or files (default: lab_1..lab_5)")
     b.add_argument("--solvers", default="fnpp_trng", help="comma-separated solver names")
     b.add_argument("--seeds", type=int, default=10, help="seeds 0..N-1 (default 10)")
+    b.add_argument("--first-seed", type=int, default=0, metavar="K",
+                   help="start the seeds at K: seeds K..K+N-1 (default 0), e.g. to add seeds "
+                   "to a store or split one table over machines")
     b.add_argument("--time-limit", type=_seconds, default=100.0, metavar="SECONDS")
     b.add_argument("--store", type=Path, default=Path("out/bench/results.jsonl"),
                    help="JSON-lines result store; an interrupted run resumes from it")
@@ -733,6 +736,8 @@ def _cmd_bench(args) -> int:
     if args.seeds < 1:
         raise InputError("must be at least 1 (runs seeds 0..N-1)", field="--seeds",
                          value=args.seeds)
+    if args.first_seed < 0:
+        raise InputError("must be at least 0", field="--first-seed", value=args.first_seed)
     if args.workers < 1:
         raise InputError("must be at least 1", field="--workers", value=args.workers)
     for p in problems:
@@ -768,7 +773,8 @@ def _cmd_bench(args) -> int:
                              f" {res.get('status', '')} {res.get('time_s', 0):.1f}s\n")
             sys.stderr.flush()
 
-    recs = run_benchmark(problems, solvers, list(range(args.seeds)), args.time_limit, args.store,
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
+    recs = run_benchmark(problems, solvers, seeds, args.time_limit, args.store,
                          workers=args.workers, ray=args.ray, progress=progress,
                          trajectory=not args.no_trajectory, options=options,
                          nlp_workers=args.nlp_workers)
@@ -936,24 +942,70 @@ def _exit_now() -> None:
     os._exit(EXIT_TERMINATED)
 
 
+#: standard-library code that holds a lock an exception raised in its middle would leave held
+#: (logging's module lock, released in an at-fork callback; threading's bookkeeping): a SIGTERM
+#: that arrives there is handled 10 ms later instead (SIGALRM), outside it
+_DEFER_IN = frozenset({logging.__file__, threading.__file__})
+#: whether SIGTERM has come in the current :func:`main` (raised as _Terminated, or deferred)
+_term_requested: list[bool] = []
+
+
+def _defer_sigterm() -> None:
+    signal.signal(signal.SIGALRM, _on_sigterm)
+    signal.setitimer(signal.ITIMER_REAL, 0.01)
+
+
 def _on_sigterm(signum, frame) -> None:
+    _term_requested.append(True)
+    if frame is not None and frame.f_code.co_filename in _DEFER_IN:
+        _defer_sigterm()
+        return
     signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the clean-up
-    timer = threading.Timer(_TERM_GRACE_S, _exit_now)
-    timer.daemon = True
-    timer.start()
-    _term_timers.append(timer)
+    if not _term_timers:
+        timer = threading.Timer(_TERM_GRACE_S, _exit_now)
+        timer.daemon = True
+        timer.start()
+        _term_timers.append(timer)
     raise _Terminated()
+
+
+def _unraisable(prev):
+    """``sys.unraisablehook`` while :func:`main` runs: a _Terminated raised where Python cannot
+    propagate it (an at-fork callback, a finaliser) is raised again 10 ms later, silently."""
+    def hook(unraisable) -> None:
+        if isinstance(unraisable.exc_value, _Terminated) \
+                and threading.current_thread() is threading.main_thread():
+            _defer_sigterm()
+            return
+        prev(unraisable)
+    return hook
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code (see the module docstring). While it runs,
     SIGTERM stops the run cleanly and returns 143."""
-    prev = None
+    prev = prev_alarm = None
+    prev_hook = sys.unraisablehook
     if threading.current_thread() is threading.main_thread():
         prev = signal.signal(signal.SIGTERM, _on_sigterm)
+        prev_alarm = signal.getsignal(signal.SIGALRM)
+        sys.unraisablehook = _unraisable(prev_hook)
+    _term_requested.clear()
     try:
-        return _main(argv)
+        code = _main(argv)
+        if not _term_requested:
+            return code
+        # a _Terminated swallowed on the way, or a deferred one that came too late: the run
+        # finished, but it was asked to stop
     except _Terminated:
+        pass
+    finally:
+        if prev is not None:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGTERM, prev)
+            signal.signal(signal.SIGALRM, prev_alarm if prev_alarm is not None else signal.SIG_DFL)
+            sys.unraisablehook = prev_hook
+    try:
         from ftamp.parallel import forget_pools
         forget_pools()
         _err(_TERM_MSG)
@@ -961,8 +1013,6 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         while _term_timers:
             _term_timers.pop().cancel()
-        if prev is not None:
-            signal.signal(signal.SIGTERM, prev)
 
 
 def _output_failed(exc: BaseException) -> bool:

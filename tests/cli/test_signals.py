@@ -320,3 +320,53 @@ def test_api_solve_refuses_an_out_under_a_file_before_solving(tmp_path, monkeypa
     with pytest.raises(InputError, match="is a file") as info:
         api.solve("pick_place", out=a_file / "x" / "y")
     assert info.value.field == "out" and info.value.value == str(a_file / "x" / "y")
+
+
+# ---------------------------------------------------------------------------------------------
+# SIGTERM where an exception cannot be raised, or must not be
+
+_FRAGILE = r'''
+import logging, signal, sys, time, types
+from ftamp import cli
+
+case = sys.argv[1]
+if case == "logging":
+    # SIGTERM while logging's code runs (e.g. its lock released in an at-fork callback): the
+    # exception is not raised there but 10 ms later, in ordinary code
+    def fake_main(argv):
+        frame = types.SimpleNamespace(f_code=types.SimpleNamespace(co_filename=logging.__file__))
+        cli._on_sigterm(signal.SIGTERM, frame)          # returns: deferred
+        assert signal.getitimer(signal.ITIMER_REAL)[0] > 0
+        time.sleep(2.0)                                   # the deferred one arrives here
+        return 0
+elif case in ("finaliser", "finaliser_done"):
+    # raised inside a finaliser, where Python only prints it and goes on: raised again later,
+    # silently; a run that returns before that still exits 143
+    class Finalised:
+        def __del__(self):
+            cli._on_sigterm(signal.SIGTERM, None)
+
+    def fake_main(argv):
+        Finalised()
+        if case == "finaliser":
+            time.sleep(2.0)
+        return 0
+cli._main = fake_main
+t0 = time.monotonic()
+code = cli.main([])
+print(code, round(time.monotonic() - t0, 2))
+'''
+
+
+@linux_only
+@pytest.mark.parametrize("case", ["logging", "finaliser", "finaliser_done"])
+def test_sigterm_where_it_cannot_be_raised_still_exits_143(case):
+    run = subprocess.run([sys.executable, "-c", _FRAGILE, case], capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 0, run.stderr
+    code, took = run.stdout.split()
+    assert int(code) == EXIT_TERMINATED, run.stderr
+    if case != "finaliser_done":
+        assert float(took) < 1.0                   # not after the 2 s sleep: raised in it
+    assert "terminated (SIGTERM)" in run.stderr
+    assert "Traceback" not in run.stderr and "Exception ignored" not in run.stderr, run.stderr

@@ -195,6 +195,22 @@ def test_a_time_limit_that_is_not_positive_is_bad_input(tmp_path, capsys, fake_p
     assert fake_pool.calls == []
 
 
+def test_first_seed_adds_seeds_to_a_store(tmp_path, capsys, fake_pool):
+    """``--first-seed K --seeds N`` runs seeds K..K+N-1 under the same keys as ``--seeds``, so
+    that a table is extended (or split over machines) without running a seed twice."""
+    store = tmp_path / "bench" / "results.jsonl"
+    assert main(_bench(store, "--first-seed", "2")) == EXIT_SOLVED
+    assert fake_pool.calls[-1] == ["pick_place/single_plan/time_limit=100/seed=2"]
+    argv = _bench(store)
+    argv[argv.index("--seeds") + 1] = "3"
+    assert main(argv) == EXIT_SOLVED                     # seeds 0..2: seed 2 is in the store
+    assert sorted(fake_pool.calls[-1]) == ["pick_place/single_plan/time_limit=100/seed=0",
+                                           "pick_place/single_plan/time_limit=100/seed=1"]
+    capsys.readouterr()
+    _bad_input(capsys, tmp_path / "other" / "r.jsonl",
+               _bench(tmp_path / "other" / "r.jsonl", "--first-seed", "-1"), "--first-seed", "-1")
+
+
 @pytest.mark.parametrize("seeds", ["0", "-2"])
 def test_seeds_below_one_are_bad_input(tmp_path, capsys, fake_pool, seeds):
     store = tmp_path / "bench" / "results.jsonl"
