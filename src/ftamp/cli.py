@@ -944,9 +944,11 @@ def _exit_now() -> None:
 
 #: standard-library code that holds a lock an exception raised in its middle would leave held
 #: (logging's module lock, released in an at-fork callback; threading's bookkeeping): a SIGTERM
-#: that arrives there is handled 10 ms later instead (SIGALRM), outside it
+#: that arrives there is handled 10 ms later instead (SIGALRM), up to _DEFER_MAX times in a row
+#: (a wait inside threading's code then gets it after 0.2 s, as it would have at once)
 _DEFER_IN = frozenset({logging.__file__, threading.__file__})
-#: whether SIGTERM has come in the current :func:`main` (raised as _Terminated, or deferred)
+_DEFER_MAX = 20
+#: SIGTERM in the current :func:`main`: one entry per time it came or was deferred
 _term_requested: list[bool] = []
 
 
@@ -957,7 +959,8 @@ def _defer_sigterm() -> None:
 
 def _on_sigterm(signum, frame) -> None:
     _term_requested.append(True)
-    if frame is not None and frame.f_code.co_filename in _DEFER_IN:
+    if frame is not None and frame.f_code.co_filename in _DEFER_IN \
+            and len(_term_requested) <= _DEFER_MAX:
         _defer_sigterm()
         return
     signal.signal(signal.SIGTERM, signal.SIG_IGN)  # a second SIGTERM must not cut the clean-up

@@ -339,6 +339,16 @@ if case == "logging":
         assert signal.getitimer(signal.ITIMER_REAL)[0] > 0
         time.sleep(2.0)                                   # the deferred one arrives here
         return 0
+elif case == "waiting":
+    # SIGTERM while the main thread waits inside threading's code: deferred a bounded number
+    # of times, then raised there (the test plays the alarm itself)
+    def fake_main(argv):
+        code = types.SimpleNamespace(co_filename=cli.threading.__file__)
+        frame = types.SimpleNamespace(f_code=code)
+        for n in range(100):
+            cli._on_sigterm(signal.SIGALRM if n else signal.SIGTERM, frame)
+            signal.setitimer(signal.ITIMER_REAL, 0)
+        return 0
 elif case in ("finaliser", "finaliser_done"):
     # raised inside a finaliser, where Python only prints it and goes on: raised again later,
     # silently; a run that returns before that still exits 143
@@ -354,18 +364,21 @@ elif case in ("finaliser", "finaliser_done"):
 cli._main = fake_main
 t0 = time.monotonic()
 code = cli.main([])
-print(code, round(time.monotonic() - t0, 2))
+print(code, round(time.monotonic() - t0, 2), len(cli._term_requested))
 '''
 
 
 @linux_only
-@pytest.mark.parametrize("case", ["logging", "finaliser", "finaliser_done"])
+@pytest.mark.parametrize("case", ["logging", "waiting", "finaliser", "finaliser_done"])
 def test_sigterm_where_it_cannot_be_raised_still_exits_143(case):
     run = subprocess.run([sys.executable, "-c", _FRAGILE, case], capture_output=True, text=True,
                          timeout=60)
     assert run.returncode == 0, run.stderr
-    code, took = run.stdout.split()
+    code, took, calls = run.stdout.split()
     assert int(code) == EXIT_TERMINATED, run.stderr
+    if case == "waiting":
+        from ftamp.cli import _DEFER_MAX
+        assert int(calls) == _DEFER_MAX + 1
     if case != "finaliser_done":
         assert float(took) < 1.0                   # not after the 2 s sleep: raised in it
     assert "terminated (SIGTERM)" in run.stderr
