@@ -14,6 +14,7 @@ run's 3 restarts):
 * ``GNN+e``   — thesis ch. 9's algorithm on the model's scores, Reduce = the expert extraction;
 * ``GNN+g1``  — the same, Reduce = the deletion filter;
 * ``General1`` — one solve of the whole NLP, then the deletion filter on it;
+* ``General2`` — one solve of the whole NLP, then QuickXplain on it;
 * ``Oracle``  — knows the item's first labelled conflict: one solve of the subgraph its
   variables induce, then the deletion filter.
 
@@ -39,9 +40,9 @@ from ftamp.learning.conflicts.proposer import GNNProposer
 from ftamp.learning.conflicts.train import HOLDOUT
 from ftamp.learning.datasets import item_seed, open_dataset
 from ftamp.solvers.conflicts import (ExtractionConfig, Oracle, deletion_filter, extract_conflict,
-                                     proposal_extract)
+                                     proposal_extract, quickxplain)
 
-METHODS = ("Expert", "GNN+e", "GNN+g1", "General1", "Oracle")
+METHODS = ("Expert", "GNN+e", "GNN+g1", "General1", "General2", "Oracle")
 
 
 def run_method(method, graph, kf, proposer, conflict_keys, seed):
@@ -60,6 +61,8 @@ def run_method(method, graph, kf, proposer, conflict_keys, seed):
         found = None if c is None else c.factors
     elif method == "General1":
         found = None if oracle.feasible(kf) else list(deletion_filter(kf, oracle).factors)
+    elif method == "General2":
+        found = None if oracle.feasible(kf) else list(quickxplain(kf, oracle).factors)
     else:
         sub = kf.induced(conflict_keys)
         found = None if oracle.feasible(sub) else list(deletion_filter(sub, oracle).factors)
@@ -73,7 +76,7 @@ def main() -> None:
     ap.add_argument("--items", type=int, default=8)
     ap.add_argument("--first", type=int, default=0)
     ap.add_argument("--held", action="store_true")
-    ap.add_argument("--methods", default="Expert,GNN+e,GNN+g1,Oracle")
+    ap.add_argument("--methods", default="Expert,GNN+e,GNN+g1,General2,Oracle")
     args = ap.parse_args()
     methods = [m for m in METHODS if m in args.methods.split(",")]
     if "GNN+g1" not in methods:

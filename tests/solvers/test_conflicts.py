@@ -15,7 +15,7 @@ from ftamp.nlp.factor import Equal, Ref
 from ftamp.nlp.variable import Variable
 from ftamp.solvers.base import SolverConfig
 from ftamp.solvers.conflicts import (ExtractionConfig, Oracle, deletion_filter, extract_conflict,
-                                     time_search)
+                                     quickxplain, time_search)
 from ftamp.solvers.context import RunContext
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.options import FNPPOptions
@@ -139,6 +139,29 @@ def test_deletion_filter_is_minimal():
     assert not oracle.feasible(sub)
     for f in sub.factors:
         assert oracle.feasible(sub.subgraph([h for h in sub.factors if h is not f]))
+
+
+@pytest.mark.parametrize("K, pins, conflict", [
+    (4, {3: 1.0, 4: 0.0}, {"Pin(3)", "Pin(4)", "Tie(3)"}),
+    (12, {9: 0.0, 11: 2.0}, {"Pin(9)", "Pin(11)", "Tie(9)", "Tie(10)"}),
+    (40, {0: 3.0, 1: 0.0}, {"Pin(0)", "Pin(1)", "Tie(0)"}),
+    (40, {20: 0.0, 21: 1.0}, {"Pin(20)", "Pin(21)", "Tie(20)"}),
+])
+def test_quickxplain_is_minimal_with_fewer_checks_than_the_deletion_filter(K, pins, conflict):
+    """QuickXplain ("General 2" of thesis ch. 9) returns a minimal infeasible subgraph — the
+    one the chain has, wherever it lies — with fewer NLP solves than the deletion filter."""
+    g = ChainGraph(K=K, pins=pins, ties=list(range(K)))
+    ctx_q, ctx_d = _ctx(), _ctx()
+    oracle = Oracle(ctx_q)
+    sub = quickxplain(g.nlp, oracle)
+    assert _names(sub) == conflict
+    assert _names(deletion_filter(g.nlp, Oracle(ctx_d))) == conflict
+    assert not oracle.feasible(sub)
+    for f in sub.factors:
+        assert oracle.feasible(sub.subgraph([h for h in sub.factors if h is not f]))
+    if K >= 40:                          # 42 factors, 3 in the conflict
+        assert 2 * ctx_q.stats.nlp_calls < ctx_d.stats.nlp_calls, \
+            (ctx_q.stats.nlp_calls, ctx_d.stats.nlp_calls)
 
 
 def test_extract_conflict_without_relaxations():

@@ -6,7 +6,8 @@
   connected components that are checked separately (a minimal infeasible subgraph is connected);
 * the convergence-point heuristic: the variables touched by the factors violated where the
   optimizer converged span a candidate, kept if it is still infeasible;
-* :func:`deletion_filter` — the general fallback that guarantees minimality (w.r.t. the oracle);
+* :func:`deletion_filter` — the general fallback that guarantees minimality (w.r.t. the oracle),
+  and :func:`quickxplain`, the same with O(k log(n/k)) checks for a conflict of k factors;
 * :func:`proposal_extract` — the learned extraction of thesis ch. 9: a *conflict proposer*
   scores the variables, growing candidate sets are confirmed by the oracle and reduced
   (:func:`load_proposer` finds a proposer by name, so this module never imports torch).
@@ -30,8 +31,8 @@ from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.options import ExtractionConfig
 
 __all__ = ["Oracle", "Conflict", "ExtractionConfig", "extract_conflict", "time_search",
-           "deletion_filter", "proposal_extract", "load_proposer", "PROPOSERS", "REDUCERS",
-           "ProposalStats"]
+           "deletion_filter", "quickxplain", "proposal_extract", "load_proposer", "PROPOSERS",
+           "REDUCERS", "ProposalStats"]
 
 
 @dataclass
@@ -250,6 +251,31 @@ def deletion_filter(nlp: FactoredNLP, oracle: Oracle) -> FactoredNLP:
         else:
             i += 1
     return nlp.subgraph(factors)
+
+
+def quickxplain(nlp: FactoredNLP, oracle: Oracle) -> FactoredNLP:
+    """Minimal infeasible subgraph w.r.t. the oracle by QuickXplain (Junker 2004; "General 2"
+    of thesis ch. 9): divide and conquer over the factors in the NLP's order (so halves are
+    time windows), checking a background set before recursing into the candidates. For a
+    conflict of k of n factors it needs O(k log(n/k)) checks where :func:`deletion_filter`
+    needs n; like it, it assumes ``nlp`` is infeasible and is minimal for the oracle."""
+
+    def infeasible(factors: list) -> bool:
+        return bool(factors) and not oracle.feasible(nlp.subgraph(factors))
+
+    def qx(background: list, added: bool, candidates: list) -> list:
+        # the minimal part of ``candidates`` that, with ``background``, is infeasible
+        if added and infeasible(background):
+            return []
+        if len(candidates) == 1:
+            return list(candidates)
+        mid = len(candidates) // 2
+        first, second = candidates[:mid], candidates[mid:]
+        found2 = qx(background + first, True, second)
+        found1 = qx(background + found2, bool(found2), first)
+        return found1 + found2
+
+    return nlp.subgraph(qx([], False, list(nlp.factors)))
 
 
 #: conflict proposers by name: ``module:class`` with a ``from_file(path)`` constructor and
