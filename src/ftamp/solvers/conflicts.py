@@ -325,6 +325,8 @@ def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
         raise ValueError(f"reduce must be one of {REDUCERS}, not {reduce!r}")
     counts = counts if counts is not None else ProposalStats()
     t0 = time.perf_counter()
+    # the expert Reduce inside counts its own time; this call's whole time replaces it
+    before = oracle.stats.extraction_time
     try:
         keys = keyframes.keys
         tried: set[frozenset] = set()
@@ -362,4 +364,4 @@ def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
                 return None
             d *= growth
     finally:
-        oracle.stats.extraction_time += time.perf_counter() - t0
+        oracle.stats.extraction_time = before + (time.perf_counter() - t0)

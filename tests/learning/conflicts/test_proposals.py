@@ -49,12 +49,19 @@ def _scores(kf, low: set[str], mid: set[str] = frozenset()) -> dict[str, float]:
 
 @pytest.mark.parametrize("reduce", ["expert", "deletion"])
 def test_feasible_proposals_are_rejected_and_the_conflict_is_confirmed(lab1, reduce):
+    import time
+
     _, g, kf = lab1
     counts = ProposalStats()
-    oracle = Oracle(_ctx())
+    ctx = _ctx()
+    oracle = Oracle(ctx)
+    t0 = time.perf_counter()
     c = proposal_extract(g, oracle, ExtractionConfig(), kf, _scores(kf, DECOY_VARS, CONFLICT_VARS),
                          reduce=reduce, counts=counts)
+    took = time.perf_counter() - t0
     assert c is not None and counts.proposals_feasible >= 1 and counts.proposals >= 2
+    # the extraction's time is counted once (the expert Reduce inside it is part of it)
+    assert 0 < ctx.stats.extraction_time <= took
     sub = kf.subgraph(c.factors)
     assert not Oracle(_ctx(seed=3)).feasible(sub)          # confirmed by an independent solve
     assert {v.key for v in sub.variables} <= CONFLICT_VARS | {"W_1"}
