@@ -9,6 +9,7 @@ the export itself is text and is tested everywhere.
 from __future__ import annotations
 
 import importlib.util
+import math
 import os
 import time
 
@@ -211,6 +212,12 @@ def test_packed_family_is_listed_and_tight():
         assert pad.size[0] == pytest.approx((n - 1) * 0.06 + 0.01)
         assert len(p.robots) == (1 if n <= 5 else 2)
         assert api.check(p).ok
+    for n in PACKED_SIZES:
+        # every cube starts where a gripper reaches it without touching another (packed_6..8
+        # once started with two cubes 7 cm apart, neither of which could be picked)
+        at = [tuple(o.init_pose.xyz[:2]) for o in packed_problem(n).objects]
+        gaps = [math.dist(a, b) for k, a in enumerate(at) for b in at[k + 1:]]
+        assert min(gaps) > 0.15, (n, min(gaps))
     with pytest.raises(InputError, match="n_blocks"):
         packed_problem(9)
 

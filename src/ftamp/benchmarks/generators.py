@@ -193,13 +193,17 @@ def packed_problem(n_blocks: int) -> Problem:
     pad = {"name": "pack", "size": [length, 0.07, 0.01], "pose": {"xyz": [0.0, pad_y, 0.605]},
            "color": [0.1, 0.8, 0.3]}
     # the cubes start on an arc 0.42 m around their robot's base, between 30 and 150 degrees
-    # (in front of it, nearer than the pad), split between the robots for N >= 6
+    # (in front of it, nearer than the pad), split between the robots for N >= 6; there each
+    # arc stops 20 degrees short of the other robot's side, so that the two arcs' inner cubes
+    # stand 0.26 m apart (at 30 and 150 degrees they met 7 cm apart, too close for either
+    # gripper: no cube there could be picked)
     bases = [(-0.4, -0.3), (0.4, -0.3)] if two else [(0.0, -0.3)]
+    arcs = [(50.0, 150.0), (130.0, 30.0)] if two else [(30.0, 150.0)]
     per = [list(range(i, n, len(bases))) for i in range(len(bases))]
     starts = [(0.0, 0.0)] * n
-    for (bx, by), idx in zip(bases, per):
+    for (bx, by), (a0, a1), idx in zip(bases, arcs, per):
         for j, i in enumerate(idx):
-            th = math.radians(30 + 120 * j / max(1, len(idx) - 1))
+            th = math.radians(a0 + (a1 - a0) * j / max(1, len(idx) - 1))
             starts[i] = (bx + 0.42 * math.cos(th), by + 0.42 * math.sin(th))
     objects = [{"name": f"c{i}", "kind": "block", "size": [_CUBE] * 3, "init_parent": "table",
                 "init_pose": {"at": [round(x, 4), round(y, 4)]},
