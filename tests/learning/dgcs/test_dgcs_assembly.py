@@ -13,12 +13,10 @@ from ftamp.errors import InputError
 from ftamp.learning.dgcs.generators import (ASSEMBLY_DIMS, ASSEMBLY_KEYS, assembly_item,
                                             assembly_sampling_problem, scene_from_vector,
                                             unflatten)
-from ftamp.learning.dgcs.scenes import (ASSEMBLY_BASE_LIMITS, TAU_RES, TAU_X0, TAU_Y0,
-                                        TableScene, assembly_problem_dict, sample_assembly_scene)
+from ftamp.learning.dgcs.scenes import (ASSEMBLY_BASE_LIMITS, TableScene, assembly_problem_dict,
+                                        sample_assembly_scene)
 
-
-def _pixel(x: float, y: float) -> tuple[int, int]:
-    return int((y - TAU_Y0) / TAU_RES), int((x - TAU_X0) / TAU_RES)
+from dgcs_test_helpers import pixel
 
 
 def test_assembly_scenes_are_seeded_and_give_mobile_pandas_and_the_t_joint():
@@ -34,7 +32,7 @@ def test_assembly_scenes_are_seeded_and_give_mobile_pandas_and_the_t_joint():
     v = sc.to_vector()
     assert v.shape == (56,) and scene_from_vector(v) == sc
     tau = sc.tau()
-    assert tau[1][_pixel(sc.obj.x, sc.obj.y)] == 1 and tau[1][_pixel(sc.obj2.x, sc.obj2.y)] == 1
+    assert tau[1][pixel(sc.obj.x, sc.obj.y)] == 1 and tau[1][pixel(sc.obj2.x, sc.obj2.y)] == 1
     d = assembly_problem_dict(sc)
     assert [r["kind"] for r in d["robots"]] == ["mobile_panda", "mobile_panda"]
     assert d["plan"] == ["pick A Q A_init", "pick B W B_init", "place A Q goal", "place B W goal"]

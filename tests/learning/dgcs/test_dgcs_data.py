@@ -10,12 +10,10 @@ import pytest
 from ftamp.learning.dgcs.generators import (PICK_PLACE_KEYS, flatten, pick_place_item,
                                             pick_place_sampling_problem, scene_from_vector,
                                             unflatten)
-from ftamp.learning.dgcs.scenes import (CAMERA_HEIGHT, TAU_RES, TAU_SHAPE, TAU_X0, TAU_Y0, Box2,
-                                        TableScene, render_tau, sample_pick_place_scene)
+from ftamp.learning.dgcs.scenes import (CAMERA_HEIGHT, TAU_RES, TAU_SHAPE, Box2, TableScene,
+                                        render_tau, sample_pick_place_scene)
 
-
-def _pixel(x: float, y: float) -> tuple[int, int]:
-    return int((y - TAU_Y0) / TAU_RES), int((x - TAU_X0) / TAU_RES)
+from dgcs_test_helpers import pixel
 
 
 def test_tau_channels_camera_and_axes():
@@ -28,14 +26,14 @@ def test_tau_channels_camera_and_axes():
     assert abs(tau[1].sum() - 0.05 * 0.10 / TAU_RES**2) <= 12
     assert abs(tau[2].sum() - 0.2 * 0.2 / TAU_RES**2) <= 40
     assert abs(tau[3].sum() - 0.05 * 0.05 / TAU_RES**2) <= 12
-    assert tau[1][_pixel(0.2, 0.1)] == 1 and tau[1][_pixel(0.1, 0.1)] == 0
-    assert tau[2][_pixel(-0.3, 0.3)] == 1 and tau[3][_pixel(0.0, 0.4)] == 1
+    assert tau[1][pixel(0.2, 0.1)] == 1 and tau[1][pixel(0.1, 0.1)] == 0
+    assert tau[2][pixel(-0.3, 0.3)] == 1 and tau[3][pixel(0.0, 0.4)] == 1
     # depth: camera 1 m above the table top, looking down
-    assert tau[0][_pixel(0.6, -0.2)] == np.float32(CAMERA_HEIGHT)
-    assert np.isclose(tau[0][_pixel(0.2, 0.1)], CAMERA_HEIGHT - 0.08)
-    assert np.isclose(tau[0][_pixel(0.0, 0.4)], CAMERA_HEIGHT - 0.25)
+    assert tau[0][pixel(0.6, -0.2)] == np.float32(CAMERA_HEIGHT)
+    assert np.isclose(tau[0][pixel(0.2, 0.1)], CAMERA_HEIGHT - 0.08)
+    assert np.isclose(tau[0][pixel(0.0, 0.4)], CAMERA_HEIGHT - 0.25)
     # the post is turned 45°: a corner of its axis-aligned bounding square is outside it
-    assert tau[3][_pixel(0.0 + 0.024, 0.4 + 0.024)] == 0
+    assert tau[3][pixel(0.0 + 0.024, 0.4 + 0.024)] == 0
 
 
 def test_scenes_are_seeded_apart_and_valid():
