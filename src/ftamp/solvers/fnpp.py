@@ -132,11 +132,9 @@ class FactoredNLPPlanner(Solver):
                 return graph.trace(c.factors, repeat=opts.repeat_conflicts,
                                    merge=opts.merge_stutter)
 
-            conflict = extract(graph, kf)
-            if opts.soft_conflicts or opts.soft_large_conflicts:
-                conflict = self._soften(conflict, graph, kf, oracle,
-                                        lambda c: _seq_key(trace(c).partial_states), seen_soft, ctx,
-                                        extract=extract)
+            conflict = self._soften(extract(graph, kf), graph, kf, oracle,
+                                    lambda c: _seq_key(trace(c).partial_states), seen_soft, ctx,
+                                    extract=extract)
             if ctx.deadline.expired:
                 break
             if conflict is None:
@@ -189,8 +187,7 @@ class FactoredNLPPlanner(Solver):
         """:func:`soften` with the run's extraction as the default ``extract``."""
         if extract is None:
             extract = self._extractor(ctx, oracle)
-        return soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract,
-                      ctx.options.soft_conflicts, large=ctx.options.soft_large_conflicts)
+        return soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract)
 
 
 #: a conflict of this many factors (or of half the keyframe NLP's) is *large*: the extraction
@@ -207,20 +204,23 @@ def is_large(conflict, kf) -> bool:
     return n >= LARGE_CONFLICT or 2 * n >= len(kf)
 
 
-def soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract, soft: int, *,
-           large: int = 0):
+def soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract):
     """Soft conflicts: before a conflict is forbidden, its subgraph is solved again from up to
-    ``soft`` other seeds — ``max(soft, large)`` for a conflict that :func:`is_large` — over the
-    whole run, per partial-state sequence. A solution certifies the subgraph feasible in the
+    ``soft_conflicts`` other seeds — ``max(soft_conflicts, soft_large_conflicts)`` for a
+    conflict that :func:`is_large` (the run's options, ``ctx.options``) — over the whole run,
+    per partial-state sequence. A solution certifies the subgraph feasible in the
     oracle and the database (its refutations are dropped there) and the extraction runs again
     on the same plan; the conflict it returns then, or None, is the answer.
     ``key_of(conflict)``: what the retries are counted by (its partial-state sequence);
     ``extract(graph, kf)``: the run's extraction; ``seen``: the retries so far. The run's
     stats count the retries (``soft_retries``) and the conflicts released
     (``soft_released``)."""
+    soft, large = ctx.options.soft_conflicts, ctx.options.soft_large_conflicts
     while conflict is not None and not ctx.deadline.expired:
-        key = key_of(conflict)
         limit = max(soft, large) if large and is_large(conflict, kf) else soft
+        if limit == 0:
+            return conflict
+        key = key_of(conflict)
         sub = graph.nlp.subgraph(conflict.factors)
         found = None
         while found is None and seen.get(key, 0) < limit and not ctx.deadline.expired:

@@ -8,9 +8,9 @@ Factored-NLP Planner (ch. 5):
   of π *without* the fixed values (so that a failure caused by an earlier sample is not taken
   for a property of π) goes to the Factored-NLP Planner's extraction
   (:func:`~ftamp.solvers.conflicts.extract_conflict`: relaxations, time search, convergence
-  heuristic, the graph database) and, with ``soft_conflicts`` > 0, to its soft-conflict check
-  (:func:`~ftamp.solvers.fnpp.soften`: the subgraph solved again from other seeds; a solution
-  releases it). An infeasible subgraph that survives is traced back to its sequence of partial
+  heuristic, the graph database) and to its soft-conflict check
+  (:func:`~ftamp.solvers.fnpp.soften`: the subgraph solved again from ``soft_conflicts`` other
+  seeds, a large one from ``soft_large_conflicts``; a solution releases it). An infeasible subgraph that survives is traced back to its sequence of partial
   states (:meth:`~ftamp.pntc.PNTCGraph.trace`) and compiled into the task exactly as the FNPP
   does (:func:`~ftamp.symbolic.forbid_sequence`; ``conflict_preconditions``: a conflict of one
   or two partial states becomes operator preconditions). The search then scores and expands
@@ -254,12 +254,9 @@ class MetaConflictsSearch(MetaSearch):
         def extract(g, k):
             return extract_conflict(g, self.oracle, cfg, k)
 
-        conflict = extract(graph, kf)
-        if conflict is not None and (opts.soft_conflicts or opts.soft_large_conflicts):
-            conflict = soften(conflict, graph, kf, self.oracle,
-                              lambda c: _seq_key(self._trace(graph, c).partial_states),
-                              self.seen_soft, ctx, extract, opts.soft_conflicts,
-                              large=opts.soft_large_conflicts)
+        conflict = soften(extract(graph, kf), graph, kf, self.oracle,
+                          lambda c: _seq_key(self._trace(graph, c).partial_states),
+                          self.seen_soft, ctx, extract)
         if ctx.deadline.expired:
             return              # an extraction cut short proves nothing; the loop times out
         self.checked.add(plan)
