@@ -196,7 +196,7 @@ def _parser() -> argparse.ArgumentParser:
                         help="processes for an NLP's independent components, e.g. the "
                         "trajectory phases (default: up to 4 cores; results do not depend on it)")
         sp.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
-                        help="solver option (e.g. soft_conflicts=2, planner_search=lama-first); "
+                        help="solver option (e.g. soft_conflicts=0, planner_search=lama-first); "
                         "repeatable; numbers are parsed")
         sp.add_argument("--json", action="store_true", help="print one JSON object on stdout")
         g = sp.add_mutually_exclusive_group()
@@ -302,7 +302,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="run on a Ray cluster instead of the local pool")
     b.add_argument("--no-trajectory", action="store_true")
     b.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
-                   help="solver option (e.g. soft_conflicts=2); repeatable; numbers are parsed")
+                   help="solver option (e.g. soft_conflicts=0); repeatable; numbers are parsed")
     b.add_argument("--table", type=Path, default=None, metavar="FILE",
                    help="also write the markdown table here")
     b.add_argument("--plots", type=Path, default=None, metavar="DIR",

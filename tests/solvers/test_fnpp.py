@@ -387,33 +387,40 @@ def test_graph_database_match_gives_up_within_its_budget():
 def test_a_large_conflict_is_retried_by_default(field2):
     """A refutation of (at least half of) the whole keyframe NLP is what a local optimum of a
     long plan looks like: the default options re-solve it from other seeds before forbidding
-    it, a small one (with soft_conflicts=0) they forbid at once."""
+    it, also with soft_conflicts=0 (hard small conflicts)."""
     from ftamp.solvers.fnpp import FactoredNLPPlanner, is_large
 
     g, kf, oracle, db = _poisoned(field2)
     planner = FactoredNLPPlanner("fnpp_trng")
     c = extract_conflict(g, oracle, planner.default_options.extraction, kf)
     assert c is not None and is_large(c, kf)
-    ctx = _ctx()                             # the defaults: soft_conflicts=0, large ones 2
-    assert ctx.options.soft_conflicts == 0 and ctx.options.soft_large_conflicts == 2
+    ctx = _ctx(soft_conflicts=0)             # large ones: 2 by default
+    assert ctx.options.soft_large_conflicts == 2
     assert planner._soften(c, g, kf, oracle, lambda c: "key", {}, ctx) is None
     assert ctx.stats.soft_retries == 1 and ctx.stats.soft_released == 1
     assert oracle.feasible(kf) and db.lookup(kf)[0] is True
     # switched off, the same false refutation is forbidden as it is
     g, kf, oracle, _ = _poisoned(field2)
     c = extract_conflict(g, oracle, planner.default_options.extraction, kf)
-    off = _ctx(soft_large_conflicts=0)
+    off = _ctx(soft_conflicts=0, soft_large_conflicts=0)
     assert planner._soften(c, g, kf, oracle, lambda c: "key", {}, off) is c
     assert off.stats.soft_retries == 0
 
 
-def test_a_small_conflict_is_not_retried_by_default(field2, conflict):
+def test_a_small_real_conflict_is_retried_by_default_and_kept(field2, conflict):
     from ftamp.solvers.fnpp import FactoredNLPPlanner, is_large
 
     g, kf, c = conflict                      # a few factors about B1 and M
     assert not is_large(c, kf)
-    ctx = _ctx()
     planner = FactoredNLPPlanner("fnpp_trng")
+    ctx = _ctx()                             # soft_conflicts=2 by default
+    assert ctx.options.soft_conflicts == 2
     n0 = ctx.stats.nlp_calls
     assert planner._soften(c, g, kf, _oracle(), lambda c: "key", {}, ctx) is c
-    assert ctx.stats.nlp_calls == n0 and ctx.stats.soft_retries == 0
+    assert ctx.stats.soft_retries == 2 and ctx.stats.soft_released == 0
+    assert ctx.stats.nlp_calls == n0 + 2
+    # hard conflicts (the thesis'): forbidden at once
+    hard = _ctx(soft_conflicts=0)
+    n0 = hard.stats.nlp_calls
+    assert planner._soften(c, g, kf, _oracle(), lambda c: "key", {}, hard) is c
+    assert hard.stats.nlp_calls == n0 and hard.stats.soft_retries == 0

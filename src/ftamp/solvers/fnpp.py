@@ -9,11 +9,11 @@ the trajectories are optimised; if they fail, the whole state sequence is forbid
 Variants (configuration, not code): ``fnpp_t`` (time search only), ``fnpp_tr`` (+ relaxations),
 ``fnpp_trn`` (+ convergence-point heuristic), ``fnpp_trng`` (+ graph database; the default).
 
-Soft conflicts (option ``soft_conflicts=n``; beyond the thesis): before a conflict is
-forbidden, its subgraph is solved again from up to ``n`` other seeds; a solution certifies it
-feasible (in the oracle and the graph database, whose refutations inside it are retracted) and
-the extraction runs again on the same plan, so an unlucky local optimum does not forbid a
-feasible plan forever.
+Soft conflicts (option ``soft_conflicts=n``, default 2; beyond the thesis, whose hard
+conflicts are ``soft_conflicts=0``): before a conflict is forbidden, its subgraph is solved
+again from up to ``n`` other seeds; a solution certifies it feasible (in the oracle and the
+graph database, whose refutations inside it are retracted) and the extraction runs again on
+the same plan, so an unlucky local optimum does not forbid a feasible plan forever.
 
 Learned conflicts (option ``gnn_model=PATH``, the variant ``fnpp_trng_gnn`` with the packaged
 model; thesis ch. 9): a GNN scores the keyframe variables and

@@ -281,8 +281,9 @@ class ConflictOptions(PlanningOptions):
     #: informed FF returns longer plans first, hence off by default)
     conflict_preconditions: bool = False
     #: re-solves of a conflict's subgraph from other seeds before it is forbidden (0: hard
-    #: conflicts, the thesis' model; default 0)
-    soft_conflicts: int = 0
+    #: conflicts, the thesis' model; default 2: a conflict that an unlucky local optimum made
+    #: up is released, at about no time on the Lab/Work/Field problems)
+    soft_conflicts: int = 2
     #: re-solves from other seeds of a *large* conflict, one of at least 50 factors or half of
     #: the keyframe NLP's (``fnpp.is_large``), before it is forbidden (default 2; 0: as any
     #: other conflict). The extraction could not narrow such a failure down, which is what a
