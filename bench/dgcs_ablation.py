@@ -4,12 +4,15 @@ coverage, precision and success, trials, for Rand, Rand Data and trained models,
 instances; plus the network's sampling time against one NLP attempt.
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/dgcs_ablation.py --train DIR --test DIR \\
-        --models DIR [--n 10] [--seed 0] [--table FILE]
+        --models DIR [--n 10] [--seed 0] [--instances K] [--table FILE] [--plots DIR]
 
 DIR (train, test): dataset folders of one scenario (``ftamp dataset dgcs_pick_place``,
 ``dgcs_handover`` or ``dgcs_assembly``, different seeds);
 ``--models``: a folder with ``big.npz``, ``big_analytic.npz``, ``structured.npz``,
-``structured_analytic.npz`` (``ftamp train``); the ones present are scored.
+``structured_analytic.npz``, ``diffusion.npz`` (``ftamp train``); the ones present are scored.
+``--plots DIR``: the thesis' two warm-start figures, ``trials.png`` (the histogram of the trials
+to solve per instance; "> n": unsolved) and ``cumulative.png`` (the share of instances solved
+within k trials), and the per-instance trials as ``trials.json``.
 """
 
 from __future__ import annotations
@@ -36,6 +39,9 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=10, help="seeds per instance and method")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--table", type=Path, default=None, help="also write the table here")
+    ap.add_argument("--plots", type=Path, default=None, help="write the trials figures here")
+    ap.add_argument("--instances", type=int, default=0,
+                    help="score the first K test instances only (default: all)")
     args = ap.parse_args(argv)
 
     import numpy as np
@@ -49,6 +55,8 @@ def main(argv=None) -> int:
     from ftamp.learning.dgcs.train import MODEL_NAMES, load_net
 
     test = open_dataset(args.test)
+    if args.instances:
+        test = _First(test, args.instances)
     scenario = scenario_of(test.manifest.dataset)
     train = open_dataset(args.train, expect=scenario.signature)
     train_x = np.concatenate([np.atleast_2d(it["solutions"]) for _, it in train])
@@ -91,12 +99,72 @@ def main(argv=None) -> int:
     lines.append(f"one NLP attempt (AL from a random start): {nlp_ms:.1f} ms; " + "; ".join(timing))
     lines.append(f"{len(test)} test instances x {args.n} seeds per method; evaluated in "
                  f"{time.perf_counter() - t0:.0f} s")
+    if args.plots is not None:
+        _plots(rows, args.n, args.plots, f"{scenario.name}, {len(test)} instances x {args.n}")
+        lines.append(f"figures: {args.plots}/trials.png, {args.plots}/cumulative.png")
     text = "\n".join(lines)
     print(text)
     if args.table is not None:
         args.table.parent.mkdir(parents=True, exist_ok=True)
         args.table.write_text(text + "\n")
     return 0
+
+
+class _First:
+    """The first ``k`` items of a dataset (its manifest and iteration, no more)."""
+
+    def __init__(self, data, k: int):
+        self.data, self.k = data, k
+        self.manifest = data.manifest
+
+    def __iter__(self):
+        for i, pair in enumerate(self.data):
+            if i >= self.k:
+                return
+            yield pair
+
+    def __len__(self) -> int:
+        return min(self.k, len(self.data))
+
+
+def _plots(rows, n: int, folder: Path, title: str) -> None:
+    """trials.png, cumulative.png and trials.json of the rows (their per-instance trials)."""
+    import json
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "trials.json").write_text(json.dumps(
+        {r.method: list(r.trials_per_instance) for r in rows}, indent=1) + "\n")
+    ks = np.arange(1, n + 2)
+    width = 0.8 / len(rows)
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for i, r in enumerate(rows):
+        t = np.asarray(r.trials_per_instance)
+        ax.bar(ks + (i - (len(rows) - 1) / 2) * width, [np.mean(t == k) for k in ks], width,
+               label=r.method)
+    ax.set_xticks(ks, [str(k) for k in ks[:-1]] + [f"> {n}"])
+    ax.set_xlabel("trials to the first feasible solution")
+    ax.set_ylabel("share of instances")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(folder / "trials.png", dpi=110)
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for r in rows:
+        ax.step(ks[:-1], [r.solved_within(k) for k in ks[:-1]], where="post", label=r.method)
+    ax.set_xlabel("trials k")
+    ax.set_ylabel("instances solved within k trials")
+    ax.set_ylim(0, 1.02)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(folder / "cumulative.png", dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

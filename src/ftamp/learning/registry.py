@@ -137,6 +137,10 @@ MODELS: dict[str, ModelSpec] = {
         "structured_analytic", "ftamp.learning.dgcs.train:train_structured_analytic",
         "DGCS Structured NN + the analytic constraint term",
         _DGCS),
+    # beyond the thesis: a diffusion sampler composed over the same factored structure
+    "diffusion": ModelSpec("diffusion", "ftamp.learning.dgcs.train:train_diffusion",
+                           "DGCS baseline: denoising diffusion composed over the structured "
+                           "factors", _DGCS),
     # conflict learning (thesis ch. 9): P(variable in a minimal infeasible subgraph)
     "gnn": ModelSpec("gnn", "ftamp.learning.conflicts.train:train_gnn",
                      "conflict GNN: message passing over the factored NLP's typed hyperedges",

@@ -23,6 +23,7 @@ NLP config trimmed to the time left, the conflicts learned — and builds the on
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
@@ -33,6 +34,7 @@ from ftamp.pntc import Trace
 from ftamp.solution import Solution, SolveStatus
 from ftamp.solvers.base import Deadline, NumericalTrouble, OutOfTime, Progress, SolverConfig, Stats
 from ftamp.solvers.options import PlanningOptions, SolverOptions
+from ftamp.solvers.warm_start import WarmStartStats, load_warm_start
 from ftamp.symbolic import PlannerStatus
 
 __all__ = ["RunContext", "Solver", "ConflictRecord", "planner_failure"]
@@ -94,6 +96,10 @@ class RunContext:
         self.conflicts: list[ConflictRecord] = []
         self._progress = progress
         self._stat_sources: list[Callable[[], dict]] = []
+        #: the run's learned warm start bound to its problem (option ``warm_start``;
+        #: :mod:`ftamp.solvers.warm_start`), or None
+        self.warm_start = None
+        self.warm_stats = WarmStartStats()
 
     # -- the run's settings -----------------------------------------------------------------
     @property
@@ -112,13 +118,50 @@ class RunContext:
                   restarts: int | None = None) -> NLPResult:
         """Solve ``nlp`` with :meth:`nlp_config` (seed: the run's unless given; ``restarts``:
         the run's unless given), count it, and raise :class:`NumericalTrouble` on NaN/inf — a
-        modelling error, never a verdict."""
-        res = AugmentedLagrangian(self.nlp_config(restarts)).solve(
-            nlp, init=init, seed=self.seed if seed is None else seed)
+        modelling error, never a verdict. When ``nlp`` is the graph of the run's warm start,
+        the attempts start from its guesses (:meth:`_solve_from`), with ``init``'s values (a
+        partial solution, e.g. from the graph database) over them."""
+        cfg = self.nlp_config(restarts)
+        seed = self.seed if seed is None else seed
+        starts = None
+        if self.warm_start is not None:
+            starts = self.warm_start.starts(nlp, cfg.restarts, seed)
+            if starts and init is not None:
+                starts = [{**guess, **init} for guess in starts]
+        if starts:
+            res = self._solve_from(nlp, starts, seed, cfg)
+        else:
+            res = AugmentedLagrangian(cfg).solve(nlp, init=init, seed=seed)
         self.stats.count_nlp(res, len(nlp.variables))
         if res.status is NLPStatus.NUMERICAL_FAILURE:
             raise NumericalTrouble(res.message)
         return res
+
+    def _solve_from(self, nlp, starts, seed: int, cfg: ALConfig) -> NLPResult:
+        """One attempt from each of ``starts`` in turn until one is feasible or the run's time
+        is up: the best result, with the attempts, evaluations and time of all."""
+        t0 = time.perf_counter()
+        best: NLPResult | None = None
+        evaluations = made = 0
+        for i, x0 in enumerate(starts):
+            one = replace(cfg, restarts=1,
+                          time_limit=max(0.05, min(cfg.time_limit, self.deadline.remaining)))
+            res = AugmentedLagrangian(one).solve(nlp, init=x0, seed=seed + i)
+            made += 1
+            evaluations += res.evaluations
+            if best is None or res.feasible or (not best.feasible
+                                                and res.max_violation < best.max_violation):
+                best = res
+            if res.feasible or res.status is NLPStatus.NUMERICAL_FAILURE or self.deadline.expired:
+                break
+        assert best is not None
+        best.attempts, best.evaluations = made, evaluations
+        best.time_s = time.perf_counter() - t0
+        w = self.warm_stats
+        w.matched += 1
+        w.starts += made
+        w.solved += int(best.feasible)
+        return best
 
     # -- what the run reports ---------------------------------------------------------------
     def report(self, event: str, **kw) -> None:
@@ -141,6 +184,8 @@ class RunContext:
 
     def stats_dict(self) -> dict:
         d = self.stats.to_dict()
+        if self.warm_start is not None or getattr(self.options, "warm_start", ""):
+            d.update(self.warm_stats.to_dict())
         for source in self._stat_sources:
             d.update(source())
         return d
@@ -183,8 +228,13 @@ class Solver:
     def solve(self, domain, config: SolverConfig | None = None, progress: Progress | None = None,
               *, problem_name: str = "") -> Solution:
         cfg = config or SolverConfig()
-        ctx = RunContext(cfg, self.options(cfg), solver=self.name, problem=problem_name,
-                         progress=progress)
+        opts = self.options(cfg)
+        # a learned warm start is loaded and bound before the run's clock starts (like the
+        # problem, it is setup); a file that does not fit is an InputError before anything runs
+        model = getattr(opts, "warm_start", "")
+        warm = load_warm_start(model).bind(domain) if model else None
+        ctx = RunContext(cfg, opts, solver=self.name, problem=problem_name, progress=progress)
+        ctx.warm_start = warm
         try:
             return self._solve(domain, ctx)
         except NumericalTrouble as exc:

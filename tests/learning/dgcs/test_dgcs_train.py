@@ -45,6 +45,25 @@ def test_training_writes_a_model_file_that_samples(pp_data, tmp_path):
     assert x.shape == (1, 5, 26) and torch.isfinite(x).all()
 
 
+def test_the_diffusion_baseline_trains_and_samples_deterministically(pp_data, tmp_path):
+    from ftamp.learning.dgcs.models import DiffusionNet
+
+    paths = [tmp_path / f"d{i}.npz" for i in range(2)]
+    for p in paths:
+        metrics = train("diffusion", pp_data, p, seed=2, config=TINY)
+    assert metrics["step"] == 4 and metrics["updates"] == 8 and "denoising" in metrics
+    (net, man), (net2, _) = load_net(paths[0]), load_net(paths[1])
+    assert isinstance(net, DiffusionNet) and man["model"] == "diffusion"
+    # one denoiser per structured module, each over the module's variables and conditioning
+    assert [tuple(p.spec.var + p.spec.cond) for p in net.parts] == [
+        ("B_2",), ("B_1", "B_2"), ("Q_1", "B_1"), ("Q_2", "B_1", "B_2")]
+    _, item = next(iter(pp_data))
+    tau = torch.tensor(item["tau"][None])
+    x = net.sample(tau, 5, generator=torch.Generator().manual_seed(0))
+    y = net2.sample(tau, 5, generator=torch.Generator().manual_seed(0))
+    assert x.shape == (1, 5, 26) and torch.isfinite(x).all() and torch.equal(x, y)
+
+
 @pytest.mark.slow
 def test_the_same_seed_trains_the_same_model(pp_data, tmp_path):
     for name in ("a", "b"):
@@ -178,5 +197,10 @@ def test_the_metrics_on_rand_and_rand_data(pp_data):
     for r in rows:
         assert 0 <= r.success <= 1 and r.trials == 1 and r.error > 0 and r.evaluations > 0
         assert r.seed_precision > 0 and r.seed_coverage > 0
+        # per instance: 1 trial when its one seed projected, 2 (= n + 1: unsolved) otherwise
+        t = r.trials_per_instance
+        assert len(t) == len(pp_data) and set(t) <= {1, 2}
+        assert r.solved_within(1) == pytest.approx(t.count(1) / len(t))
+        assert r.solved_within(1) == pytest.approx(r.success)
     # Rand Data's seeds are solutions (of these instances here): nearer the manifold than Rand's
     assert rows[1].error < rows[0].error

@@ -104,6 +104,13 @@ class MethodScores:
     success: float
     evaluations: float
     trials: float
+    #: per instance, the seeds projected until the first feasible one (n + 1: none was)
+    trials_per_instance: tuple[int, ...] = ()
+
+    def solved_within(self, k: int) -> float:
+        """The share of instances solved within ``k`` trials (the cumulative-solved curve)."""
+        t = np.asarray(self.trials_per_instance)
+        return float(np.mean(t <= k)) if t.size else float("nan")
 
     def row(self) -> str:
         return (f"| {self.method} | {self.seed_coverage:.3f} | {self.seed_precision:.3f} | "
@@ -133,7 +140,7 @@ def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=Non
             errs.append(np.mean([constraint_error(sp, x) for x in seeds]))
             sp_.append(_nn_mean(seeds, ref))
             sc_.append(_nn_mean(ref, seeds))
-            sols, n_ok, n_ev, first = [], 0, 0, len(seeds)
+            sols, n_ok, n_ev, first = [], 0, 0, len(seeds) + 1
             for j, x in enumerate(seeds):
                 ok, res = solve_from(sp, _values(sp, x), int(rng.integers(0, 2**31 - 1)), config)
                 n_ev += res.evaluations
@@ -153,5 +160,6 @@ def evaluate(methods: dict, test_data, *, n: int = 10, seed: int = 0, config=Non
                                 float(np.mean(sp_)), float(np.mean(sc_)),
                                 float(np.nanmean(solp)), float(np.nanmean(solc)),
                                 float(np.mean(succ)), float(np.mean(evals)),
-                                float(np.mean(trials))))
+                                float(np.mean(np.minimum(trials, len(seeds)))),
+                                tuple(int(t) for t in trials)))
     return out

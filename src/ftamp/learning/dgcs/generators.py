@@ -46,7 +46,8 @@ from ftamp.learning.dgcs.scenes import (MAX_OBSTACLES, TableScene, assembly_prob
 __all__ = ["ASSEMBLY_DIMS", "ASSEMBLY_KEYS", "HANDOVER_DIMS", "HANDOVER_KEYS", "PICK_PLACE_DIMS",
            "PICK_PLACE_KEYS", "SCENARIOS", "Scenario", "assembly_item",
            "assembly_sampling_problem", "flatten", "handover_item", "handover_sampling_problem",
-           "pick_place_item", "pick_place_sampling_problem", "scenario_of", "scene_from_vector",
+           "pick_place_item", "pick_place_sampling_problem", "robot_layout", "same_layout",
+           "scenario_of", "scene_from_vector",
            "solve_from", "unflatten"]
 
 #: the variables of the Pick and Place keyframe NLP (compacted), in the order of ``x``
@@ -146,6 +147,36 @@ class Scenario:
     keys: tuple[str, ...]
     dims: tuple[int, ...]
     sampling_problem: Callable
+    #: ``rng -> TableScene``: a random instance (the dataset's scene sampler)
+    sample_scene: Callable
+    #: ``TableScene -> dict``: its problem (the file schema)
+    problem_dict: Callable
+
+    def reference_scene(self) -> TableScene:
+        """The first valid instance of seeds 0, 1, … (what :meth:`graph_signature` and
+        :meth:`robot_layout` describe)."""
+        for seed in range(100):
+            scene = self.sample_scene(np.random.default_rng(seed))
+            if self.sampling_problem(scene) is not None:
+                return scene
+        raise AssertionError(f"{self.name}: no valid instance in seeds 0..99")  # pragma: no cover
+
+    def graph_signature(self) -> str:
+        """The assignment-structure signature of the scenario's compacted keyframe NLP
+        (:meth:`ftamp.sampling.structure.AssignmentStructure.signature`): every instance has
+        the same one (its obstacles are one Collision factor per keyframe and body set,
+        whatever their number)."""
+        return self.sampling_problem(self.reference_scene()).structure.signature()
+
+    def robot_layout(self) -> dict[str, tuple[int, np.ndarray]]:
+        """Per robot: its joint count and base pose (world 4×4), the same in every instance."""
+        from ftamp import api
+        from ftamp.scene import problem_from_dict
+
+        dom = api._domain(problem_from_dict(self.problem_dict(self.reference_scene()),
+                                            source=f"<{self.name}>"))
+        return robot_layout(dom.world)
+
 
     def unflatten(self, x: np.ndarray) -> dict[str, np.ndarray]:
         return unflatten(x, self.keys, self.dims)
@@ -157,12 +188,27 @@ class Scenario:
 #: the scenarios by dataset name
 SCENARIOS = {
     "dgcs_pick_place": Scenario("dgcs_pick_place", PICK_PLACE_SIGNATURE, PICK_PLACE_KEYS,
-                                PICK_PLACE_DIMS, pick_place_sampling_problem),
+                                PICK_PLACE_DIMS, pick_place_sampling_problem,
+                                sample_pick_place_scene, pick_place_problem_dict),
     "dgcs_handover": Scenario("dgcs_handover", HANDOVER_SIGNATURE, HANDOVER_KEYS, HANDOVER_DIMS,
-                              handover_sampling_problem),
+                              handover_sampling_problem, sample_handover_scene,
+                              handover_problem_dict),
     "dgcs_assembly": Scenario("dgcs_assembly", ASSEMBLY_SIGNATURE, ASSEMBLY_KEYS, ASSEMBLY_DIMS,
-                              assembly_sampling_problem),
+                              assembly_sampling_problem, sample_assembly_scene,
+                              assembly_problem_dict),
 }
+
+
+def robot_layout(world) -> dict[str, tuple[int, np.ndarray]]:
+    """Per robot of a :class:`ftamp.pntc.world.World`: its joint count and base pose (4×4)."""
+    return {n: (int(r.nq), np.asarray(r.model.base_pose.homogeneous, dtype=float))
+            for n, r in world.robots.items()}
+
+
+def same_layout(a: dict, b: dict, tol: float = 1e-4) -> bool:
+    """Whether two :func:`robot_layout` s have the same robots, joint counts and bases."""
+    return set(a) == set(b) and all(a[n][0] == b[n][0] and np.allclose(a[n][1], b[n][1], atol=tol)
+                                    for n in a)
 
 
 def scenario_of(name: str | None = None, *, signature: str | None = None) -> Scenario:

@@ -217,3 +217,126 @@ class DGCSNet(nn.Module):
             cond = u[:, self.cols(part.spec.cond)]
             u[:, self.cols(part.spec.var)] = part.generate(t, cond, z)
         return self.denormalise(u).reshape(B, n, -1)
+
+
+# -- the diffusion baseline (beyond the thesis) ------------------------------------------------
+
+#: denoising steps of the diffusion baseline, per network size
+DIFFUSION_STEPS = {"small": 50, "full": 100}
+
+
+def cosine_schedule(steps: int, s: float = 0.008) -> tuple[torch.Tensor, torch.Tensor]:
+    """(β_t, ᾱ_t), t = 1..steps, of the cosine schedule (Nichol & Dhariwal 2021), float64."""
+    t = torch.arange(steps + 1, dtype=torch.float64) / steps
+    f = torch.cos((t + s) / (1 + s) * torch.pi / 2) ** 2
+    ab = f / f[0]
+    beta = (1 - ab[1:] / ab[:-1]).clamp(max=0.999)
+    return beta, torch.cumprod(1 - beta, 0)
+
+
+def _time_features(t: torch.Tensor, steps: int, n: int = 16) -> torch.Tensor:
+    """Sinusoidal features of the step index ``t`` (B,) -> (B, n)."""
+    freqs = torch.exp(torch.arange(n // 2, dtype=torch.float32) * (-np.log(1000.0) / (n // 2)))
+    a = (t.float() / steps * 1000.0)[:, None] * freqs[None]
+    return torch.cat([torch.sin(a), torch.cos(a)], -1)
+
+
+class Denoiser(nn.Module):
+    """One factor of the composed denoiser: the noise of its variables (a structured module's
+    variables and conditioning) from their noisy values, the step and its channels of τ."""
+
+    def __init__(self, spec: ModuleSpec, dims: dict[str, int], size: dict):
+        super().__init__()
+        self.spec = spec
+        self.n = sum(dims[k] for k in spec.var + spec.cond)
+        self.ch = [TAU_CHANNELS.index(c) for c in spec.channels]
+        self.enc = TauEncoder(len(self.ch), size["enc"], size["conv"])
+        self.net = _mlp(self.n + size["enc"] + 16, self.n, size["hidden"])
+
+    def encode(self, tau: torch.Tensor) -> torch.Tensor:
+        return self.enc(tau[:, self.ch])
+
+    def forward(self, u: torch.Tensor, tf: torch.Tensor, h: torch.Tensor) -> torch.Tensor:
+        return self.net(torch.cat([u, h, tf], -1))
+
+
+class DiffusionNet(nn.Module):
+    """A denoising-diffusion sampler composed over the factored structure (in the spirit of
+    compositional diffusion constraint solvers): one :class:`Denoiser` per module of the
+    Structured NN, over that module's variables *and* its conditioning (the factor that couples
+    them); the noise estimate of a variable is the mean of the estimates of the factors that
+    hold it. Trained on the joint data (ε-prediction, the cosine schedule), sampled by ancestral
+    DDPM steps. The same interface as :class:`DGCSNet` (``sample``, ``prepare``, the
+    standardisation buffers)."""
+
+    def __init__(self, modules: tuple[ModuleSpec, ...], keys: tuple[str, ...],
+                 dims: tuple[int, ...], size: str):
+        super().__init__()
+        self.keys, self.dims = tuple(keys), tuple(dims)
+        self.specs = tuple(modules)
+        dmap = dict(zip(keys, dims))
+        self.parts = nn.ModuleList([Denoiser(m, dmap, SIZES[size]) for m in modules])
+        self.pool = int(SIZES[size]["pool"])
+        self.steps = DIFFUSION_STEPS[size]
+        n = int(sum(dims))
+        self.register_buffer("mean", torch.zeros(n))
+        self.register_buffer("std", torch.ones(n))
+        off = np.cumsum((0,) + tuple(dims))
+        self._cols = {k: list(range(off[i], off[i + 1])) for i, k in enumerate(keys)}
+        self._part_cols = [torch.tensor(self.cols(m.var + m.cond)) for m in modules]
+        count = torch.zeros(n)
+        for c in self._part_cols:
+            count[c] += 1
+        if (count == 0).any():
+            raise ValueError("every variable needs a factor of the composed denoiser")
+        self._count = count
+        beta, ab = cosine_schedule(self.steps)
+        self._beta, self._ab = beta.float(), ab.float()
+
+    cols = DGCSNet.cols
+    normalise = DGCSNet.normalise
+    denormalise = DGCSNet.denormalise
+    prepare = DGCSNet.prepare
+
+    def encode(self, tau: torch.Tensor) -> list[torch.Tensor]:
+        """Each factor's encoding of (prepared) τ."""
+        return [p.encode(tau) for p in self.parts]
+
+    def eps(self, u: torch.Tensor, t: torch.Tensor, hs: list[torch.Tensor]) -> torch.Tensor:
+        """The composed noise estimate at noisy standardised values ``u`` (B, n), steps ``t``
+        (B,) in 0..steps-1."""
+        tf = _time_features(t, self.steps)
+        out = torch.zeros_like(u)
+        for part, c, h in zip(self.parts, self._part_cols, hs):
+            out = out.index_add(1, c, part(u[:, c], tf, h))
+        return out / self._count
+
+    def noisy(self, u: torch.Tensor, t: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
+        """``u`` diffused to steps ``t``: √ᾱ u + √(1-ᾱ) ε."""
+        ab = self._ab[t][:, None]
+        return ab.sqrt() * u + (1 - ab).sqrt() * noise
+
+    @torch.no_grad()
+    def sample(self, tau: torch.Tensor, n: int, generator: torch.Generator | None = None
+               ) -> torch.Tensor:
+        """``n`` samples per image: (B, 4, 64, 128) -> (B, n, n_vars), in the variables' units."""
+        B = tau.shape[0]
+        t_img = self.prepare(tau).repeat_interleave(n, 0)
+        hs = self.encode(t_img)
+        m = int(sum(self.dims))
+        u = torch.randn(B * n, m, generator=generator, dtype=tau.dtype)
+        beta, ab = self._beta, self._ab
+        for t in range(self.steps - 1, -1, -1):
+            tt = torch.full((B * n,), t, dtype=torch.long)
+            e = self.eps(u, tt, hs)
+            x0 = ((u - (1 - ab[t]).sqrt() * e) / ab[t].sqrt()).clamp(-6.0, 6.0)
+            if t == 0:
+                u = x0
+                break
+            ab_prev = ab[t - 1]
+            # the posterior q(u_{t-1} | u_t, x0)
+            mean = (ab_prev.sqrt() * beta[t] / (1 - ab[t])) * x0 + \
+                ((1 - beta[t]).sqrt() * (1 - ab_prev) / (1 - ab[t])) * u
+            var = beta[t] * (1 - ab_prev) / (1 - ab[t])
+            u = mean + var.sqrt() * torch.randn(u.shape, generator=generator, dtype=u.dtype)
+        return self.denormalise(u).reshape(B, n, -1)

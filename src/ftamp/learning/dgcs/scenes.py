@@ -45,6 +45,7 @@ from typing import Any
 import numpy as np
 
 from ftamp.errors import InputError
+from ftamp.geometry.shapes import Box
 
 #: the table top height [m] of every scenario
 TABLE_TOP = 0.6
@@ -108,6 +109,53 @@ def render_tau(obj: Box2 | Sequence[Box2], goal: Box2, obstacles: list[Box2]) ->
             height = np.where(m, np.maximum(height, b.top - TABLE_TOP), height)
     channels[0] = (CAMERA_HEIGHT - height).astype(np.float32)
     return channels
+
+
+def _box2(pose: np.ndarray, size, table_top: float) -> Box2:
+    """The :class:`Box2` of a box of full sizes ``size`` at the world 4×4 ``pose``, its height
+    taken from ``table_top`` (τ's heights are above the table top)."""
+    pose = np.asarray(pose, dtype=float)
+    sx, sy, sz = (float(v) for v in size)
+    bottom = float(pose[2, 3]) - sz / 2
+    return Box2(float(pose[0, 3]), float(pose[1, 3]), math.atan2(pose[1, 0], pose[0, 0]),
+                sx, sy, sz, TABLE_TOP + bottom - table_top)
+
+
+def tau_of_world(world, goal: dict[str, str]) -> np.ndarray | None:
+    """τ of any problem laid out like a table scenario: the objects named in ``goal`` (object →
+    goal parent) are the object channel, the surfaces they go to the goal channel, and every
+    other obstacle, surface and movable object the obstacles; heights are measured from the
+    top of the surface the first goal object starts on (the table). ``world``: a
+    :class:`ftamp.pntc.world.World`. ``None`` when the picture cannot be drawn: no goal object,
+    a goal parent that is not a surface, or a shape other than a box. For a scenario's own
+    problem it is the scene's :meth:`TableScene.tau`."""
+    names = [o for o in goal if o in world.objects]
+    targets = list(dict.fromkeys(goal[o] for o in names))
+    if not names or any(t not in world.surfaces for t in targets):
+        return None
+    table = world.objects[names[0]].init_support
+    if table not in world.surfaces:
+        return None
+    tp = world.surfaces[table]
+    table_top = float(tp.pose[2, 3]) + tp.shape.size[2] / 2
+
+    def box(pose, shape) -> Box2 | None:
+        return _box2(pose, shape.size, table_top) if isinstance(shape, Box) else None
+
+    objects = [box(world.objects[o].init_pose, world.objects[o].shape) for o in names]
+    goals = [box(world.surfaces[t].pose, world.surfaces[t].shape) for t in targets]
+    others = ([box(o.pose, o.shape) for o in world.obstacles.values()]
+              + [box(s.pose, s.shape) for n, s in world.surfaces.items()
+                 if n != table and n not in targets]
+              + [box(o.init_pose, o.shape) for n, o in world.objects.items() if n not in names])
+    if any(b is None for b in objects + goals + others):
+        return None
+    tau = render_tau(objects, goals[0], others)
+    for g in goals[1:]:           # several goal surfaces: all in the goal mask
+        extra = render_tau(objects, g, others)
+        tau[2] = np.maximum(tau[2], extra[2])
+        tau[0] = np.minimum(tau[0], extra[0])
+    return tau
 
 
 def _in_reach(rng: np.random.Generator, lo: float = _REACH[0], hi: float = _REACH[1],

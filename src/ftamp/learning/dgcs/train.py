@@ -31,11 +31,11 @@ import torch
 
 from ftamp.errors import InputError
 from ftamp.learning.dgcs.generators import Scenario, scenario_of, scene_from_vector
-from ftamp.learning.dgcs.models import NETWORKS, DGCSNet
+from ftamp.learning.dgcs.models import NETWORKS, DGCSNet, DiffusionNet
 from ftamp.learning.dgcs.torch_factors import TorchNLP
 from ftamp.learning.modelfile import load_model, partial_path, save_model
 
-MODEL_NAMES = ("big", "big_analytic", "structured", "structured_analytic")
+MODEL_NAMES = ("big", "big_analytic", "structured", "structured_analytic", "diffusion")
 
 
 @dataclass(frozen=True)
@@ -142,6 +142,9 @@ def build_net(name: str, size: str, scenario: Scenario) -> DGCSNet:
     if name not in MODEL_NAMES:
         raise InputError(f"unknown DGCS model (known: {', '.join(MODEL_NAMES)})", field="model",
                          value=name)
+    if name == "diffusion":
+        return DiffusionNet(NETWORKS[scenario.name]["structured"], scenario.keys, scenario.dims,
+                            size)
     kind = "structured" if name.startswith("structured") else "big"
     return DGCSNet(NETWORKS[scenario.name][kind], scenario.keys, scenario.dims, size)
 
@@ -181,6 +184,13 @@ def train(name: str, data, out, *, seed: int = 0, size: str = "small", progress=
         if all(man.get(k) == manifest[k] for k in ("dataset", "seed", "config")):
             net.load_state_dict({k: torch.tensor(v) for k, v in state.items()})
             start = int(man["metrics"]["step"])
+    if name == "diffusion":
+        metrics = _train_diffusion(net, cfg, d, taus, rng, start, ckpt, manifest, progress)
+        metrics.update(train_s=time.perf_counter() - t0, instances=int(len(d["tau"])))
+        save_model(out, state=_state_numpy(net), manifest={**manifest, "metrics": metrics})
+        if ckpt.is_file():
+            ckpt.unlink()
+        return metrics
     opts = [(Adam(list(p.g_enc.parameters()) + list(p.gen.parameters()), lr=cfg.lr),
              Adam(list(p.d_enc.parameters()) + list(p.critic.parameters()), lr=cfg.lr))
             for p in net.parts]
@@ -233,6 +243,43 @@ def train(name: str, data, out, *, seed: int = 0, size: str = "small", progress=
     if ckpt.is_file():
         ckpt.unlink()
     return metrics
+
+
+def _train_diffusion(net: DiffusionNet, cfg: TrainConfig, d: dict, taus: torch.Tensor, rng,
+                     start: int, ckpt: Path, manifest: dict, progress) -> dict:
+    """The diffusion baseline's loop: ε-prediction of the composed denoiser on the joint data,
+    ``n_critic + 1`` updates per step — the optimizer updates a WGAN module gets per step
+    (its critic's and its generator's), the same training budget — Adam (0.9, 0.999)."""
+    opt = Adam(list(net.parameters()), lr=cfg.lr, betas=(0.9, 0.999))
+    u_all = net.normalise(d["x"].float())
+    n_pairs = len(u_all)
+    loss_est = 0.0
+    updates = cfg.n_critic + 1
+    for step in range(start, cfg.steps):
+        for _ in range(updates):
+            idx = torch.as_tensor(rng.integers(0, n_pairs, cfg.batch))
+            u = u_all[idx]
+            t = torch.as_tensor(rng.integers(0, net.steps, cfg.batch))
+            noise = torch.randn_like(u)
+            pred = net.eps(net.noisy(u, t, noise), t, net.encode(taus[d["inst"][idx]]))
+            loss = ((pred - noise) ** 2).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            loss_est = float(loss.detach())
+        if progress is not None and (step + 1) % 50 == 0:
+            progress({"step": step + 1, "steps": cfg.steps, "denoising": loss_est})
+        if (step + 1) % cfg.checkpoint_every == 0 and step + 1 < cfg.steps:
+            save_model(ckpt, state=_state_numpy(net),
+                       manifest={**manifest, "metrics": {"step": step + 1}})
+    return {"step": cfg.steps, "denoising": loss_est, "pairs": int(n_pairs),
+            "updates": cfg.steps * updates}
+
+
+def train_diffusion(data, out, *, seed: int, size: str, progress=None) -> dict:
+    """The diffusion baseline (beyond the thesis): a denoiser composed over the Structured
+    NN's factors (:class:`~ftamp.learning.dgcs.models.DiffusionNet`)."""
+    return train("diffusion", data, out, seed=seed, size=size, progress=progress)
 
 
 def train_big(data, out, *, seed: int, size: str, progress=None) -> dict:

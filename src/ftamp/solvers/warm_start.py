@@ -1,0 +1,63 @@
+"""Learned warm starts of the NLPs a solver solves (option ``warm_start=MODEL`` of every
+solver; thesis ch. 8, "Use in the planner").
+
+A warm start is a trained generator of initial guesses for one graph (a model file of
+``ftamp train``). :func:`load_warm_start` reads it by name — the module that holds the model
+(and imports torch) is imported only when a model is asked for — and
+:meth:`~ftamp.solvers.context.Solver.solve` binds it to the run's problem before the run's
+clock starts. The protocol, torch-free on this side::
+
+    source = load_warm_start(path)          # .bind(domain) -> bound, or None
+    bound.starts(nlp, n, seed)              # -> n guesses {key: value}, or None: no match
+
+:meth:`~ftamp.solvers.context.RunContext.solve_nlp` asks the bound warm start before every
+NLP it solves from no given start: an NLP that matches is solved from the model's guesses, one
+attempt each, in turn, until one is feasible (the thesis' *trials*; as many as the run's
+restarts); every other NLP is solved from random starts as without the option. The guesses
+only start the solver: what it returns is checked as always.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+
+__all__ = ["WARM_STARTS", "load_warm_start", "WarmStartStats"]
+
+#: warm-start kinds by name: ``module:class`` with a ``from_file(path)`` constructor and
+#: ``bind(domain) -> bound | None``; imported only when asked for
+WARM_STARTS = {"dgcs": "ftamp.learning.dgcs.warmstart:DGCSWarmStart"}
+
+#: warm starts loaded in this process, by (path, file mtime and size): a benchmark process that
+#: solves many problems loads torch and the model once
+_LOADED: dict[tuple, object] = {}
+
+
+def load_warm_start(model: str, kind: str = "dgcs"):
+    """The warm start ``kind`` reading the model file ``model``, loaded once per process and
+    file version; a missing or unfit file is an :class:`~ftamp.errors.InputError` naming it."""
+    try:
+        st = os.stat(model)
+        key = (kind, model, st.st_mtime_ns, st.st_size)
+    except OSError:          # the loader names the missing file
+        key = (kind, model)
+    if key not in _LOADED:
+        module, _, cls = WARM_STARTS[kind].partition(":")
+        _LOADED[key] = getattr(importlib.import_module(module), cls).from_file(model)
+    return _LOADED[key]
+
+
+class WarmStartStats:
+    """What a run's warm start did (reported in the solution's stats)."""
+
+    def __init__(self) -> None:
+        #: NLPs that matched the model's graph, solved from its guesses
+        self.matched = 0
+        #: attempts made from the model's guesses
+        self.starts = 0
+        #: matched NLPs solved feasible
+        self.solved = 0
+
+    def to_dict(self) -> dict:
+        return {"warm_matched": self.matched, "warm_starts": self.starts,
+                "warm_solved": self.solved}
