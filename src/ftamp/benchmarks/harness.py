@@ -90,6 +90,7 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
             "extraction_time": st.get("extraction_time", 0.0),
             "planner_fallbacks": st.get("planner_fallbacks", 0),
             "soft_retries": st.get("soft_retries", 0), "soft_released": st.get("soft_released", 0),
+            "path_blocked": st.get("path_blocked", 0), "path_seeded": st.get("path_seeded", 0),
             "pose_nlp_calls": st.get("pose_nlp_calls"), "keyframe_nlp_calls": st.get("keyframe_nlp_calls")}
 
 

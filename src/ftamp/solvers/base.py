@@ -121,6 +121,9 @@ class Stats:
     soft_released: int = 0                #: ... that found it feasible: conflicts not forbidden
     plans_tried: int = 0
     trajectory_rejected: int = 0          #: optimised trajectories the validator refused
+    path_seeded: int = 0                  #: phases started from a sampled path (path_seeds)
+    path_blocked: int = 0                 #: ... whose straight line was in collision
+    path_time: float = 0.0                #: seconds spent looking for those paths
     trajectory_validation_time: float = 0.0
     planner_fallbacks: int = 0            #: planner calls answered by a fallback search
     planner_primary_cpu: float = 0.0      #: CPU seconds of the primary search's last answer

@@ -181,6 +181,9 @@ class TrajectoryOptions(SolverOptions):
     #: keyframe solutions (seeds) tried for the trajectories of a feasible plan before the plan
     #: is given up (default 2)
     trajectory_attempts: int = 2
+    #: start a phase whose straight line between the keyframes collides from a collision-free
+    #: path found by RRT-Connect (:mod:`ftamp.pntc.paths`; default off)
+    path_seeds: bool = False
     #: a trained model file (``ftamp train``) whose guesses start the NLPs of its graph
     #: (:mod:`ftamp.solvers.warm_start`); other NLPs start at random (default: none)
     warm_start: str = ""

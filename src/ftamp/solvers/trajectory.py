@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import time
 
 import numpy as np
 
@@ -10,6 +11,7 @@ from ftamp.nlp import FactoredNLP
 from ftamp.nlp.factor import Ref
 from ftamp.nlp.variable import VarType
 from ftamp.pntc.builder import BuildOptions, build_graph
+from ftamp.pntc.paths import seed_paths
 from ftamp.pntc.relax import interpolate_trajectories, keyframes_nlp
 from ftamp.solution import Solution, solution_from_values
 from ftamp.validate import validate_solution
@@ -58,6 +60,14 @@ def finish_with_trajectory(domain, plan, keyframe_values, ctx) -> Solution | Non
         g = build_graph(domain, states, opts, reference=keyframe_values)
         init = interpolate_trajectories(g, keyframe_values)
         kept: dict = {}
+        if prev is None and ctx.options.path_seeds:
+            # at most a quarter of the time left for the paths of this attempt
+            until = time.perf_counter() + 0.25 * deadline.remaining
+            init, rep = seed_paths(g, keyframe_values, init,
+                                   np.random.default_rng([ctx.seed, attempt]), deadline=until)
+            stats.path_seeded += len(rep.seeded)
+            stats.path_blocked += len(rep.blocked)
+            stats.path_time += rep.time_s
         if prev is not None:
             # the rejected motion, resampled, warm-starts the refined phases; the phases the
             # validator accepted keep their motion (fixed below, not solved again)
