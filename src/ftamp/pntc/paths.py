@@ -38,8 +38,8 @@ __all__ = ["PathConfig", "PathReport", "PhaseChecker", "rrt_connect", "seed_path
 class PathConfig:
     """Settings of :func:`seed_paths`."""
 
-    #: the longest RRT step and the resolution edges are checked at (joint-space distance:
-    #: radians and metres)
+    #: the longest RRT step (joint-space distance: radians and metres); edges are checked at
+    #: a quarter of it
     step: float = 0.15
     #: seconds per phase
     budget_s: float = 2.0

@@ -172,16 +172,19 @@ class CondModule(nn.Module):
         return self.critic(torch.cat([x, h, cond], -1))[:, 0]
 
 
-class DGCSNet(nn.Module):
-    """A chain of :class:`CondModule` over the flat variable vector (keys in ``keys`` order)."""
+class _FlatNet(nn.Module):
+    """What every sampler network shares: its modules (one ``part_cls`` per
+    :class:`ModuleSpec`), the flat variable vector (keys in ``keys`` order) and its
+    standardisation with the training data's mean and standard deviation (buffers, so they
+    travel in the model file), and the pooling of τ."""
 
     def __init__(self, modules: tuple[ModuleSpec, ...], keys: tuple[str, ...],
-                 dims: tuple[int, ...], size: str):
+                 dims: tuple[int, ...], size: str, part_cls):
         super().__init__()
         self.keys, self.dims = tuple(keys), tuple(dims)
         self.specs = tuple(modules)
         dmap = dict(zip(keys, dims))
-        self.parts = nn.ModuleList([CondModule(m, dmap, SIZES[size]) for m in modules])
+        self.parts = nn.ModuleList([part_cls(m, dmap, SIZES[size]) for m in modules])
         self.pool = int(SIZES[size]["pool"])
         n = int(sum(dims))
         self.register_buffer("mean", torch.zeros(n))
@@ -203,6 +206,14 @@ class DGCSNet(nn.Module):
         """τ as the encoders take it: average-pooled by the size's ``pool`` factor (training
         prepares the whole dataset once)."""
         return nn.functional.avg_pool2d(tau, self.pool) if self.pool > 1 else tau
+
+
+class DGCSNet(_FlatNet):
+    """A chain of :class:`CondModule` over the flat variable vector (keys in ``keys`` order)."""
+
+    def __init__(self, modules: tuple[ModuleSpec, ...], keys: tuple[str, ...],
+                 dims: tuple[int, ...], size: str):
+        super().__init__(modules, keys, dims, size, CondModule)
 
     @torch.no_grad()
     def sample(self, tau: torch.Tensor, n: int, generator: torch.Generator | None = None
@@ -260,7 +271,7 @@ class Denoiser(nn.Module):
         return self.net(torch.cat([u, h, tf], -1))
 
 
-class DiffusionNet(nn.Module):
+class DiffusionNet(_FlatNet):
     """A denoising-diffusion sampler composed over the factored structure (in the spirit of
     compositional diffusion constraint solvers): one :class:`Denoiser` per module of the
     Structured NN, over that module's variables *and* its conditioning (the factor that couples
@@ -271,18 +282,9 @@ class DiffusionNet(nn.Module):
 
     def __init__(self, modules: tuple[ModuleSpec, ...], keys: tuple[str, ...],
                  dims: tuple[int, ...], size: str):
-        super().__init__()
-        self.keys, self.dims = tuple(keys), tuple(dims)
-        self.specs = tuple(modules)
-        dmap = dict(zip(keys, dims))
-        self.parts = nn.ModuleList([Denoiser(m, dmap, SIZES[size]) for m in modules])
-        self.pool = int(SIZES[size]["pool"])
+        super().__init__(modules, keys, dims, size, Denoiser)
         self.steps = DIFFUSION_STEPS[size]
         n = int(sum(dims))
-        self.register_buffer("mean", torch.zeros(n))
-        self.register_buffer("std", torch.ones(n))
-        off = np.cumsum((0,) + tuple(dims))
-        self._cols = {k: list(range(off[i], off[i + 1])) for i, k in enumerate(keys)}
         self._part_cols = [torch.tensor(self.cols(m.var + m.cond)) for m in modules]
         count = torch.zeros(n)
         for c in self._part_cols:
@@ -292,11 +294,6 @@ class DiffusionNet(nn.Module):
         self._count = count
         beta, ab = cosine_schedule(self.steps)
         self._beta, self._ab = beta.float(), ab.float()
-
-    cols = DGCSNet.cols
-    normalise = DGCSNet.normalise
-    denormalise = DGCSNet.denormalise
-    prepare = DGCSNet.prepare
 
     def encode(self, tau: torch.Tensor) -> list[torch.Tensor]:
         """Each factor's encoding of (prepared) τ."""
