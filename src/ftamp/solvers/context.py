@@ -184,6 +184,7 @@ class RunContext:
 
     def stats_dict(self) -> dict:
         d = self.stats.to_dict()
+        # asked for (a problem it does not fit reports zeros) or set on the context directly
         if self.warm_start is not None or getattr(self.options, "warm_start", ""):
             d.update(self.warm_stats.to_dict())
         for source in self._stat_sources:

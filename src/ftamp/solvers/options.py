@@ -288,7 +288,7 @@ class ConflictOptions(PlanningOptions):
     conflict_preconditions: bool = False
     #: re-solves of a conflict's subgraph from other seeds before it is forbidden (0: hard
     #: conflicts, the thesis' model; default 2: a conflict that an unlucky local optimum made
-    #: up is released, at about no time on the Lab/Work/Field problems)
+    #: up is released before it forbids a feasible plan)
     soft_conflicts: int = 2
     #: re-solves from other seeds of a *large* conflict, one of at least 50 factors or half of
     #: the keyframe NLP's (``fnpp.is_large``), before it is forbidden (default 2; 0: as any

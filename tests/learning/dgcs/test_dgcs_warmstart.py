@@ -43,11 +43,7 @@ def test_tau_of_a_scenario_problem_is_its_scene_image(name):
     sc = SCENARIOS[name]
     for seed in range(2):
         scene = sc.sample_scene(np.random.default_rng(seed))
-        from ftamp.learning.dgcs import scenes
-        make = {"dgcs_pick_place": scenes.pick_place_problem_dict,
-                "dgcs_handover": scenes.handover_problem_dict,
-                "dgcs_assembly": scenes.assembly_problem_dict}[name]
-        dom = api._domain(problem_from_dict(make(scene), source="<scene>"))
+        dom = api._domain(problem_from_dict(sc.problem_dict(scene), source="<scene>"))
         tau = tau_of_world(dom.world, dict(dom.goal))
         ref = scene.tau()
         assert tau.shape == ref.shape

@@ -32,6 +32,7 @@ Arrays of an item:
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -152,13 +153,15 @@ class Scenario:
     #: ``TableScene -> dict``: its problem (the file schema)
     problem_dict: Callable
 
-    def reference_scene(self) -> TableScene:
-        """The first valid instance of seeds 0, 1, … (what :meth:`graph_signature` and
-        :meth:`robot_layout` describe)."""
+    @functools.cache
+    def reference(self):
+        """(scene, sampling problem) of the first valid instance of seeds 0, 1, … (what
+        :meth:`graph_signature` and :meth:`robot_layout` describe); built once."""
         for seed in range(100):
             scene = self.sample_scene(np.random.default_rng(seed))
-            if self.sampling_problem(scene) is not None:
-                return scene
+            sp = self.sampling_problem(scene)
+            if sp is not None:
+                return scene, sp
         raise AssertionError(f"{self.name}: no valid instance in seeds 0..99")  # pragma: no cover
 
     def graph_signature(self) -> str:
@@ -166,17 +169,16 @@ class Scenario:
         (:meth:`ftamp.sampling.structure.AssignmentStructure.signature`): every instance has
         the same one (its obstacles are one Collision factor per keyframe and body set,
         whatever their number)."""
-        return self.sampling_problem(self.reference_scene()).structure.signature()
+        return self.reference()[1].structure.signature()
 
     def robot_layout(self) -> dict[str, tuple[int, np.ndarray]]:
         """Per robot: its joint count and base pose (world 4×4), the same in every instance."""
         from ftamp import api
         from ftamp.scene import problem_from_dict
 
-        dom = api._domain(problem_from_dict(self.problem_dict(self.reference_scene()),
+        dom = api._domain(problem_from_dict(self.problem_dict(self.reference()[0]),
                                             source=f"<{self.name}>"))
         return robot_layout(dom.world)
-
 
     def unflatten(self, x: np.ndarray) -> dict[str, np.ndarray]:
         return unflatten(x, self.keys, self.dims)

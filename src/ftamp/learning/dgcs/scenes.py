@@ -85,10 +85,13 @@ class Box2:
         return self.z0 + self.sz
 
 
-def render_tau(obj: Box2 | Sequence[Box2], goal: Box2, obstacles: list[Box2]) -> np.ndarray:
+def render_tau(obj: Box2 | Sequence[Box2], goal: Box2 | Sequence[Box2],
+               obstacles: list[Box2]) -> np.ndarray:
     """τ (4 x 64 x 128, float32) of a scene: depth and the three masks (module docstring);
-    ``obj``: the movable block, or several (all in the object mask)."""
+    ``obj``: the movable block, or several (all in the object mask); ``goal``: the goal
+    region, or several (all in the goal mask)."""
     objects = [obj] if isinstance(obj, Box2) else list(obj)
+    goals = [goal] if isinstance(goal, Box2) else list(goal)
     rows, cols = TAU_SHAPE
     xs = TAU_X0 + (np.arange(cols) + 0.5) * TAU_RES
     ys = TAU_Y0 + (np.arange(rows) + 0.5) * TAU_RES
@@ -102,7 +105,7 @@ def render_tau(obj: Box2 | Sequence[Box2], goal: Box2, obstacles: list[Box2]) ->
 
     height = np.zeros(TAU_SHAPE)
     channels = np.zeros((4,) + TAU_SHAPE, dtype=np.float32)
-    for ch, boxes in ((1, objects), (2, [goal]), (3, obstacles)):
+    for ch, boxes in ((1, objects), (2, goals), (3, obstacles)):
         for b in boxes:
             m = mask(b)
             channels[ch][m] = 1.0
@@ -150,12 +153,7 @@ def tau_of_world(world, goal: dict[str, str]) -> np.ndarray | None:
               + [box(o.init_pose, o.shape) for n, o in world.objects.items() if n not in names])
     if any(b is None for b in objects + goals + others):
         return None
-    tau = render_tau(objects, goals[0], others)
-    for g in goals[1:]:           # several goal surfaces: all in the goal mask
-        extra = render_tau(objects, g, others)
-        tau[2] = np.maximum(tau[2], extra[2])
-        tau[0] = np.minimum(tau[0], extra[0])
-    return tau
+    return render_tau(objects, goals, others)
 
 
 def _in_reach(rng: np.random.Generator, lo: float = _REACH[0], hi: float = _REACH[1],

@@ -184,13 +184,20 @@ def train(name: str, data, out, *, seed: int = 0, size: str = "small", progress=
         if all(man.get(k) == manifest[k] for k in ("dataset", "seed", "config")):
             net.load_state_dict({k: torch.tensor(v) for k, v in state.items()})
             start = int(man["metrics"]["step"])
-    if name == "diffusion":
-        metrics = _train_diffusion(net, cfg, d, taus, rng, start, ckpt, manifest, progress)
-        metrics.update(train_s=time.perf_counter() - t0, instances=int(len(d["tau"])))
-        save_model(out, state=_state_numpy(net), manifest={**manifest, "metrics": metrics})
-        if ckpt.is_file():
-            ckpt.unlink()
-        return metrics
+    loop = _train_diffusion if name == "diffusion" else _train_wgan
+    metrics = loop(net, cfg, d, taus, rng, start, ckpt, manifest, progress, T)
+    metrics.update(train_s=time.perf_counter() - t0, instances=int(len(d["tau"])))
+    save_model(out, state=_state_numpy(net), manifest={**manifest, "metrics": metrics})
+    if ckpt.is_file():
+        ckpt.unlink()
+    return metrics
+
+
+def _train_wgan(net: DGCSNet, cfg: TrainConfig, d: dict, taus: torch.Tensor, rng, start: int,
+                ckpt: Path, manifest: dict, progress, T: TorchNLP | None) -> dict:
+    """The WGAN-GP loop (module docstring): per step and module ``n_critic`` critic updates and
+    one generator update, the analytic term when ``T`` is given."""
+    analytic = T is not None
     opts = [(Adam(list(p.g_enc.parameters()) + list(p.gen.parameters()), lr=cfg.lr),
              Adam(list(p.d_enc.parameters()) + list(p.critic.parameters()), lr=cfg.lr))
             for p in net.parts]
@@ -235,18 +242,14 @@ def train(name: str, data, out, *, seed: int = 0, size: str = "small", progress=
         if (step + 1) % cfg.checkpoint_every == 0 and step + 1 < cfg.steps:
             save_model(ckpt, state=_state_numpy(net),
                        manifest={**manifest, "metrics": {"step": step + 1}})
-    metrics = {"step": cfg.steps, "wasserstein": w_est, "train_s": time.perf_counter() - t0,
-               "pairs": int(n_pairs), "instances": int(len(d["tau"]))}
+    metrics = {"step": cfg.steps, "wasserstein": w_est, "pairs": int(n_pairs)}
     if analytic:
         metrics["analytic"] = phi_est
-    save_model(out, state=_state_numpy(net), manifest={**manifest, "metrics": metrics})
-    if ckpt.is_file():
-        ckpt.unlink()
     return metrics
 
 
 def _train_diffusion(net: DiffusionNet, cfg: TrainConfig, d: dict, taus: torch.Tensor, rng,
-                     start: int, ckpt: Path, manifest: dict, progress) -> dict:
+                     start: int, ckpt: Path, manifest: dict, progress, T=None) -> dict:
     """The diffusion baseline's loop: ε-prediction of the composed denoiser on the joint data,
     ``n_critic + 1`` updates per step — the optimizer updates a WGAN module gets per step
     (its critic's and its generator's), the same training budget — Adam (0.9, 0.999)."""
