@@ -174,6 +174,8 @@ def test_extract_conflict_without_relaxations():
     assert _names(FactoredNLP(g.nlp.variables, c.factors)) == {"Pin(3)", "Pin(4)", "Tie(3)"}
     assert c.n_variables == 2
     assert ctx.stats.extraction_time > 0
+    # every NLP of this run was solved inside the extraction, and counted as such
+    assert ctx.stats.extraction_nlp_calls == ctx.stats.nlp_calls > 0
     # without the time search: the whole (infeasible) graph
     c = extract_conflict(g, Oracle(_ctx()), ExtractionConfig(time_search=False, relaxations=False,
                                                              convergence_heuristic=False), g.nlp)

@@ -88,6 +88,7 @@ def run_one(problem: str, solver: str, seed: int, time_limit: float, trajectory:
             "planner_calls": st.get("planner_calls", 0), "conflicts": len(sol.conflicts),
             "nlp_time": st.get("nlp_time", 0.0), "planner_time": st.get("planner_time", 0.0),
             "extraction_time": st.get("extraction_time", 0.0),
+            "extraction_nlp_calls": st.get("extraction_nlp_calls", 0),
             "planner_fallbacks": st.get("planner_fallbacks", 0),
             "soft_retries": st.get("soft_retries", 0), "soft_released": st.get("soft_released", 0),
             "path_blocked": st.get("path_blocked", 0), "path_seeded": st.get("path_seeded", 0),

@@ -116,6 +116,7 @@ class Stats:
     nlp_evaluations: int = 0              #: residual evaluations of all NLPs (work, not time)
     nlp_by_size: dict[str, int] = field(default_factory=dict)
     extraction_time: float = 0.0
+    extraction_nlp_calls: int = 0         #: NLPs solved inside conflict extractions
     conflicts: int = 0
     soft_retries: int = 0                 #: re-solves of a conflict from other seeds (soft conflicts)
     soft_released: int = 0                #: ... that found it feasible: conflicts not forbidden

@@ -210,7 +210,7 @@ def _convergence_candidate(sub: FactoredNLP, oracle: Oracle) -> FactoredNLP | No
 def extract_conflict(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
                      keyframes: FactoredNLP) -> Conflict | None:
     """A small infeasible subgraph of the plan's keyframe graph, or None if it is feasible."""
-    t0 = time.perf_counter()
+    t0, n0 = time.perf_counter(), oracle.stats.nlp_calls
     try:
         order = cfg.order if cfg.relaxations else (Relaxation(),)
         for r in order:
@@ -237,6 +237,7 @@ def extract_conflict(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
         return None
     finally:
         oracle.stats.extraction_time += time.perf_counter() - t0
+        oracle.stats.extraction_nlp_calls += oracle.stats.nlp_calls - n0
 
 
 def deletion_filter(nlp: FactoredNLP, oracle: Oracle) -> FactoredNLP:
@@ -325,8 +326,9 @@ def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
         raise ValueError(f"reduce must be one of {REDUCERS}, not {reduce!r}")
     counts = counts if counts is not None else ProposalStats()
     t0 = time.perf_counter()
-    # the expert Reduce inside counts its own time; this call's whole time replaces it
-    before = oracle.stats.extraction_time
+    # the expert Reduce inside counts its own time and NLPs; this call's whole replaces them
+    before, n_before = oracle.stats.extraction_time, oracle.stats.extraction_nlp_calls
+    n0 = oracle.stats.nlp_calls
     try:
         keys = keyframes.keys
         tried: set[frozenset] = set()
@@ -365,3 +367,4 @@ def proposal_extract(graph: PNTCGraph, oracle: Oracle, cfg: ExtractionConfig,
             d *= growth
     finally:
         oracle.stats.extraction_time = before + (time.perf_counter() - t0)
+        oracle.stats.extraction_nlp_calls = n_before + (oracle.stats.nlp_calls - n0)

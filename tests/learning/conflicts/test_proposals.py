@@ -62,6 +62,8 @@ def test_feasible_proposals_are_rejected_and_the_conflict_is_confirmed(lab1, red
     assert c is not None and counts.proposals_feasible >= 1 and counts.proposals >= 2
     # the extraction's time is counted once (the expert Reduce inside it is part of it)
     assert 0 < ctx.stats.extraction_time <= took
+    # ... and so are its NLPs: once each, the expert Reduce's included
+    assert ctx.stats.extraction_nlp_calls == ctx.stats.nlp_calls > 0
     sub = kf.subgraph(c.factors)
     assert not Oracle(_ctx(seed=3)).feasible(sub)          # confirmed by an independent solve
     assert {v.key for v in sub.variables} <= CONFLICT_VARS | {"W_1"}

@@ -26,9 +26,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ftamp.pntc.builder import build_graph
+from ftamp.pntc.from_problem import domain_from_problem
+from ftamp.pntc.relax import keyframes_nlp
 from ftamp.scene import Problem, problem_from_dict
+from ftamp.solvers.base import SolverConfig
+from ftamp.solvers.conflicts import Oracle
+from ftamp.solvers.context import RunContext
+from ftamp.solvers.options import FNPPOptions
 
-__all__ = ["ProblemSpec", "random_problem", "random_plan", "GeneratedPlan", "generate"]
+__all__ = ["ProblemSpec", "random_problem", "random_plan", "GeneratedPlan", "generate",
+           "planning_problem"]
 
 _TABLE = (2.3, 1.24)
 _TABLE_TOP = 0.6
@@ -64,6 +72,11 @@ def _robot_xs(rng: np.random.Generator, n: int) -> list[float]:
 
 def random_problem(seed: int, spec: ProblemSpec = ProblemSpec()) -> Problem:
     """A validated random problem (see the module docstring) named ``conflicts_<seed>``."""
+    return problem_from_dict(random_problem_dict(seed, spec), source=f"<random_problem({seed})>")
+
+
+def random_problem_dict(seed: int, spec: ProblemSpec = ProblemSpec()) -> dict:
+    """:func:`random_problem` as a problem-format dictionary (``ftamp-problem/1``)."""
     rng = np.random.default_rng([seed, 17])
     names = "QWERTY"
     robots, bases = [], []
@@ -108,7 +121,7 @@ def random_problem(seed: int, spec: ProblemSpec = ProblemSpec()) -> Problem:
         "actions": {"pick": {}, "place": {}, "handover": {}},
         "settings": {"placement": "centre"},
     }
-    return problem_from_dict(d, source=f"<random_problem({seed})>")
+    return d
 
 
 def _weight(op_name: str, last: tuple[str, str] | None, p_tower: float) -> float:
@@ -127,12 +140,14 @@ def _weight(op_name: str, last: tuple[str, str] | None, p_tower: float) -> float
     return w
 
 
-def random_plan(domain, seed: int, length: int, p_tower: float = 0.5) -> list[str] | None:
+def random_plan(domain, seed: int, length: int, p_tower: float = 0.5,
+                stream: int = 0) -> list[str] | None:
     """A walk of ``length`` operators of ``domain.task`` from its initial state (see the module
-    docstring), or None when 20 walks got stuck."""
+    docstring), or None when 20 walks got stuck. ``stream`` > 0 draws other walks of the same
+    seed (the datasets use stream 0)."""
     task = domain.task
     for attempt in range(20):
-        rng = np.random.default_rng([seed, 29, attempt])
+        rng = np.random.default_rng([seed, 29, attempt] + ([stream] if stream else []))
         state = list(task.init)
         plan: list[str] = []
         last = None
@@ -163,8 +178,6 @@ class GeneratedPlan:
 def generate(seed: int, spec: ProblemSpec = ProblemSpec()) -> GeneratedPlan | None:
     """The problem of ``seed`` and a random plan of a random length in
     ``[spec.min_actions, spec.max_actions]`` (None when no walk of that length exists)."""
-    from ftamp.pntc.from_problem import domain_from_problem
-
     prob = random_problem(seed, spec)
     domain = domain_from_problem(prob)
     rng = np.random.default_rng([seed, 23])
@@ -173,3 +186,55 @@ def generate(seed: int, spec: ProblemSpec = ProblemSpec()) -> GeneratedPlan | No
     if plan is None:
         return None
     return GeneratedPlan(prob, domain, plan)
+
+
+def planning_problem(seed: int, spec: ProblemSpec = ProblemSpec(), *, walks: int = 40,
+                     restarts: int = 3, time_limit: float = 60.0) -> Problem | None:
+    """A TAMP problem of the set ``spec`` (thesis ch. 9, "Integration in a Conflict-Based TAMP
+    Planner"): the scene of :func:`random_problem` with the goal that a random walk reaches.
+    Walks (streams 1, 2, ... of ``seed``, ``spec.max_actions + 2`` operators) are cut at the
+    longest prefix of ``spec``'s length that
+
+    * ends with every object placed (none held) and at least one object on another (a tower),
+    * has a **feasible** keyframe NLP (one solve, ``restarts`` attempts), so the problem has a
+      solution of that length; which plan the planner finds is its own business.
+
+    The goal fixes the parent of every object the prefix moved away from its start. Named
+    ``conflicts_plan_<seed>``; None when none of ``walks`` walks qualifies within
+    ``time_limit`` seconds of NLP solving."""
+    d = random_problem_dict(seed, spec)
+    domain = domain_from_problem(problem_from_dict(d, source=f"<random_problem({seed})>"))
+    task = domain.task
+    objects = [o["name"] for o in d["objects"]]
+    ctx = RunContext(SolverConfig(time_limit=time_limit, seed=seed, restarts=restarts),
+                     FNPPOptions(), solver="planning_problem")
+    oracle = Oracle(ctx)
+    for stream in range(1, walks + 1):
+        walk = random_plan(domain, seed, spec.max_actions + 2, spec.p_tower, stream=stream)
+        if walk is None:
+            continue
+        state, goal, plan = list(task.init), None, None
+        for i, name in enumerate(walk[:spec.max_actions]):
+            state = list(task.successor(state, task.operator(name)))
+            final = task.state_names(state)
+            parents = {x: final[f"parent_{x}"] for x in objects}
+            if i + 1 < spec.min_actions or any(p in domain.world.robots
+                                               for p in parents.values()):
+                continue                                    # too short, or something held
+            moved = {x: p for x, p in parents.items() if p != f"{x}_init"}
+            if any(p in objects for p in moved.values()):  # a tower
+                goal, plan = moved, walk[:i + 1]
+        if goal is None:
+            continue
+        if ctx.deadline.expired:
+            return None
+        if not oracle.feasible(keyframes_nlp(build_graph(domain, plan))):
+            continue
+        d = {**d, "name": f"conflicts_plan_{seed}",
+             "description": (f"Random conflict-learning TAMP problem (seed {seed}): "
+                             f"{spec.n_robots} Pandas, {spec.n_blocks} blocks, "
+                             f"{spec.n_obstacles} obstacles; a plan of {len(plan)} actions "
+                             "reaches the goal."),
+             "goal": {"parents": goal}}
+        return problem_from_dict(d, source=f"<planning_problem({seed})>")
+    return None
