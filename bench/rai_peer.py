@@ -112,7 +112,34 @@ def table(records: list[dict], problems: list[str], solvers: list[str]) -> str:
             cells.append(f"{len(ok)}/{len(rs)} / {len(mot)}{rai} · "
                          f"{statistics.mean(ts):.1f}{'' if ok else ' (unsolved)'} · {mem:.0f}")
         lines.append(f"| {p} | " + " | ".join(cells) + " |")
+    lines.append("")
+    lines += summary(by, problems, solvers)
     return "\n".join(lines) + "\n"
+
+
+def summary(by: dict, problems: list[str], solvers: list[str]) -> list[str]:
+    """The issue's comparison per solver against ``rai_lgp``: problems with at least one run
+    solved and validated, and on the problems both solve, how many of the solver's solved runs
+    were faster than rai's median solved run."""
+    def solved(p, s):
+        return [r for r in by.get((p, s), []) if r["solved"]]
+
+    out = []
+    for s in solvers:
+        mine = [p for p in problems if solved(p, s)]
+        line = f"* {s}: solved and validated on {len(mine)} of {len(problems)} problems"
+        if s != "rai_lgp" and "rai_lgp" in solvers:
+            both = [p for p in mine if solved(p, "rai_lgp")]
+            fast = n = 0
+            for p in both:
+                med = statistics.median(r["wall_s"] for r in solved(p, "rai_lgp"))
+                runs = solved(p, s)
+                n += len(runs)
+                fast += sum(r["wall_s"] < med for r in runs)
+            line += (f"; both solve {len(both)}" +
+                     (f", its runs faster than rai's median on them: {fast} of {n}" if n else ""))
+        out.append(line)
+    return out
 
 
 def main(argv=None) -> int:
