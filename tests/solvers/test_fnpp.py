@@ -424,3 +424,25 @@ def test_a_small_real_conflict_is_retried_by_default_and_kept(field2, conflict):
     n0 = hard.stats.nlp_calls
     assert planner._soften(c, g, kf, _oracle(), lambda c: "key", {}, hard) is c
     assert hard.stats.nlp_calls == n0 and hard.stats.soft_retries == 0
+
+
+def test_no_plan_left_releases_a_false_conflict():
+    """meta_cluttered seed 1: both blocks' corner placements fail from most starts, so the
+    soft retries confirm a false conflict and the task runs out of plans; a release round
+    solves it from a new seed, and the planner goes on to a solution. With no release
+    rounds the answer is the false "no plan"."""
+    from ftamp import api
+
+    hard = api.solve("meta_cluttered", solver="fnpp_trng", seed=1, time_limit=60,
+                     trajectory=False, options={"release_rounds": 0})
+    assert hard.status.value == "no_plan" and hard.stats["conflicts_released"] == 0
+    sol = api.solve("meta_cluttered", solver="fnpp_trng", seed=1, time_limit=60,
+                    trajectory=False)
+    assert sol.solved and sol.stats["conflicts_released"] >= 1
+
+
+def test_release_rounds_must_not_be_negative():
+    from ftamp.errors import InputError
+
+    with pytest.raises(InputError, match="release_rounds"):
+        FNPPOptions(release_rounds=-1).check()

@@ -120,6 +120,7 @@ class Stats:
     conflicts: int = 0
     soft_retries: int = 0                 #: re-solves of a conflict from other seeds (soft conflicts)
     soft_released: int = 0                #: ... that found it feasible: conflicts not forbidden
+    conflicts_released: int = 0           #: compiled conflicts a later re-solve found feasible
     plans_tried: int = 0
     trajectory_rejected: int = 0          #: optimised trajectories the validator refused
     path_seeded: int = 0                  #: phases started from a sampled path (path_seeds)

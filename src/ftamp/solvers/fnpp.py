@@ -15,6 +15,13 @@ again from up to ``n`` other seeds; a solution certifies it feasible (in the ora
 graph database, whose refutations inside it are retracted) and the extraction runs again on
 the same plan, so an unlucky local optimum does not forbid a feasible plan forever.
 
+Released conflicts (option ``release_rounds=n``, default 3): when the reformulated task has no
+plan left, every compiled conflict's subgraph is solved again from a new seed, for up to ``n``
+rounds (each time it happens; every round of the run has new seeds); those found feasible are released (certified in the oracle and the graph
+database) and the task is rebuilt from the domain's with the others, so "no plan" is the
+answer only when the conflicts survive those re-solves too (a trajectory's conflict is never
+released). The stats count ``conflicts_released``.
+
 Learned conflicts (option ``gnn_model=PATH``, the variant ``fnpp_trng_gnn`` with the packaged
 model; thesis ch. 9): a GNN scores the keyframe variables and
 :func:`~ftamp.solvers.conflicts.proposal_extract` confirms growing candidate subgraphs with the
@@ -45,7 +52,7 @@ from ftamp.solvers.planning import plan_once
 from ftamp.solvers.trajectory import finish_with_trajectory
 from ftamp.symbolic import PlannerStatus, forbid_sequence, forbid_transition
 
-__all__ = ["FactoredNLPPlanner", "VARIANTS", "soften", "is_large"]
+__all__ = ["FactoredNLPPlanner", "VARIANTS", "soften", "is_large", "release_round"]
 
 #: the thesis' ablation: time search, + relaxations, + convergence heuristic, + graph database
 VARIANTS = {
@@ -114,9 +121,35 @@ class FactoredNLPPlanner(Solver):
         # there), this one proves unsolvability by relaxed reachability (every pick refuted)
         by_preconditions = task
         seen_soft: dict = {}
+        # the conflicts compiled into the task: (trace, subgraph or None for a trajectory's)
+        kept: list[tuple[Trace, object]] = []
+        rounds = 0
+
+        def release() -> bool:
+            """No plan is left: re-solve the compiled conflicts from new seeds, up to
+            ``release_rounds`` rounds; True when some were released (the task is rebuilt
+            without them)."""
+            nonlocal task, by_preconditions, rounds
+            for _ in range(opts.release_rounds):
+                if ctx.deadline.expired:
+                    break
+                rounds += 1                     # over the run: every round has new seeds
+                released = set(release_round([nlp for _, nlp in kept], oracle, ctx, rounds))
+                if released:
+                    ctx.stats.conflicts_released += len(released)
+                    ctx.report("conflicts_released", count=len(released))
+                    kept[:] = [k for i, k in enumerate(kept) if i not in released]
+                    task = by_preconditions = domain.task
+                    for t, _ in kept:
+                        task, by_preconditions = self._forbid(task, by_preconditions, t, opts)
+                    return True
+            return False
+
         while not ctx.deadline.expired:
             res = plan_once(task, ctx)
             if res.status is PlannerStatus.UNSOLVABLE:
+                if release():
+                    continue
                 return ctx.finish(SolveStatus.NO_PLAN, "no plan within limits: every task plan "
                                   "is geometrically infeasible (or the goal is unreachable)")
             if res.status is not PlannerStatus.SOLVED:
@@ -157,16 +190,24 @@ class FactoredNLPPlanner(Solver):
                                         n_factors=len(conflict.factors),
                                         factors=tuple(f.name for f in conflict.factors))
             ctx.add_conflict(record)
-            t = record.trace
-            seq = [dict(p) for p in t.partial_states]
-            task = forbid_sequence(task, seq, anchored=t.anchored, repeat=t.repeat,
-                                   shortcut=opts.conflict_preconditions)
-            if not t.anchored:
-                by_preconditions = forbid_transition(by_preconditions, seq) or by_preconditions
-                if not by_preconditions.relaxed_goal_reachable():
-                    return ctx.finish(SolveStatus.NO_PLAN, "no plan within limits: every way "
-                                      "to the goal needs a step the conflicts refute")
+            kept.append((record.trace, None if conflict is None
+                         else graph.nlp.subgraph(conflict.factors)))
+            task, by_preconditions = self._forbid(task, by_preconditions, record.trace, opts)
+            if not record.trace.anchored and not by_preconditions.relaxed_goal_reachable() \
+                    and not release():
+                return ctx.finish(SolveStatus.NO_PLAN, "no plan within limits: every way "
+                                  "to the goal needs a step the conflicts refute")
         return ctx.finish(SolveStatus.TIMEOUT, "no plan within the time limit")
+
+    @staticmethod
+    def _forbid(task, by_preconditions, t: Trace, opts: FNPPOptions):
+        """``task`` and ``by_preconditions`` with the conflict of trace ``t`` compiled in."""
+        seq = [dict(p) for p in t.partial_states]
+        task = forbid_sequence(task, seq, anchored=t.anchored, repeat=t.repeat,
+                               shortcut=opts.conflict_preconditions)
+        if not t.anchored:
+            by_preconditions = forbid_transition(by_preconditions, seq) or by_preconditions
+        return task, by_preconditions
 
     @staticmethod
     def _extractor(ctx: RunContext, oracle: Oracle):
@@ -236,6 +277,28 @@ def soften(conflict, graph, kf, oracle, key_of, seen, ctx, extract):
         ctx.report("soft_conflict_released", window=conflict.window)
         conflict = extract(graph, kf)
     return conflict
+
+
+#: the seed of round r's re-solve of compiled conflict i: run seed + _RELEASE_STRIDE · r + i
+_RELEASE_STRIDE = 15_485_863
+
+
+def release_round(nlps, oracle, ctx, round_: int) -> list[int]:
+    """One release round (option ``release_rounds``): each compiled conflict's subgraph in
+    ``nlps`` (None: not releasable) solved again from a new seed of round ``round_``; the
+    indices of those found feasible, each certified in ``oracle`` (and its database). Stops
+    early, with what it found, when the run's deadline passes."""
+    released = []
+    for i, nlp in enumerate(nlps):
+        if ctx.deadline.expired:
+            break
+        if nlp is None:
+            continue
+        retry = Oracle(ctx, seed=ctx.seed + _RELEASE_STRIDE * round_ + i)
+        if retry.feasible(nlp):
+            oracle.certify(nlp, retry.last)
+            released.append(i)
+    return released
 
 
 def _seq_key(seq):

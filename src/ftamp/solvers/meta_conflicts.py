@@ -59,14 +59,12 @@ from ftamp.errors import InputError
 from ftamp.nlp import FactoredNLP, Values
 from ftamp.solvers.conflicts import Oracle, extract_conflict
 from ftamp.solvers.context import ConflictRecord, RunContext
-from ftamp.solvers.fnpp import soften
+from ftamp.solvers.fnpp import release_round, soften
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.meta import MetaOptions, MetaSearch, MetaSolver, _Node
 from ftamp.solvers.options import ConflictOptions
 from ftamp.symbolic import forbid_sequence
 
-#: the seed of round r's re-solve of kept conflict i: run seed + _RELEASE_STRIDE · r + i
-_RELEASE_STRIDE = 15_485_863
 
 __all__ = ["MetaConflictsOptions", "MetaConflictsSolver", "MetaConflictsSearch", "DESCRIPTION"]
 
@@ -91,9 +89,6 @@ class MetaConflictsOptions(MetaOptions, ConflictOptions):
     conflict_preconditions: bool = True
     #: re-solves of a conflict's subgraph from other seeds before it is compiled (default 2)
     soft_conflicts: int = 2
-    #: rounds of re-solving the compiled conflicts (one new seed each) when the tree runs
-    #: empty: a conflict found feasible is released and the search goes on (default 3)
-    release_rounds: int = 3
     #: when no round releases a conflict, release them all and go on as ``meta`` (default on)
     fallback: bool = True
 
@@ -106,10 +101,6 @@ class MetaConflictsOptions(MetaOptions, ConflictOptions):
             raise InputError(f"conflict_after must be a positive integer, got "
                              f"{self.conflict_after}", field="options.conflict_after",
                              value=self.conflict_after)
-        if self.release_rounds < 0:
-            raise InputError(f"release_rounds must be a non-negative integer, got "
-                             f"{self.release_rounds}", field="options.release_rounds",
-                             value=self.release_rounds)
 
 
 @dataclass
@@ -121,7 +112,6 @@ class _Counts:
     reuse_hits: int = 0
     reuse_refuted: int = 0
     task_versions: int = 0
-    conflicts_released: int = 0
     fallbacks: int = 0
 
     def to_dict(self) -> dict:
@@ -188,14 +178,10 @@ class MetaConflictsSearch(MetaSearch):
         ctx = self.ctx
         while self.kept and self.rounds < opts.release_rounds and not ctx.deadline.expired:
             self.rounds += 1
-            released = []
-            for i, kept in enumerate(self.kept):
-                if ctx.deadline.expired:
-                    return False
-                retry = Oracle(ctx, seed=ctx.seed + _RELEASE_STRIDE * self.rounds + i)
-                if retry.feasible(kept["nlp"]):
-                    self.oracle.certify(kept["nlp"], retry.last)
-                    released.append(i)
+            released = release_round([k["nlp"] for k in self.kept], self.oracle, ctx,
+                                     self.rounds)
+            if ctx.deadline.expired:
+                return False
             if released:
                 self._release(released)
                 return True
@@ -213,7 +199,7 @@ class MetaConflictsSearch(MetaSearch):
         for i in sorted(indices, reverse=True):
             kept = self.kept.pop(i)
             self.released.add(kept["key"])
-            self.more.conflicts_released += 1
+            self.ctx.stats.conflicts_released += 1
             for rec in self.learned:
                 if rec["index"] == kept["index"]:
                     rec["released_pops"] = self.tree.pops

@@ -300,10 +300,15 @@ class ConflictOptions(PlanningOptions):
     #: attempts per NLP while the time search narrows a window (0: the run's restarts); the
     #: window it returns is always confirmed with the run's restarts (default 1)
     screen_restarts: int = 1
+    #: rounds of re-solving the compiled conflicts (one new seed each) when the task has no
+    #: plan left: a conflict found feasible is released and the search goes on (default 3;
+    #: 0: the first "no plan" is the answer). The planner allows them each time it runs out of
+    #: plans, ``meta_conflicts`` once in its run (then its ``fallback``)
+    release_rounds: int = 3
 
     def check(self) -> None:
         super().check()
-        for key in ("soft_conflicts", "soft_large_conflicts"):
+        for key in ("soft_conflicts", "soft_large_conflicts", "release_rounds"):
             if getattr(self, key) < 0:
                 raise InputError(f"{key} must be a non-negative integer",
                                  field=f"options.{key}", value=getattr(self, key))
