@@ -17,10 +17,11 @@ the same plan, so an unlucky local optimum does not forbid a feasible plan forev
 
 Released conflicts (option ``release_rounds=n``, default 3): when the reformulated task has no
 plan left, every compiled conflict's subgraph is solved again from a new seed, for up to ``n``
-rounds (each time it happens; every round of the run has new seeds); those found feasible are released (certified in the oracle and the graph
-database) and the task is rebuilt from the domain's with the others, so "no plan" is the
-answer only when the conflicts survive those re-solves too (a trajectory's conflict is never
-released). The stats count ``conflicts_released``.
+rounds each time it happens (every round of the run has new seeds); those found feasible are
+released (certified in the oracle and the graph database) and the task is rebuilt from the
+domain's with the others, so "no plan" is the answer only when the conflicts survive those
+re-solves too (a trajectory's conflict is never released). The stats count
+``conflicts_released``.
 
 Learned conflicts (option ``gnn_model=PATH``, the variant ``fnpp_trng_gnn`` with the packaged
 model; thesis ch. 9): a GNN scores the keyframe variables and
