@@ -41,11 +41,10 @@ FIELDS = ("time_s", "extraction_time", "extraction_nlp_calls", "nlp_calls")
 
 def set_problems(name: str, count: int, first_seed: int) -> list:
     """The first ``count`` planning problems of the conflict dataset ``gnn_<name>``."""
-    from ftamp.learning.conflicts.data import _params, _spec
+    from ftamp.learning.conflicts.data import dataset_spec
     from ftamp.learning.conflicts.problems import planning_problem
-    from ftamp.learning.registry import DATASETS
 
-    spec = _spec(_params(DATASETS[f"gnn_{name}"].params))
+    spec = dataset_spec(f"gnn_{name}")
     out, seed = [], first_seed
     while len(out) < count:
         prob = planning_problem(seed, spec)

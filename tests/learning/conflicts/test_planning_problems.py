@@ -28,3 +28,11 @@ def test_no_tower_possible_gives_none():
     # one block and no obstacle: no object can stand on another
     spec = ProblemSpec(n_blocks=1, n_obstacles=0, n_robots=1, min_actions=2, max_actions=4)
     assert planning_problem(0, spec, walks=5) is None
+
+
+def test_dataset_spec_follows_the_registry():
+    from ftamp.learning.conflicts.data import dataset_spec
+
+    assert dataset_spec("gnn_train") == ProblemSpec()
+    assert (dataset_spec("gnn_actions").min_actions, dataset_spec("gnn_actions").max_actions) == (8, 10)
+    assert dataset_spec("gnn_blocks").n_blocks == 5 and dataset_spec("gnn_robots").n_robots == 3

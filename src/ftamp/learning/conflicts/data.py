@@ -26,7 +26,7 @@ from ftamp.learning.conflicts.graph import (LAYOUT_SIGNATURE, encode_nlp, pack_s
 from ftamp.learning.conflicts.labels import label_context, minimal_conflicts
 from ftamp.learning.conflicts.problems import ProblemSpec, generate
 
-__all__ = ["conflict_item", "DATASET_SIGNATURE", "item_nlp", "STATS_FIELDS"]
+__all__ = ["conflict_item", "DATASET_SIGNATURE", "item_nlp", "STATS_FIELDS", "dataset_spec"]
 
 #: the version of the item arrays (bumped when their meaning changes) and the feature layout
 DATASET_SIGNATURE = LAYOUT_SIGNATURE
@@ -45,6 +45,13 @@ def _spec(params: dict) -> ProblemSpec:
     return ProblemSpec(n_blocks=int(params["n_blocks"]), n_obstacles=int(params["n_obstacles"]),
                        n_robots=int(params["n_robots"]), min_actions=int(params["min_actions"]),
                        max_actions=int(params["max_actions"]), p_tower=float(params["p_tower"]))
+
+
+def dataset_spec(name: str) -> ProblemSpec:
+    """The problem spec of the conflict dataset ``name`` (``gnn_train``, ``gnn_blocks``, ...)."""
+    from ftamp.learning.registry import DATASETS
+
+    return _spec(_params(DATASETS[name].params))
 
 
 def item_nlp(seed: int, **params):
