@@ -1,6 +1,7 @@
 """Sampling many diverse keyframe solutions of one plan (thesis ch. 6): Tree (MCTS), Tree-warm,
-Expert 1 (joint), Expert 2 (one by one), Expert 3 (sequential keyframes), Rand — the same
-graph and budget per problem instance.
+Expert 1 (joint), Expert 2 (one by one), Expert 3 (sequential keyframes), Rand and the outside
+peer ``optsam`` (rai's ``NLP_Sampler`` on the whole NLP, each point projected by our solver:
+:mod:`ftamp.sampling.peers`) — the same graph and budget per problem instance.
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/sampling.py --problems sample_handover \\
         --budget 15 --seeds 1
@@ -8,7 +9,9 @@ graph and budget per problem instance.
 ``--problems`` takes built-in problems or files, comma-separated; a family name
 (``sample_handover``) stands for its instances ``sample_handover_0`` … ``_7``. The plan is each
 problem's fixed ``plan`` (``--plan`` overrides it for every problem). Every instance of one
-run must have the same assignment structure (a family: one warm start fits all).
+run must have the same assignment structure (a family: one warm start fits all). The
+operations use each problem file's ``sampling_evaluations`` / ``sampling_init`` where it sets
+them (``--init`` overrides the latter).
 
 Per method and instance: valid full samples (each checked on every factor of the keyframe
 NLP), samples/s *including* the policy's overhead (wall time of the whole run) and over the
@@ -42,14 +45,17 @@ import numpy as np
 from ftamp import api
 from ftamp.benchmarks import builtin_problems
 from ftamp.pntc.from_problem import domain_from_problem
+from ftamp.nlp.peers import available_peers
 from ftamp.sampling import (GenerateConfig, RandomPolicy, SamplerConfig, SamplingProblem, UCTPolicy,
                             WarmStart, cell_sizes, expert_joint, expert_keyframes,
                             expert_one_by_one, generate_solutions, mean_nearest_neighbour,
                             normalised_coverage, projected_coverage)
+from ftamp.sampling.peers import generate_with_rai_sampler
 
-METHODS = ("tree", "tree_warm", "expert1", "expert2", "expert3", "rand")
+METHODS = ("tree", "tree_warm", "expert1", "expert2", "expert3", "rand", "optsam")
 LABELS = {"tree": "Tree (MCTS)", "tree_warm": "Tree-warm", "expert1": "Expert 1 (joint)",
-          "expert2": "Expert 2 (one by one)", "expert3": "Expert 3 (keyframes)", "rand": "Rand"}
+          "expert2": "Expert 2 (one by one)", "expert3": "Expert 3 (keyframes)", "rand": "Rand",
+          "optsam": "optsam (rai NLP_Sampler + projection)"}
 EXPERTS = ("expert1", "expert2", "expert3")
 #: at most this many samples enter the nearest-neighbour figure
 NN_MAX = 20
@@ -99,8 +105,13 @@ def run(args) -> str:
     names = expand_problems(args.problems)
     problems: dict[str, SamplingProblem] = {}
     plans: dict[str, str] = {}
+    cfgs: dict[str, GenerateConfig] = {}
     for n in names:
         prob = api.load(n)
+        cfgs[n] = GenerateConfig(budget_s=args.budget, cost=args.cost,
+                                 sampler=SamplerConfig().with_overrides(
+                                     prob.settings.sampling_evaluations,
+                                     args.init or prob.settings.sampling_init))
         plan = args.plan or (";".join(prob.plan) if prob.plan else None)
         if not plan:
             raise SystemExit(f"{n}: the problem has no fixed plan; pass --plan")
@@ -114,8 +125,6 @@ def run(args) -> str:
                              f"({problems[n].structure.signature()} vs {s.signature()}): "
                              f"one run is one family")
     graphs = {n: p.structure.transition_graph() for n, p in problems.items()}
-    cfg = GenerateConfig(budget_s=args.budget, cost=args.cost,
-                         sampler=SamplerConfig(init=args.init))
     cells = cell_sizes(first.nlp)
     methods = [m for m in args.methods.split(",") if m]
     for m in methods:
@@ -129,9 +138,9 @@ def run(args) -> str:
     trees: dict[tuple[str, int], WarmStart] = {}
     if args.warm_budget and "tree_warm" in order and not args.warm_start:
         # the trees Tree-warm starts from: their own Tree runs, longer than the measured ones
-        wcfg = GenerateConfig(budget_s=args.warm_budget, cost=args.cost,
-                              sampler=SamplerConfig(init=args.init))
         for n in names:
+            wcfg = GenerateConfig(budget_s=args.warm_budget, cost=args.cost,
+                                  sampler=cfgs[n].sampler)
             for seed in seeds:
                 p = UCTPolicy(c=args.c)
                 r = generate_solutions(problems[n], p, wcfg, seed=100 + seed, graph=graphs[n])
@@ -151,7 +160,8 @@ def run(args) -> str:
                     others = [w for (n, k), w in trees.items() if n == name and k != seed]
                 if not others:
                     p = UCTPolicy(c=args.c)
-                    generate_solutions(problems[name], p, cfg, seed=1000, graph=graphs[name])
+                    generate_solutions(problems[name], p, cfgs[name], seed=1000,
+                                       graph=graphs[name])
                     trees[(name, 1000)] = p.export(f"{name}/seed1000")
                     others = [trees[(name, 1000)]]
                 ws = WarmStart.average(others)
@@ -164,11 +174,23 @@ def run(args) -> str:
             return expert_keyframes(problems[name])
         return RandomPolicy()
 
+    if "optsam" in order:
+        why = available_peers()["rai"]
+        if why:
+            print(f"# optsam left out: {why}", file=sys.stderr)
+            order.remove("optsam")
+            methods.remove("optsam")
     for m in order:
         for n in names:
             for seed in seeds:
+                if m == "optsam":
+                    res = generate_with_rai_sampler(problems[n], cfgs[n], seed=seed)
+                    results.setdefault((m, n), []).append(res)
+                    print(f"# {m} {n} seed {seed}: {len(res.samples)} samples, {res.rollouts} "
+                          f"calls, {res.wall_s:.1f} s", file=sys.stderr)
+                    continue
                 pol = policy(m, n, seed)
-                res = generate_solutions(problems[n], pol, cfg, seed=seed, graph=graphs[n])
+                res = generate_solutions(problems[n], pol, cfgs[n], seed=seed, graph=graphs[n])
                 results.setdefault((m, n), []).append(res)
                 if m == "tree" and not args.warm_budget:
                     trees[(n, seed)] = pol.export(f"{n}/seed{seed}")
@@ -215,7 +237,8 @@ def run(args) -> str:
         + f": {s.n} variables ({', '.join(f'{v.key} {v.dof}' for v in s.variables)}), "
         f"transitions {s.complete_transitions} complete → {graphs[names[0]].n_transitions} after "
         f"pruning; budget {args.budget:g} s per run, seeds {seeds[0]}–{seeds[-1]}, cost `{args.cost}`, "
-        f"init `{args.init}`.", "",
+        f"init `{cfgs[names[0]].sampler.init}`, ≤ {cfgs[names[0]].sampler.nlp.max_evaluations} "
+        f"evaluations per operation.", "",
         "Averaged over the instances (samples/s: min–max over the instances in brackets):", "",
         "| method | samples | samples/s | samples/s, 2nd half | rollouts | op. success | "
         "coverage vs Tree | NN distance |",
@@ -286,8 +309,9 @@ def main(argv=None) -> int:
     ap.add_argument("--methods", default=",".join(METHODS), help="comma-separated: " + ", ".join(METHODS))
     ap.add_argument("--cost", choices=("work", "time"), default="work",
                     help="operation cost the rewards use (default work: deterministic)")
-    ap.add_argument("--init", choices=("ambient", "center"), default="ambient",
-                    help="initial guess of the new variables (default ambient)")
+    ap.add_argument("--init", choices=("ambient", "center"), default=None,
+                    help="initial guess of the new variables (default: the problem's "
+                         "sampling_init, else ambient)")
     ap.add_argument("--c", type=float, default=1.0, help="UCT exploration constant (default 1)")
     ap.add_argument("--m-equiv", type=float, default=5.0, help="warm start's visit count (default 5)")
     ap.add_argument("--warm-budget", type=float, default=None,

@@ -285,13 +285,8 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
         raise InputError(f"the problem's fixed plan: {e.message}", source=prob.source,
                          field=e.field, value=e.value) from None
     sp = SamplingProblem.from_plan(domain, list(plan), name=prob.name)
-    sampler = SamplerConfig()
-    st = prob.settings
-    if st.sampling_evaluations is not None or st.sampling_init is not None:
-        sampler = SamplerConfig(
-            init=st.sampling_init or sampler.init,
-            nlp=dataclasses.replace(sampler.nlp, max_evaluations=st.sampling_evaluations
-                                    or sampler.nlp.max_evaluations))
+    sampler = SamplerConfig().with_overrides(prob.settings.sampling_evaluations,
+                                             prob.settings.sampling_init)
     res = generate_solutions(sp, UCTPolicy(), GenerateConfig(budget_s=float(time_limit),
                                                               max_samples=n, sampler=sampler),
                              seed=seed, progress=progress)

@@ -13,7 +13,7 @@ solver's residual evaluations (a deterministic measure of its work) and whether 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -51,6 +51,13 @@ class SamplerConfig:
         if self.nlp.restarts < 1:
             raise InputError("the NLP needs at least one attempt", field="nlp.restarts",
                              value=self.nlp.restarts)
+
+    def with_overrides(self, evaluations: int | None = None, init: str | None = None
+                       ) -> "SamplerConfig":
+        """This config with a problem's own ``sampling_evaluations`` / ``sampling_init``
+        (None keeps this config's)."""
+        nlp = self.nlp if evaluations is None else replace(self.nlp, max_evaluations=evaluations)
+        return replace(self, nlp=nlp, init=init or self.init)
 
 
 def ambient_sample(v: Variable, rng: np.random.Generator) -> np.ndarray:

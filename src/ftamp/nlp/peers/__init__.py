@@ -11,6 +11,10 @@ returned point with our assembly (:attr:`PeerResult.max_violation` is ours, neve
 * :func:`solve_with_rai` — rai's ``NLP_Solver`` (package ``robotic``), Augmented Lagrangian,
   through ``setPyProblem``.
 
+A peer *sampler* as well: :func:`rai_nlp_sampler` — rai's ``NLP_Sampler`` (what PyPI's
+``optsam`` re-exports), which draws many feasible points of one NLP
+(:mod:`ftamp.nlp.peers.rai_sampler`).
+
 The peers are optional: this package imports without ``robotic`` or ``casadi``; an adapter
 whose package is missing raises :class:`PeerUnavailable` (see :func:`available_peers`).
 """
@@ -31,7 +35,7 @@ from ftamp.nlp.values import Values
 
 __all__ = ["PeerStatus", "PeerResult", "PeerUnavailable", "FlatNLP", "KindViolations",
            "available_peers", "peer_solver", "PEERS", "solve_with_slsqp", "solve_with_ipopt",
-           "solve_with_rai"]
+           "solve_with_rai", "rai_nlp_sampler"]
 
 
 class PeerUnavailable(ImportError):
@@ -131,6 +135,17 @@ def solve_with_rai(nlp: FactoredNLP, init: Mapping, **kw):
     except ImportError as e:
         raise PeerUnavailable(f"'robotic' fails to import (apt package liblapack3?): {e}") from e
     return f(nlp, init, **kw)
+
+
+def rai_nlp_sampler(nlp: FactoredNLP, seed: int = 0, options: dict | None = None):
+    """See :class:`ftamp.nlp.peers.rai_sampler.RaiNLPSampler` (needs ``robotic``)."""
+    if not _has("robotic"):
+        raise PeerUnavailable("rai_nlp_sampler needs the 'robotic' package (robotic==0.4.2)")
+    try:
+        from ftamp.nlp.peers.rai_sampler import RaiNLPSampler
+    except ImportError as e:
+        raise PeerUnavailable(f"'robotic' fails to import (apt package liblapack3?): {e}") from e
+    return RaiNLPSampler(nlp, seed=seed, options=options)
 
 
 #: name -> adapter
