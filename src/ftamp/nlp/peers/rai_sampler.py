@@ -11,8 +11,9 @@ feasibility), and a callback returning the residuals and their *dense* Jacobian,
 our :class:`~ftamp.nlp.peers.flat.FlatNLP`. The sampler draws its seeds uniformly within the
 bounds (``seedMethod="uni"``), so every variable needs a finite box: where a variable has no
 finite bound, the box is ``init_center ± init_scale`` — the same ambient box our own sampler
-draws its initial guesses from. rai's random generator is seeded with ``ry.rnd_seed`` on
-construction, so a sampler with the same seed repeats its samples.
+draws its initial guesses from. rai's random generator is seeded (``ry.rnd_seed``) on
+construction from the given seed, so a sampler with the same seed repeats its samples (rai's
+generator is global: two samplers used interleaved share it).
 
 A returned point is only rai's answer: :meth:`RaiNLPSampler.sample` verifies it with our
 assembly (``max_violation``), never trusting rai's own ``feasible`` flag (whose error
@@ -77,7 +78,9 @@ class RaiNLPSampler:
         self._nlp.setTypes([ry.OT.eq] * f.eq.size + [ry.OT.ineq] * f.ineq.size)
         self._nlp.setEvalCallback(self._evaluate)
         self.options = {**DEFAULT_SAMPLER_OPTIONS, **(options or {})}
-        ry.rnd_seed(int(seed))
+        # rai's generator takes seeds 0 and 1 alike and gives neighbouring seeds correlated
+        # first draws: it gets a seed drawn from ours
+        ry.rnd_seed(int(np.random.default_rng([int(seed), 4]).integers(2, 2**31 - 1)))
         self._sampler = ry.NLP_Sampler(self._nlp)
         try:
             self._sampler.setOptions(**self.options)
