@@ -229,6 +229,9 @@ class SampleRun:
     coverage: float           #: occupied cells over all variables (projected coverage)
     rollouts: int
     wall_s: float
+    #: this run's tree (Tree-warm for the next problem of the family: ``.save(path)``), or
+    #: None when no plan was sampled
+    tree: object = dataclasses.field(default=None, repr=False, compare=False)
 
     @property
     def status(self) -> str:
@@ -243,15 +246,19 @@ class SampleRun:
 
 def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | None = None, *,
            n: int = 100, time_limit: float = 60.0, seed: int = 0,
+           warm_start: str | os.PathLike | None = None,
            progress: Callable[[dict], None] | None = None) -> SampleRun:
     """Many diverse keyframe solutions of one plan's factored NLP (thesis ch. 6: MCTS over
     assignment orders, :mod:`ftamp.sampling`), up to ``n`` within ``time_limit`` seconds.
     ``plan``: the task plan (default: the problem file's fixed ``plan``, else the first plan
-    the Factored-NLP Planner solves, keyframes only). Every sample is checked by the validator.
-    A plan that does not apply, ``n`` ≤ 0 or a time limit ≤ 0 is bad input; no valid sample
-    within the budget is a result (no samples)."""
+    the Factored-NLP Planner solves, keyframes only). ``warm_start``: a Tree-warm file of the
+    problem's family (Tree-warm; the run's own tree is :attr:`SampleRun.tree`). Every sample is
+    checked by the validator. A plan that does not apply, ``n`` ≤ 0, a time limit ≤ 0 or a
+    warm-start file of another graph is bad input; no valid sample within the budget is a
+    result (no samples)."""
     from ftamp.pntc.builder import build_graph
-    from ftamp.sampling import GenerateConfig, SamplingProblem, UCTPolicy, generate_solutions
+    from ftamp.sampling import (GenerateConfig, SamplingProblem, UCTPolicy, WarmStart,
+                                generate_solutions)
     from ftamp.sampling.transitions import SamplerConfig
     from ftamp.sampling.coverage import cell_sizes, projected_coverage
     from ftamp.solution import solution_from_values
@@ -270,6 +277,9 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
     from_file = plan is None and bool(prob.plan)
     if from_file:
         plan = list(prob.plan)
+    if warm_start is not None and not Path(warm_start).is_file():
+        raise InputError("warm-start file not found", source=str(warm_start), field="warm_start",
+                         value=str(warm_start))
     if plan is None:
         found = solve(prob, seed=seed, time_limit=time_limit, trajectory=False)
         if not found.solved:
@@ -287,8 +297,10 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
     sp = SamplingProblem.from_plan(domain, list(plan), name=prob.name)
     sampler = SamplerConfig().with_overrides(prob.settings.sampling_evaluations,
                                              prob.settings.sampling_init)
-    res = generate_solutions(sp, UCTPolicy(), GenerateConfig(budget_s=float(time_limit),
-                                                              max_samples=n, sampler=sampler),
+    policy = UCTPolicy(warm_start=None if warm_start is None else
+                       WarmStart.load(warm_start, sp.structure))
+    res = generate_solutions(sp, policy, GenerateConfig(budget_s=float(time_limit),
+                                                        max_samples=n, sampler=sampler),
                              seed=seed, progress=progress)
     graph = build_graph(domain, list(plan))
     sols, ok = [], 0
@@ -301,7 +313,8 @@ def sample(problem: str | os.PathLike | Problem, plan: Sequence[str] | str | Non
         sols.append(sol)
     cov = projected_coverage([s.full for s in res.samples], cell_sizes(sp.nlp))
     return SampleRun(tuple(plan), tuple(sols), ok, res.samples_per_s,
-                     float(sum(cov.values())), res.rollouts, res.wall_s)
+                     float(sum(cov.values())), res.rollouts, res.wall_s,
+                     policy.export(f"{prob.name}/seed{seed}"))
 
 
 def solution_problem(solution: Solution, problem: str | os.PathLike | Problem | None = None

@@ -247,6 +247,11 @@ def _parser() -> argparse.ArgumentParser:
     sa.add_argument("--seed", type=int, default=0)
     sa.add_argument("--out", type=Path, default=None, metavar="DIR",
                     help="write sample_NNN.json (solution files) and viewers of the first four")
+    sa.add_argument("--warm-start", default=None, metavar="FILE",
+                    help="Tree-warm: start the tree from this family's file")
+    sa.add_argument("--save-warm-start", type=Path, default=None, metavar="FILE",
+                    help="write this run's tree (a Tree-warm file for the family's next "
+                         "problem, or for --option warm_start=FILE of a solver)")
     sa.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     sa.add_argument("-q", "--quiet", action="store_true")
 
@@ -683,7 +688,11 @@ def _cmd_sample(args) -> int:
     if args.out is not None:
         api._check_out(args.out)
     prob = api.load(args.problem)
-    run = api.sample(prob, args.plan, n=args.n, time_limit=args.time_limit, seed=args.seed)
+    run = api.sample(prob, args.plan, n=args.n, time_limit=args.time_limit, seed=args.seed,
+                     warm_start=args.warm_start)
+    if args.save_warm_start is not None and run.tree is not None:
+        args.save_warm_start.parent.mkdir(parents=True, exist_ok=True)
+        run.tree.save(args.save_warm_start)
     if args.out is not None and run.solutions:
         args.out.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=args.out.parent, prefix=f".{args.out.name}.tmp-"))

@@ -34,9 +34,11 @@ budget only decides how many. ``cost="time"`` uses the measured wall time, as th
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import tempfile
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -393,8 +395,18 @@ class WarmStart:
                 "problems": self.problems, "names": list(self.names), "nodes": self.nodes}
 
     def save(self, path: str | os.PathLike) -> Path:
+        """Write atomically (temporary file + rename): a reader never sees half a file."""
         p = Path(path)
-        p.write_text(json.dumps(self.to_dict(), indent=1) + "\n")
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=".warmstart-", suffix=".json")
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(json.dumps(self.to_dict(), indent=1) + "\n")
+            os.replace(tmp, p)
+        except BaseException:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+            raise
         return p
 
     @classmethod

@@ -119,15 +119,13 @@ class RunContext:
         """Solve ``nlp`` with :meth:`nlp_config` (seed: the run's unless given; ``restarts``:
         the run's unless given), count it, and raise :class:`NumericalTrouble` on NaN/inf — a
         modelling error, never a verdict. When ``nlp`` is the graph of the run's warm start,
-        the attempts start from its guesses (:meth:`_solve_from`), with ``init``'s values (a
-        partial solution, e.g. from the graph database) over them."""
+        the attempts start from its guesses (:meth:`_solve_from`); the warm start decides what
+        a given ``init`` (e.g. the graph database's partial solution) does to them."""
         cfg = self.nlp_config(restarts)
         seed = self.seed if seed is None else seed
         starts = None
         if self.warm_start is not None:
-            starts = self.warm_start.starts(nlp, cfg.restarts, seed)
-            if starts and init is not None:
-                starts = [{**guess, **init} for guess in starts]
+            starts = self.warm_start.starts(nlp, cfg.restarts, seed, cfg.time_limit, init)
         if starts:
             res = self._solve_from(nlp, starts, seed, cfg)
         else:

@@ -184,8 +184,10 @@ class TrajectoryOptions(SolverOptions):
     #: start a phase whose straight line between the keyframes collides from a collision-free
     #: path found by RRT-Connect (:mod:`ftamp.pntc.paths`; default off)
     path_seeds: bool = False
-    #: a trained model file (``ftamp train``) whose guesses start the NLPs of its graph
-    #: (:mod:`ftamp.solvers.warm_start`); other NLPs start at random (default: none)
+    #: a trained model file (``ftamp train``) whose guesses start the NLPs of its graph, or a
+    #: Tree-warm file of MCTS sampling (``ftamp sample --save-warm-start``) whose valid samples
+    #: start the keyframe NLPs of its family (:mod:`ftamp.solvers.warm_start`); other NLPs
+    #: start at random (default: none)
     warm_start: str = ""
 
     def check(self) -> None:

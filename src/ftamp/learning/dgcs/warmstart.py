@@ -99,12 +99,16 @@ class BoundDGCS:
             return False
         return AssignmentStructure.from_nlp(c).signature() == self.model.graph_signature
 
-    def starts(self, nlp, n: int, seed: int) -> list[dict[str, np.ndarray]] | None:
+    def starts(self, nlp, n: int, seed: int, time_limit: float | None = None,
+               init=None) -> list[dict[str, np.ndarray]] | None:
         """``n`` initial guesses (key → value, the compacted NLP's keys) for ``nlp`` drawn with
-        ``seed``, or ``None`` when ``nlp`` is not the model's graph."""
+        ``seed``, or ``None`` when ``nlp`` is not the model's graph. A given ``init`` (a partial
+        solution, e.g. the graph database's) overrides the guesses on its variables.
+        ``time_limit``: unused (one batch of the network takes milliseconds)."""
         if n < 1 or not self.matches(nlp):
             return None
         g = torch.Generator().manual_seed(int(seed))
         with torch.no_grad():
             x = self.model.net.sample(self.tau, n, generator=g)[0].double().numpy()
-        return [self.model.scenario.unflatten(row) for row in x]
+        guesses = [self.model.scenario.unflatten(row) for row in x]
+        return guesses if init is None else [{**guess, **init} for guess in guesses]
