@@ -8,7 +8,7 @@ where ``robotic`` is not installed.
 import numpy as np
 import pytest
 
-from conftest import toy_nlp
+from conftest import Circle, toy_nlp
 from ftamp.errors import InputError
 from ftamp.nlp import FactoredNLP, Variable
 from ftamp.nlp.peers import available_peers, rai_nlp_sampler
@@ -83,7 +83,6 @@ def test_an_infeasible_nlp_gives_zero_samples():
 
     # c on the unit circle inside a box that excludes it: no feasible point
     vs = [Variable("c", 2, lower=-0.5, upper=0.5)]
-    from conftest import Circle
     bad = SamplingProblem.from_nlp(FactoredNLP(vs, [Circle("c")], name="ring"), name="ring")
     res = generate_with_rai_sampler(bad, _calls(3), seed=0)
     assert res.rollouts == 3 and res.samples == [] and not any(o.success for o in res.operations)

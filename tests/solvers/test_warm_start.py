@@ -1,6 +1,7 @@
 """The run frame's warm start (option ``warm_start``, ftamp.solvers.warm_start), torch-free: an
 NLP that matches is solved from the warm start's guesses, one attempt each until one is
-feasible, a given start over them; any other NLP exactly as without one."""
+feasible (the warm start is told the time left and the caller's start); any other NLP exactly
+as without one."""
 
 from __future__ import annotations
 
@@ -29,10 +30,15 @@ class Guesses:
         self.keys = set(keys)
         self.guess = guess
         self.asked = []
+        self.time_limits = []
 
-    def starts(self, nlp, n, seed):
+    def starts(self, nlp, n, seed, time_limit=None, init=None):
         self.asked.append((n, seed))
-        return [dict(self.guess) for _ in range(n)] if set(nlp.keys) == self.keys else None
+        self.time_limits.append(time_limit)
+        if set(nlp.keys) != self.keys:
+            return None
+        # as the DGCS warm start does: a given start over the guesses
+        return [{**self.guess, **(init or {})} for _ in range(n)]
 
 
 @pytest.fixture(scope="module")
@@ -59,6 +65,7 @@ def test_a_matching_nlp_starts_from_the_guess(keyframes):
     for k in nlp.keys:
         assert np.allclose(res.values[k], sol.values[k], atol=1e-6)
     assert ctx.warm_start.asked == [(3, 5)]
+    assert 0 < ctx.warm_start.time_limits[0] <= 60     # the time the run has left
     d = ctx.stats_dict()
     assert (d["warm_matched"], d["warm_starts"], d["warm_solved"]) == (1, 1, 1)
     assert d["nlp_calls"] == 1
