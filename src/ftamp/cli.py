@@ -687,6 +687,11 @@ def _cmd_sample(args) -> int:
 
     if args.out is not None:
         api._check_out(args.out)
+    if args.save_warm_start is not None:
+        if args.save_warm_start.is_dir():
+            raise InputError("the warm-start file to write is a folder", field="save_warm_start",
+                             value=str(args.save_warm_start))
+        api._check_out(args.save_warm_start.parent, field="save_warm_start")
     prob = api.load(args.problem)
     run = api.sample(prob, args.plan, n=args.n, time_limit=args.time_limit, seed=args.seed,
                      warm_start=args.warm_start)

@@ -94,3 +94,11 @@ def test_sample_saves_and_loads_a_tree(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == EXIT_BAD_INPUT and "sha256:0000000000000000" in err
     assert run.tree.signature in err
+    # a place the tree cannot be written to: exit 2 before anything runs
+    blocker = tmp_path / "a_file"
+    blocker.write_text("x")
+    for target in (tmp_path, blocker / "t.json"):
+        code = main(["sample", "pick_place", "--plan", PICK_PLACE_PLAN, "--n", "1",
+                     "--save-warm-start", str(target)])
+        err = capsys.readouterr().err
+        assert code == EXIT_BAD_INPUT and "save_warm_start" in err, err
