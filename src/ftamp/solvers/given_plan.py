@@ -21,6 +21,7 @@ from ftamp.pntc.relax import keyframes_nlp
 from ftamp.solution import Solution, SolveStatus
 from ftamp.solvers.conflicts import Oracle, deletion_filter, extract_conflict
 from ftamp.solvers.context import ConflictRecord, RunContext, Solver
+from ftamp.solvers.fnpp import soften
 from ftamp.solvers.graph_db import GraphDatabase
 from ftamp.solvers.options import FNPPOptions
 from ftamp.solvers.trajectory import finish_with_trajectory
@@ -100,7 +101,9 @@ def explanation_of(domain, plan: Sequence[str], record: dict) -> Explanation:
 
 
 class GivenPlanSolver(Solver):
-    """The given plan alone. Options: those of the Factored-NLP Planner (its extraction)."""
+    """The given plan alone. Options: those of the Factored-NLP Planner (its extraction and
+    its soft conflicts: a conflict is confirmed from ``soft_conflicts`` other seeds before it is
+    the answer)."""
 
     name = "given_plan"
     description = "one given task plan: its motion, or its minimal infeasible subgraph"
@@ -117,7 +120,14 @@ class GivenPlanSolver(Solver):
         graph = build_graph(domain, list(plan))
         kf = keyframes_nlp(graph)
         oracle = Oracle(ctx, GraphDatabase() if opts.graph_database else None)
-        conflict = extract_conflict(graph, oracle, opts.extraction, kf)
+
+        def extract(g, k):
+            return extract_conflict(g, oracle, opts.extraction, k)
+
+        # as the Factored-NLP Planner: a conflict is solved again from ``soft_conflicts`` other
+        # seeds before it is the answer (a false one is released and the extraction reruns)
+        conflict = soften(extract(graph, kf), graph, kf, oracle,
+                          lambda c: tuple(sorted(f.name for f in c.factors)), {}, ctx, extract)
         if ctx.deadline.expired:
             return ctx.finish(SolveStatus.TIMEOUT, "no answer within the time limit", plan=plan)
         if conflict is None:
