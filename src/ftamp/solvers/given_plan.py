@@ -3,8 +3,9 @@
 :class:`GivenPlanSolver` checks that the plan applies to the task (bad input otherwise, naming
 the action), solves its keyframes and trajectories, and when the keyframes are infeasible
 answers with the minimal infeasible subgraph the Factored-NLP Planner would learn from it: the
-planner's extraction (relaxations, time search, convergence heuristic), then the deletion
-filter, so that every proper subset of the answer is feasible (within the solver's restarts).
+planner's extraction (relaxations, time search, convergence heuristic; a conflict confirmed
+from ``soft_conflicts`` other seeds, as in the planner), then the deletion filter, so that every
+proper subset of the answer is feasible (within the solver's restarts).
 :class:`Explanation` puts that subgraph in words: its factors, the entities and steps they
 touch, and the sequence of partial states that generates it (the conflict that would be
 forbidden at any step).
