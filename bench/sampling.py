@@ -1,7 +1,8 @@
 """Sampling many diverse keyframe solutions of one plan (thesis ch. 6): Tree (MCTS), Tree-warm,
 Expert 1 (joint), Expert 2 (one by one), Expert 3 (sequential keyframes), Rand and the outside
 peer ``optsam`` (rai's ``NLP_Sampler`` on the whole NLP, each point projected by our solver:
-:mod:`ftamp.sampling.peers`) — the same graph and budget per problem instance.
+:mod:`ftamp.sampling.peers`; ``optsam_raw``: its points unprojected, ``--optsam-option KEY=VALUE``:
+its options) — the same graph and budget per problem instance.
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/sampling.py --problems sample_handover \\
         --budget 15 --seeds 1
@@ -52,13 +53,30 @@ from ftamp.sampling import (GenerateConfig, RandomPolicy, SamplerConfig, Samplin
                             normalised_coverage, projected_coverage)
 from ftamp.sampling.peers import generate_with_rai_sampler
 
-METHODS = ("tree", "tree_warm", "expert1", "expert2", "expert3", "rand", "optsam")
+METHODS = ("tree", "tree_warm", "expert1", "expert2", "expert3", "rand", "optsam", "optsam_raw")
 LABELS = {"tree": "Tree (MCTS)", "tree_warm": "Tree-warm", "expert1": "Expert 1 (joint)",
           "expert2": "Expert 2 (one by one)", "expert3": "Expert 3 (keyframes)", "rand": "Rand",
-          "optsam": "optsam (rai NLP_Sampler + projection)"}
+          "optsam": "optsam (rai NLP_Sampler + projection)",
+          "optsam_raw": "optsam, rai's points as they are"}
+#: the methods of the outside sampler (left out, with the reason, where robotic is missing)
+PEER_METHODS = ("optsam", "optsam_raw")
+#: the methods a run makes unless --methods says otherwise
+DEFAULT_METHODS = METHODS[:-1]
 EXPERTS = ("expert1", "expert2", "expert3")
 #: at most this many samples enter the nearest-neighbour figure
 NN_MAX = 20
+
+
+def _key_value(text: str) -> tuple[str, object]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    for kind in (int, float):
+        try:
+            return key, kind(value)
+        except ValueError:
+            pass
+    return key, value
 
 
 def expand_problems(spec: str) -> list[str]:
@@ -174,23 +192,22 @@ def run(args) -> str:
             return expert_keyframes(problems[name])
         return RandomPolicy()
 
-    if "optsam" in order:
-        why = available_peers()["rai"]
-        if why:
-            print(f"# optsam left out: {why}", file=sys.stderr)
-            order.remove("optsam")
-            methods.remove("optsam")
+    why = available_peers()["rai"]
+    for m in [m for m in order if m in PEER_METHODS and why]:
+        print(f"# {m} left out: {why}", file=sys.stderr)
+        order.remove(m)
+        methods.remove(m)
+    rai_options = dict(args.optsam_option)
     for m in order:
         for n in names:
             for seed in seeds:
-                if m == "optsam":
-                    res = generate_with_rai_sampler(problems[n], cfgs[n], seed=seed)
-                    results.setdefault((m, n), []).append(res)
-                    print(f"# {m} {n} seed {seed}: {len(res.samples)} samples, {res.rollouts} "
-                          f"calls, {res.wall_s:.1f} s", file=sys.stderr)
-                    continue
-                pol = policy(m, n, seed)
-                res = generate_solutions(problems[n], pol, cfgs[n], seed=seed, graph=graphs[n])
+                if m in PEER_METHODS:
+                    res = generate_with_rai_sampler(problems[n], cfgs[n], seed=seed,
+                                                    project=m == "optsam", options=rai_options)
+                else:
+                    pol = policy(m, n, seed)
+                    res = generate_solutions(problems[n], pol, cfgs[n], seed=seed,
+                                             graph=graphs[n])
                 results.setdefault((m, n), []).append(res)
                 if m == "tree" and not args.warm_budget:
                     trees[(n, seed)] = pol.export(f"{n}/seed{seed}")
@@ -306,7 +323,11 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=float, default=15.0, help="seconds per run (default 15)")
     ap.add_argument("--seeds", type=int, default=1, help="seeds per method and instance (default 1)")
     ap.add_argument("--first-seed", type=int, default=0, help="seeds start here (default 0)")
-    ap.add_argument("--methods", default=",".join(METHODS), help="comma-separated: " + ", ".join(METHODS))
+    ap.add_argument("--methods", default=",".join(DEFAULT_METHODS),
+                    help="comma-separated: " + ", ".join(METHODS) + " (default all but optsam_raw)")
+    ap.add_argument("--optsam-option", action="append", default=[], type=_key_value,
+                    metavar="KEY=VALUE", help="an NLP_Sampler.setOptions keyword of the optsam "
+                    "methods (repeatable; numbers are read as numbers)")
     ap.add_argument("--cost", choices=("work", "time"), default="work",
                     help="operation cost the rewards use (default work: deterministic)")
     ap.add_argument("--init", choices=("ambient", "center"), default=None,

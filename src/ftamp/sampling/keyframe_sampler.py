@@ -61,9 +61,9 @@ class BoundMCTS:
     def __init__(self, parent: MCTSKeyframeSampler, sampler: SamplerConfig):
         self.parent = parent
         self.sampler = sampler
-        self._graphs: dict[str, object] = {}
-        #: NLPs matched, samples returned, calls that found none (the run's stats say the rest)
-        self.matched = self.returned = self.empty = 0
+        self._graph = None      # the family's transition graph, built on the first match
+        #: NLPs matched and samples returned (the run's stats say the rest)
+        self.matched = self.returned = 0
 
     def problem_of(self, nlp) -> SamplingProblem | None:
         """``nlp`` as a sampling problem when its structure is the file's, else None."""
@@ -87,10 +87,8 @@ class BoundMCTS:
         if sp is None:
             return None
         self.matched += 1
-        sig = self.parent.warm.signature
-        graph = self._graphs.get(sig)
-        if graph is None:
-            graph = self._graphs[sig] = sp.structure.transition_graph()
+        if self._graph is None:
+            self._graph = sp.structure.transition_graph()
         budget = self.parent.budget_s if time_limit is None else min(self.parent.budget_s,
                                                                       float(time_limit))
         if budget <= 0:
@@ -98,9 +96,8 @@ class BoundMCTS:
         policy = UCTPolicy(warm_start=self.parent.warm, m_equiv=self.parent.m_equiv)
         res = generate_solutions(sp, policy, GenerateConfig(budget_s=budget, max_samples=1,
                                                             sampler=self.sampler),
-                                 seed=int(seed) % (2**31), graph=graph)
+                                 seed=int(seed) % (2**31), graph=self._graph)
         if not res.samples:
-            self.empty += 1
             return None
         self.returned += len(res.samples)
         return [dict(s.full) for s in res.samples]
